@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.22)
+project(anyrig VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ANYRIG_NATIVE "Compile for this machine's processor (-march=native)" ON)
+option(ANYRIG_VULKAN "Build the Vulkan compute backend (needs libvulkan-dev and glslang-tools)" ON)
+option(ANYRIG_TESTS "Build the tests" ON)
+option(ANYRIG_BENCH "Build the benchmarks" ON)
+
+# Where the real data lives: ../shared/data beside the project, or ANYRIG_DATA at run time.
+set(ANYRIG_DEFAULT_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real mocap data folder")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(ANYRIG_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# The library: one noun a file, in the order data flows (see README "Layout").
+file(GLOB ANYRIG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(anyrig_lib STATIC ${ANYRIG_SOURCES})
+target_include_directories(anyrig_lib PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/host)
+target_link_libraries(anyrig_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(anyrig_lib PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
+
+# The Vulkan backend (host/ and kernels/), built when the loader and glslang are there.
+if(ANYRIG_VULKAN)
+  find_package(Vulkan)
+  find_program(GLSLANG_VALIDATOR glslangValidator)
+  if(Vulkan_FOUND AND GLSLANG_VALIDATOR)
+    include(${PROJECT_SOURCE_DIR}/host/vulkan.cmake)
+  else()
+    message(WARNING "Vulkan loader or glslangValidator not found: building the CPU backend only")
+    set(ANYRIG_VULKAN OFF)
+  endif()
+endif()
+
+add_executable(anyrig ${PROJECT_SOURCE_DIR}/tools/anyrig.cpp)
+target_link_libraries(anyrig PRIVATE anyrig_lib CLI11::CLI11)
+
+if(ANYRIG_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB ANYRIG_TESTS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/test_*.cpp)
+  foreach(src ${ANYRIG_TESTS_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE anyrig_lib GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE ANYRIG_BINARY="$<TARGET_FILE:anyrig>"
+                                               ANYRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${name} anyrig)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "ANYRIG_VALIDATION=1")
+  endforeach()
+endif()
+
+if(ANYRIG_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB ANYRIG_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
+  if(ANYRIG_BENCH_SOURCES)
+    add_executable(anyrig_bench ${ANYRIG_BENCH_SOURCES})
+    target_link_libraries(anyrig_bench PRIVATE anyrig_lib benchmark::benchmark benchmark::benchmark_main)
+  endif()
+endif()

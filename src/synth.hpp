@@ -1,0 +1,40 @@
+// The embedded default data: procedural humanoid rigs, each with a walk, written as BVH.
+// Rigs vary in proportions, units, joint count (about 15 to 60: optional extra spine
+// segments, neck, head, clavicles, toes, fingers), names, channel orders (ZXY, XYZ, ZYX and
+// others), 3- and 6-channel joints, and frame rate (30/60/120); walks vary in speed, stride,
+// cadence, phase and heading. Everything is drawn from one seed: the same seed gives the same
+// bytes on every run and machine.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "skeleton.hpp"
+
+namespace anyrig {
+
+struct SynthParams {
+  int rigs = 40;            ///< number of clips (one rig each)
+  std::uint64_t seed = 1;   ///< every random choice comes from this
+  double seconds = 4.0;     ///< length of each walk
+  /// Throws std::invalid_argument when rigs < 1 or seconds <= 0.
+  void check() const;
+};
+
+struct SynthClip {
+  std::string name;  ///< file stem, e.g. "synth_s1_003"
+  BvhFile bvh;
+};
+
+/// Clip `index` of the set drawn from `seed` (independent of how many others are drawn).
+SynthClip synth_clip(std::uint64_t seed, int index, double seconds = 4.0);
+
+/// All clips of a set, in index order.
+std::vector<SynthClip> synth_clips(const SynthParams& params);
+
+/// Writes every clip as DIR/NAME.bvh (atomically); returns the paths written.
+std::vector<std::filesystem::path> write_synth(const std::filesystem::path& dir,
+                                               const SynthParams& params);
+
+}  // namespace anyrig
