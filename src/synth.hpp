@@ -22,9 +22,21 @@ struct SynthParams {
   void check() const;
 };
 
+/// What was drawn for a clip, for checks and reports (none of it is needed to use the BVH).
+struct SynthInfo {
+  double units_per_metre = 1.0;  ///< rig units in one metre: 100 (cm), 1 (m), 39.37 (in), 17.73 (CMU)
+  double height_m = 0.0;         ///< rest-pose height (y extent), in metres
+  double leg_m = 0.0;            ///< hip joint to ground at rest, in metres
+  double heading_deg = 0.0;      ///< walk direction: angle from +Z towards +X (about +Y)
+  double speed_mps = 0.0;        ///< forward speed of the root, metres per second
+  double cadence_hz = 0.0;       ///< gait cycles (strides) per second
+  double stride_m = 0.0;         ///< distance covered in one cycle = speed / cadence
+};
+
 struct SynthClip {
   std::string name;  ///< file stem, e.g. "synth_s1_003"
   BvhFile bvh;
+  SynthInfo info;
 };
 
 /// Clip `index` of the set drawn from `seed` (independent of how many others are drawn).

@@ -1,0 +1,30 @@
+#version 450
+// k-means centroid update: centroid value (c, j) = sum of the partials' sums / sum of their
+// counts, partials added in index order (deterministic); an empty cluster keeps its centroid.
+layout(local_size_x = 64) in;
+layout(constant_id = 0) const int K = 31;
+layout(constant_id = 1) const int D = 8;
+const int S = K * (D + 1);
+
+layout(std430, set = 0, binding = 0) readonly buffer SBuf { float partial[]; };
+layout(std430, set = 0, binding = 1) buffer CBuf { float cent[]; };
+
+layout(push_constant) uniform Push {
+  uint parts;
+} pc;
+
+void main() {
+  const uint e = gl_GlobalInvocationID.x;
+  if (e >= uint(K * D)) return;
+  const uint c = e / uint(D);
+  const uint j = e % uint(D);
+  const uint sum_slot = c * uint(D + 1) + j;
+  const uint count_slot = c * uint(D + 1) + uint(D);
+  float sum = 0.0;
+  uint count = 0u;
+  for (uint q = 0u; q < pc.parts; ++q) {
+    sum += partial[q * uint(S) + sum_slot];
+    count += uint(partial[q * uint(S) + count_slot]);
+  }
+  if (count > 0u) cent[e] = sum / float(count);
+}

@@ -1,0 +1,87 @@
+// Clips: a BVH file resampled to a common rate, with an upright reference pose and its motion
+// normalised (height 1, centred, canonical heading). This is the stage between files and
+// joint tables; everything after it works in normalised units.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kinematics.hpp"
+#include "skeleton.hpp"
+
+namespace anyrig {
+
+/// Channel values resampled to `fps`. Integer ratios drop frames (120 -> 30: every 4th);
+/// other ratios interpolate (positions linearly, rotations by quaternion slerp, converted back
+/// to each joint's own channel order). A motion of zero frames stays empty.
+Motion resample(const Skeleton& skeleton, const Motion& motion, double fps);
+
+/// The structure of a humanoid rig found from its topology: the hub (the first joint from the
+/// root with three or more children), its legs and its spine branch.
+struct RigLayout {
+  int hub = 0;
+  int spine = -1;              ///< first joint of the spine branch (the largest subtree)
+  std::vector<int> legs;       ///< first joint of each leg branch (two, when found)
+  std::vector<int> leg_tips;   ///< deepest joint of each leg branch (its End Site is the tip)
+};
+RigLayout find_layout(const Skeleton& skeleton);
+
+/// The upright reference pose of a rig and the map from rig units to normalised units.
+struct Reference {
+  /// "rest" (the all-zero pose stands upright), "first-frame" (it does not, and the first
+  /// frame of motion does) or "rest-reoriented" (neither: the rest pose turned upright).
+  std::string source;
+  std::vector<Vec3> joints;     ///< normalised reference position of each joint
+  std::vector<Vec3> end_sites;  ///< normalised End Site (its joint's position if none)
+  Mat3 orient = Mat3::Identity();  ///< rotation applied to the pose before scaling
+  double scale = 1.0;              ///< 1 / height of the oriented pose, in rig units
+  Vec3 shift = Vec3::Zero();       ///< normalised = scale * orient * x + shift
+  double height = 0.0;             ///< height in rig units
+};
+
+/// Finds the upright reference pose (SPEC step 4). `motion` may be null or empty.
+/// Throws InputError (naming `source`) for a rig of one joint or of zero height.
+Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const std::string& source);
+
+struct ClipOptions {
+  double fps = 30.0;          ///< the common rate (the paper's 30 fps)
+  bool heading = true;        ///< rotate each clip so its walk heads +Z (ours; --no-heading)
+  double heading_seconds = 1.2;  ///< window for the walk's average ground direction (~one cycle)
+  /// Throws std::invalid_argument when fps <= 0 or heading_seconds <= 0.
+  void check() const;
+};
+
+/// A clip ready for the joint table: reference pose plus normalised curves at `fps`.
+struct Clip {
+  std::string source;   ///< the file it came from
+  std::string subject;  ///< the performer: "02" for CMU "02_01.bvh", else the file stem
+  Skeleton skeleton;
+  Reference reference;
+  double fps = 30.0;
+  int frames = 0;
+  /// frames x joints, normalised world positions (height 1, root starting at x = z = 0,
+  /// lowest point of the clip at y = 0, heading +Z).
+  std::vector<Vec3> position;
+  /// frames x joints, Euler angles in canonical_order() (degrees, unwrapped over time): the
+  /// root's world rotation after normalisation; every other joint's rotation relative to its
+  /// parent.
+  std::vector<Vec3> rotation;
+  double heading_degrees = 0.0;  ///< rotation about +Y applied to the motion
+
+  const Vec3& pos(int frame, int joint) const { return position[static_cast<std::size_t>(frame) * skeleton.size() + joint]; }
+  const Vec3& rot(int frame, int joint) const { return rotation[static_cast<std::size_t>(frame) * skeleton.size() + joint]; }
+};
+
+/// Resample, reference pose, normalise. Throws InputError naming the file for a clip it
+/// cannot use (one joint, no frames).
+Clip prepare_clip(const BvhFile& file, const ClipOptions& options);
+
+/// The subject of a file: the digits before '_' for names like "02_01", else the stem.
+std::string subject_of(const std::string& path);
+
+/// Reads and prepares every file, in order, two at a time; `progress` (may be empty) is
+/// called with a line per file read.
+std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOptions& options,
+                             const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace anyrig

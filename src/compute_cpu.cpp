@@ -1,0 +1,578 @@
+// The Eigen/CPU reference backend of anyrig::Compute: k-means, batched gradient descent and
+// batched DTW. Layouts, threading and measured speed: docs/COMPUTE.md.
+//
+// The inner loops use GCC/Clang vector extensions (8 doubles a vector: one AVX-512 register,
+// two AVX2 registers elsewhere) so that they vectorise the same way on every x86 machine;
+// everything stays in double precision, since this is the reference the GPU is judged by.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#if defined(__AVX512F__)
+// GCC 12 warns falsely about _mm512_undefined_pd() inside the AVX-512 intrinsics it inlines.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#endif
+
+#include "compute.hpp"
+
+namespace anyrig {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Small SIMD vocabulary
+
+constexpr int kLanes = 8;
+typedef double v8d __attribute__((vector_size(64)));
+
+inline v8d splat(double x) { return v8d{x, x, x, x, x, x, x, x}; }
+
+/// a * b + c with one rounding where the machine has FMA.
+inline v8d fma8(v8d a, v8d b, v8d c) {
+#if defined(__AVX512F__)
+  return (v8d)_mm512_fmadd_pd((__m512d)a, (__m512d)b, (__m512d)c);
+#else
+  return a * b + c;
+#endif
+}
+
+inline v8d min8(v8d a, v8d b) {
+#if defined(__AVX512F__)
+  return (v8d)_mm512_min_pd((__m512d)a, (__m512d)b);
+#else
+  return a < b ? a : b;
+#endif
+}
+
+inline v8d sqrt8(v8d a) {
+#if defined(__AVX512F__)
+  return (v8d)_mm512_sqrt_pd((__m512d)a);
+#else
+  v8d r;
+  for (int l = 0; l < kLanes; ++l) r[l] = std::sqrt(a[l]);
+  return r;
+#endif
+}
+
+inline v8d load8(const double* p) {
+  v8d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+inline void store8(double* p, v8d v) { std::memcpy(p, &v, sizeof v); }
+
+// ---------------------------------------------------------------------------------------------
+// Threads: a parallel loop over `tasks` indices, the calling thread taking part. Threads are
+// started per call (about 20-50 us), which is noise next to the work sizes that reach here.
+
+/// Worker threads: the hardware's, or ANYRIG_CPU_THREADS (1..256) where set (for benchmarks).
+int thread_count() {
+  static const int n = [] {
+    if (const char* env = std::getenv("ANYRIG_CPU_THREADS")) {
+      const int v = std::atoi(env);
+      if (v >= 1 && v <= 256) return v;
+    }
+    unsigned h = std::thread::hardware_concurrency();
+    return static_cast<int>(std::clamp(h == 0 ? 1u : h, 1u, 64u));
+  }();
+  return n;
+}
+
+/// Runs fn(task, worker) for task in [0, tasks), workers numbered 0..workers-1, with dynamic
+/// assignment. `min_tasks_per_thread` keeps small jobs on one thread.
+void parallel_for(int64_t tasks, const std::function<void(int64_t, int)>& fn, int workers) {
+  if (tasks <= 0) return;
+  workers = static_cast<int>(std::min<int64_t>(workers, tasks));
+  if (workers <= 1) {
+    for (int64_t t = 0; t < tasks; ++t) fn(t, 0);
+    return;
+  }
+  std::atomic<int64_t> next{0};
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  auto body = [&](int worker) {
+    try {
+      for (;;) {
+        int64_t t = next.fetch_add(1, std::memory_order_relaxed);
+        if (t >= tasks || failed.load(std::memory_order_relaxed)) break;
+        fn(t, worker);
+      }
+    } catch (...) {
+      if (!failed.exchange(true)) error = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(workers - 1);
+  for (int w = 1; w < workers; ++w) pool.emplace_back(body, w);
+  body(0);
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// k-means
+
+/// Points per task of the fused assignment(+accumulation) pass. Fixed (not derived from the
+/// thread count) so that the per-task partial sums, added in task order, give the same
+/// centroids bit for bit on any number of threads.
+constexpr int64_t kKMeansChunk = 8192;
+
+struct KMeansPass {
+  const double* points;  // n x d row-major
+  int64_t n;
+  int d;
+  int k;
+  const double* centroids;  // k x d row-major
+};
+
+/// Per lane: lhs < rhs ? yes : no.
+inline v8d select_lt(v8d lhs, v8d rhs, v8d yes, v8d no) {
+#if defined(__AVX512F__)
+  const __mmask8 m = _mm512_cmp_pd_mask((__m512d)lhs, (__m512d)rhs, _CMP_LT_OQ);
+  return (v8d)_mm512_mask_blend_pd(m, (__m512d)no, (__m512d)yes);
+#else
+  return lhs < rhs ? yes : no;
+#endif
+}
+
+/// Nearest centroids of 8 points held transposed in x[c] (lane = point): squared Euclidean
+/// distance summed over c in order, strict "<" over ascending centroid index, so ties go to
+/// the lowest index (and an all-NaN row to 0). Labels come back as doubles, one a lane.
+template <int D>  // D > 0: fixed dimension; D == 0: runtime ps.d
+inline v8d nearest8(const KMeansPass& ps, const v8d* x) {
+  const int d = D > 0 ? D : ps.d;
+  v8d best = splat(std::numeric_limits<double>::infinity());
+  v8d label = splat(0.0);
+  const double* cj = ps.centroids;
+  for (int j = 0; j < ps.k; ++j, cj += d) {
+    v8d s = splat(0.0);
+    for (int c = 0; c < d; ++c) {
+      const v8d t = x[c] - splat(cj[c]);
+      s = fma8(t, t, s);
+    }
+    label = select_lt(s, best, splat(static_cast<double>(j)), label);
+    best = min8(s, best);  // s < best ? s : best
+  }
+  return label;
+}
+
+/// Assigns every point; if `sums` is given, also accumulates per-chunk cluster sums and counts
+/// (sums: chunks x k x d, counts: chunks x k). Returns whether any label differs from `labels`'
+/// previous content (which it overwrites).
+template <int D>
+bool assign_pass_t(const KMeansPass& ps, std::vector<int>& labels, std::vector<double>* sums,
+                   std::vector<int64_t>* counts) {
+  const int64_t chunks = (ps.n + kKMeansChunk - 1) / kKMeansChunk;
+  std::atomic<bool> changed{false};
+  const int workers = ps.n * static_cast<int64_t>(ps.k) * ps.d < 200000 ? 1 : thread_count();
+  const int d = D > 0 ? D : ps.d;
+  parallel_for(
+      chunks,
+      [&](int64_t chunk, int) {
+        const int64_t lo = chunk * kKMeansChunk, hi = std::min(ps.n, lo + kKMeansChunk);
+        std::vector<v8d> xbuf(D > 0 ? 0 : d);
+        v8d xfixed[D > 0 ? D : 1];
+        v8d* x = D > 0 ? xfixed : xbuf.data();
+        double* s = sums ? sums->data() + chunk * ps.k * d : nullptr;
+        int64_t* cnt = counts ? counts->data() + chunk * ps.k : nullptr;
+        if (s) std::fill(s, s + static_cast<size_t>(ps.k) * d, 0.0);
+        if (cnt) std::fill(cnt, cnt + ps.k, int64_t{0});
+        bool ch = false;
+        for (int64_t i0 = lo; i0 < hi; i0 += kLanes) {
+          const int m = static_cast<int>(std::min<int64_t>(kLanes, hi - i0));
+          // Transpose 8 points into lanes (the last block repeats its last point).
+          for (int l = 0; l < kLanes; ++l) {
+            const double* p = ps.points + (i0 + std::min(l, m - 1)) * d;
+            for (int c = 0; c < d; ++c) x[c][l] = p[c];
+          }
+          const v8d lab = nearest8<D>(ps, x);
+          for (int l = 0; l < m; ++l) {
+            const int64_t i = i0 + l;
+            const int label = static_cast<int>(lab[l]);
+            if (labels[i] != label) {
+              ch = true;
+              labels[i] = label;
+            }
+            if (s) {
+              const double* p = ps.points + i * d;
+              double* sl = s + static_cast<size_t>(label) * d;
+              for (int c = 0; c < d; ++c) sl[c] += p[c];
+              ++cnt[label];
+            }
+          }
+        }
+        if (ch) changed.store(true, std::memory_order_relaxed);
+      },
+      workers);
+  return changed.load();
+}
+
+bool assign_pass(const KMeansPass& ps, std::vector<int>& labels, std::vector<double>* sums,
+                 std::vector<int64_t>* counts) {
+  switch (ps.d) {
+    case 2: return assign_pass_t<2>(ps, labels, sums, counts);
+    case 3: return assign_pass_t<3>(ps, labels, sums, counts);
+    case 8: return assign_pass_t<8>(ps, labels, sums, counts);
+    default: return assign_pass_t<0>(ps, labels, sums, counts);
+  }
+}
+
+KMeansResult kmeans_cpu(const RowMatrix& points, const RowMatrix& init, int max_iterations) {
+  if (init.rows() <= 0) throw std::invalid_argument("kmeans: k must be at least 1 (init has no rows)");
+  if (init.cols() <= 0) throw std::invalid_argument("kmeans: centroids have no columns (d = 0)");
+  if (points.cols() != init.cols())
+    throw std::invalid_argument("kmeans: points have " + std::to_string(points.cols()) +
+                                " columns but centroids have " + std::to_string(init.cols()));
+  if (max_iterations < 0) throw std::invalid_argument("kmeans: max_iterations must be >= 0");
+  if (init.rows() > std::numeric_limits<int>::max() / 2)
+    throw std::invalid_argument("kmeans: too many clusters");
+
+  KMeansPass ps;
+  ps.points = points.data();
+  ps.n = points.rows();
+  ps.d = static_cast<int>(points.cols());
+  ps.k = static_cast<int>(init.rows());
+
+  KMeansResult r;
+  r.centroids = init;
+  r.labels.assign(static_cast<size_t>(ps.n), -1);
+  ps.centroids = r.centroids.data();
+
+  const int64_t chunks = (ps.n + kKMeansChunk - 1) / kKMeansChunk;
+  std::vector<double> sums(static_cast<size_t>(chunks) * ps.k * ps.d);
+  std::vector<int64_t> counts(static_cast<size_t>(chunks) * ps.k);
+
+  // Initial assignment, accumulating the sums for the first update.
+  assign_pass(ps, r.labels, max_iterations > 0 ? &sums : nullptr, &counts);
+  for (int it = 1; it <= max_iterations; ++it) {
+    // Update: each cluster's mean, partial sums added in chunk order; empty clusters stay.
+    for (int j = 0; j < ps.k; ++j) {
+      int64_t count = 0;
+      for (int64_t ch = 0; ch < chunks; ++ch) count += counts[ch * ps.k + j];
+      if (count == 0) continue;
+      for (int c = 0; c < ps.d; ++c) {
+        double s = 0.0;
+        for (int64_t ch = 0; ch < chunks; ++ch) s += sums[(ch * ps.k + j) * ps.d + c];
+        r.centroids(j, c) = s / static_cast<double>(count);
+      }
+    }
+    r.iterations = it;
+    // Assignment against the updated centroids (with the sums for the next update if any).
+    const bool changed = assign_pass(ps, r.labels, it < max_iterations ? &sums : nullptr, &counts);
+    if (!changed) {
+      r.converged = true;
+      break;
+    }
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gradient descent: theta <- theta - alpha * (G theta - B), per problem, 8 targets a strip.
+// A strip's theta (n x 8) stays in registers (fixed n) or L1 (any n) for all iterations.
+
+/// Fixed n: one strip of 8 targets, theta and the residual in registers.
+template <int N>
+void gd_strip_fixed(const double* G, const double* Bs, double alpha, int iterations, double* out) {
+  v8d th[N], negb[N];
+  for (int i = 0; i < N; ++i) {
+    th[i] = splat(0.0);
+    negb[i] = -load8(Bs + i * kLanes);
+  }
+  const v8d a = splat(alpha);
+  for (int it = 0; it < iterations; ++it) {
+    v8d r[N];
+    for (int i = 0; i < N; ++i) r[i] = negb[i];
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < N; ++i) r[i] = fma8(splat(G[i * N + j]), th[j], r[i]);
+    for (int i = 0; i < N; ++i) th[i] = fma8(-a, r[i], th[i]);
+  }
+  for (int i = 0; i < N; ++i) store8(out + i * kLanes, th[i]);
+}
+
+/// Any n: S strips side by side (S*8 targets) so that S independent FMA chains hide latency.
+constexpr int kGenericStrips = 4;
+void gd_block_generic(int n, const double* G, const double* Bs, double alpha, int iterations,
+                      double* out) {
+  constexpr int S = kGenericStrips;
+  std::vector<v8d> th(static_cast<size_t>(n) * S, splat(0.0)), negb(static_cast<size_t>(n) * S),
+      r(static_cast<size_t>(n) * S);
+  for (size_t e = 0; e < negb.size(); ++e) negb[e] = -load8(Bs + e * kLanes);
+  const v8d a = splat(alpha);
+  for (int it = 0; it < iterations; ++it) {
+    for (int i = 0; i < n; ++i) {
+      v8d acc[S];
+      for (int s = 0; s < S; ++s) acc[s] = negb[i * S + s];
+      const double* gi = G + static_cast<size_t>(i) * n;
+      for (int j = 0; j < n; ++j) {
+        const v8d g = splat(gi[j]);
+        for (int s = 0; s < S; ++s) acc[s] = fma8(g, th[j * S + s], acc[s]);
+      }
+      for (int s = 0; s < S; ++s) r[i * S + s] = acc[s];
+    }
+    for (size_t e = 0; e < th.size(); ++e) th[e] = fma8(-a, r[e], th[e]);
+  }
+  for (size_t e = 0; e < th.size(); ++e) store8(out + e * kLanes, th[e]);
+}
+
+using FixedStrip = void (*)(const double*, const double*, double, int, double*);
+
+FixedStrip fixed_strip_for(int n) {
+  switch (n) {
+    case 1: return gd_strip_fixed<1>;
+    case 2: return gd_strip_fixed<2>;
+    case 3: return gd_strip_fixed<3>;
+    case 4: return gd_strip_fixed<4>;
+    case 5: return gd_strip_fixed<5>;
+    case 6: return gd_strip_fixed<6>;
+    case 7: return gd_strip_fixed<7>;
+    case 8: return gd_strip_fixed<8>;
+    case 9: return gd_strip_fixed<9>;
+    case 10: return gd_strip_fixed<10>;
+    case 11: return gd_strip_fixed<11>;
+    case 12: return gd_strip_fixed<12>;
+    default: return nullptr;
+  }
+}
+
+std::vector<RowMatrix> gd_cpu(const std::vector<GramProblem>& problems, const GdParams& params) {
+  std::vector<RowMatrix> out(problems.size());
+  if (params.iterations < 0) throw std::invalid_argument("gradient_descent: iterations must be >= 0");
+  if (!std::isfinite(params.alpha)) throw std::invalid_argument("gradient_descent: alpha is not finite");
+  if (problems.empty()) return out;
+  const Eigen::Index n = problems[0].G.rows();
+  for (size_t p = 0; p < problems.size(); ++p) {
+    const auto& pr = problems[p];
+    if (pr.G.rows() != n || pr.G.cols() != n || pr.B.rows() != n)
+      throw std::invalid_argument(
+          "gradient_descent: problem " + std::to_string(p) + " has G " + std::to_string(pr.G.rows()) +
+          "x" + std::to_string(pr.G.cols()) + " and B with " + std::to_string(pr.B.rows()) +
+          " rows; all problems must share n = " + std::to_string(n));
+    out[p].setZero(n, pr.B.cols());
+  }
+  if (n == 0) return out;
+  const int ni = static_cast<int>(n);
+  const FixedStrip fixed = fixed_strip_for(ni);
+  const int strips_per_task = fixed ? 1 : kGenericStrips;
+  const int64_t task_cols = int64_t{strips_per_task} * kLanes;
+
+  // Tasks: (problem, first column) blocks of task_cols targets.
+  struct Task {
+    int problem;
+    Eigen::Index col;
+  };
+  std::vector<Task> tasks;
+  for (size_t p = 0; p < problems.size(); ++p)
+    for (Eigen::Index c = 0; c < problems[p].B.cols(); c += task_cols)
+      tasks.push_back({static_cast<int>(p), c});
+  if (tasks.empty()) return out;
+
+  const double work = static_cast<double>(tasks.size()) * task_cols * n * n * params.iterations;
+  const int workers = work < 2e6 ? 1 : thread_count();
+  const int iterations = params.iterations;
+  const double alpha = params.alpha;
+  parallel_for(
+      static_cast<int64_t>(tasks.size()),
+      [&](int64_t t, int) {
+        const Task task = tasks[t];
+        const GramProblem& pr = problems[task.problem];
+        RowMatrix& theta = out[task.problem];
+        const Eigen::Index cols = std::min<Eigen::Index>(task_cols, pr.B.cols() - task.col);
+        // B block, transposed into strips: [i][strip][lane], zero padded.
+        const int S = strips_per_task;
+        std::vector<double> bs(static_cast<size_t>(ni) * task_cols, 0.0), th(bs.size());
+        for (int i = 0; i < ni; ++i)
+          for (Eigen::Index c = 0; c < cols; ++c) {
+            const int s = static_cast<int>(c / kLanes), l = static_cast<int>(c % kLanes);
+            bs[(static_cast<size_t>(i) * S + s) * kLanes + l] = pr.B(i, task.col + c);
+          }
+        const double* G = pr.G.data();  // row-major n x n
+        if (fixed)
+          fixed(G, bs.data(), alpha, iterations, th.data());
+        else
+          gd_block_generic(ni, G, bs.data(), alpha, iterations, th.data());
+        for (int i = 0; i < ni; ++i)
+          for (Eigen::Index c = 0; c < cols; ++c) {
+            const int s = static_cast<int>(c / kLanes), l = static_cast<int>(c % kLanes);
+            theta(i, task.col + c) = th[(static_cast<size_t>(i) * S + s) * kLanes + l];
+          }
+      },
+      workers);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// DTW: kDtwGroups * 8 pairs side by side in SIMD lanes, the DP row by row, double precision.
+// The double sqrt unit bounds it (about 3.8e9 vsqrtpd lanes/s a core here).
+
+// One group (8 pairs a tile) measured as fast as 2 or 4 (the chain latency hides behind the
+// sqrt throughput), and keeps a tile's b curves and DP row in L1.
+constexpr int kDtwGroups = 1;
+constexpr int kDtwTile = kDtwGroups * kLanes;  // pairs per tile
+
+/// Transposes `valid` (<= groups*8) consecutive curves of `len` values each into lanes:
+/// out[e*groups + g][l] = src[(g*8 + l)*len + e]; lanes past `valid` are zero.
+void transpose_lanes(const double* src, int len, int valid, int groups, v8d* out) {
+#if defined(__AVX512F__)
+  const __m512i lane_offsets = _mm512_mullo_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0),
+                                                  _mm512_set1_epi64(len));
+  for (int g = 0; g < groups; ++g) {
+    const int n = std::clamp(valid - g * kLanes, 0, kLanes);
+    const __mmask8 mask = static_cast<__mmask8>((1u << n) - 1u);
+    const double* base = src + static_cast<size_t>(g) * kLanes * len;
+    for (int e = 0; e < len; ++e)
+      out[static_cast<size_t>(e) * groups + g] = (v8d)_mm512_mask_i64gather_pd(
+          _mm512_setzero_pd(), mask, lane_offsets, base + e, 8);
+  }
+#else
+  for (size_t e = 0; e < static_cast<size_t>(len) * groups; ++e) out[e] = splat(0.0);
+  for (int p = 0; p < valid; ++p)
+    for (int e = 0; e < len; ++e)
+      out[static_cast<size_t>(e) * groups + p / kLanes][p % kLanes] = src[static_cast<size_t>(p) * len + e];
+#endif
+}
+
+template <int C>  // C > 0: fixed channel count; C == 0: runtime `channels`
+void dtw_tile(const DtwBatch& b, int first_pair, int prefetch_pair, double* result,
+              std::vector<v8d>& buf) {
+  constexpr int G = kDtwGroups;
+  const int ch = C > 0 ? C : b.channels;
+  const int la = b.length_a, lb = b.length_b;
+  const int valid = std::min(kDtwTile, b.pairs - first_pair);
+  // Layout: at[(i*ch + c)*G + g], bt[(j*ch + c)*G + g], row[j*G + g].
+  const size_t na = static_cast<size_t>(la) * ch * G, nb = static_cast<size_t>(lb) * ch * G;
+  buf.resize(na + nb + static_cast<size_t>(lb) * G);
+  v8d* at = buf.data();
+  v8d* bt = at + na;
+  v8d* row = bt + nb;
+  transpose_lanes(b.a.data() + static_cast<size_t>(first_pair) * la * ch, la * ch, valid, G, at);
+  transpose_lanes(b.b.data() + static_cast<size_t>(first_pair) * lb * ch, lb * ch, valid, G, bt);
+  const v8d inf = splat(std::numeric_limits<double>::infinity());
+  for (int j = 0; j < lb * G; ++j) row[j] = inf;  // D(0, j) for j >= 1
+
+  // The next tile's curves (when given) are prefetched a slice per row, so that the gathers of
+  // the next tile find them in cache: the DP hides the memory traffic.
+  const char* pf[2] = {nullptr, nullptr};
+  size_t pf_bytes[2] = {0, 0}, pf_step = 0;
+  if (prefetch_pair >= 0 && prefetch_pair < b.pairs) {
+    const size_t np = static_cast<size_t>(std::min(kDtwTile, b.pairs - prefetch_pair));
+    pf[0] = reinterpret_cast<const char*>(b.a.data() + static_cast<size_t>(prefetch_pair) * la * ch);
+    pf[1] = reinterpret_cast<const char*>(b.b.data() + static_cast<size_t>(prefetch_pair) * lb * ch);
+    pf_bytes[0] = np * la * ch * sizeof(double);
+    pf_bytes[1] = np * lb * ch * sizeof(double);
+    pf_step = ((pf_bytes[0] + pf_bytes[1]) / la + 63) / 64 * 64;
+  }
+
+  for (int i = 0; i < la; ++i) {
+    if (pf_step) {
+      for (size_t off = i * pf_step, end = off + pf_step; off < end; off += 64) {
+        const int which = off < pf_bytes[0] ? 0 : 1;
+        const size_t o = which == 0 ? off : off - pf_bytes[0];
+        if (o < pf_bytes[which]) __builtin_prefetch(pf[which] + o, 0, 3);
+      }
+    }
+    v8d ai[C > 0 ? C * G : 64 * G];
+    std::vector<v8d> ai_dyn;
+    v8d* arow = ai;
+    if (C == 0 && ch > 64) {
+      ai_dyn.resize(static_cast<size_t>(ch) * G);
+      arow = ai_dyn.data();
+    }
+    for (int e = 0; e < ch * G; ++e) arow[e] = at[static_cast<size_t>(i) * ch * G + e];
+    v8d left[G], diag[G];
+    for (int g = 0; g < G; ++g) {
+      left[g] = inf;                             // D(i+1, 0)
+      diag[g] = i == 0 ? splat(0.0) : inf;       // D(i, 0)
+    }
+    const v8d* bj = bt;
+    v8d* rj = row;
+    for (int j = 0; j < lb; ++j, bj += ch * G, rj += G) {
+      for (int g = 0; g < G; ++g) {
+        v8d s = splat(0.0);
+        for (int c = 0; c < ch; ++c) {
+          const v8d t = arow[c * G + g] - bj[c * G + g];
+          s = fma8(t, t, s);
+        }
+        const v8d cost = sqrt8(s);
+        const v8d up = rj[g];
+        const v8d cur = cost + min8(min8(up, diag[g]), left[g]);
+        diag[g] = up;
+        left[g] = cur;
+        rj[g] = cur;
+      }
+    }
+  }
+  for (int p = 0; p < valid; ++p)
+    result[first_pair + p] = row[static_cast<size_t>(lb - 1) * G + p / kLanes][p % kLanes];
+}
+
+std::vector<double> dtw_cpu(const DtwBatch& b) {
+  if (b.pairs < 0) throw std::invalid_argument("dtw: pairs must be >= 0");
+  std::vector<double> result(static_cast<size_t>(b.pairs), 0.0);
+  if (b.pairs == 0) return result;
+  if (b.length_a < 1 || b.length_b < 1)
+    throw std::invalid_argument("dtw: curve lengths must be at least 1 (got " +
+                                std::to_string(b.length_a) + " and " + std::to_string(b.length_b) + ")");
+  if (b.channels < 1) throw std::invalid_argument("dtw: channels must be at least 1");
+  const size_t want_a = static_cast<size_t>(b.pairs) * b.length_a * b.channels;
+  const size_t want_b = static_cast<size_t>(b.pairs) * b.length_b * b.channels;
+  if (b.a.size() != want_a || b.b.size() != want_b)
+    throw std::invalid_argument("dtw: expected " + std::to_string(want_a) + " values in a and " +
+                                std::to_string(want_b) + " in b, got " + std::to_string(b.a.size()) +
+                                " and " + std::to_string(b.b.size()));
+  const int tiles = (b.pairs + kDtwTile - 1) / kDtwTile;
+  const double cells = static_cast<double>(b.pairs) * b.length_a * b.length_b * b.channels;
+  const int workers = cells < 2e5 ? 1 : thread_count();
+  std::vector<std::vector<v8d>> bufs(static_cast<size_t>(std::max(1, workers)));
+  // Tasks are runs of consecutive tiles, so that each tile can prefetch its successor.
+  const int run = std::max(1, tiles / std::max(1, workers * 4));
+  const int runs = (tiles + run - 1) / run;
+  parallel_for(
+      runs,
+      [&](int64_t r, int w) {
+        const int t0 = static_cast<int>(r) * run, t1 = std::min(tiles, t0 + run);
+        for (int t = t0; t < t1; ++t) {
+          const int first = t * kDtwTile, next = t + 1 < t1 ? first + kDtwTile : -1;
+          switch (b.channels) {
+            case 1: dtw_tile<1>(b, first, next, result.data(), bufs[w]); break;
+            case 3: dtw_tile<3>(b, first, next, result.data(), bufs[w]); break;
+            default: dtw_tile<0>(b, first, next, result.data(), bufs[w]); break;
+          }
+        }
+      },
+      workers);
+  return result;
+}
+
+class CpuCompute final : public Compute {
+ public:
+  std::string name() const override {
+    return "cpu: Eigen, " + std::to_string(thread_count()) + " threads";
+  }
+  KMeansResult kmeans(const RowMatrix& points, const RowMatrix& init, int max_iterations) override {
+    return kmeans_cpu(points, init, max_iterations);
+  }
+  std::vector<RowMatrix> gradient_descent(const std::vector<GramProblem>& problems,
+                                          const GdParams& params) override {
+    return gd_cpu(problems, params);
+  }
+  std::vector<double> dtw(const DtwBatch& batch) override { return dtw_cpu(batch); }
+};
+
+}  // namespace
+
+std::unique_ptr<Compute> make_cpu_compute() { return std::make_unique<CpuCompute>(); }
+
+}  // namespace anyrig

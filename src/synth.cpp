@@ -1,0 +1,789 @@
+// Procedural humanoid rigs with a walk, the project's embedded default data. See docs/SYNTH.md.
+//
+// A clip is built in three steps: draw a rig (topology, proportions, names, channels, units),
+// draw a gait (stride, cadence, amplitudes, phase, heading), then evaluate the gait frame by
+// frame: every joint's local rotation is built as a matrix in the rig's rest frame (Y up,
+// facing +Z, left at +X) and decomposed into the joint's declared channel order. The root
+// height is set from the rig's own geometry so that the lowest point touches y = 0, and the
+// forward speed is the speed at which the supporting foot stays planted.
+#include "synth.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <system_error>
+
+#include "bvh.hpp"
+#include "error.hpp"
+#include "kinematics.hpp"
+
+namespace anyrig {
+
+void SynthParams::check() const {
+  if (rigs < 1) throw std::invalid_argument("synth: rigs must be at least 1 (got " + std::to_string(rigs) + ")");
+  if (!(seconds > 0.0) || !std::isfinite(seconds))
+    throw std::invalid_argument("synth: seconds must be a positive number (got " + std::to_string(seconds) + ")");
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+// ---------------------------------------------------------------------------------------------
+// Randomness: splitmix64 to seed, xoshiro256** to draw, and conversions written out here so
+// that the same seed gives the same numbers with every standard library.
+
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t mix(std::uint64_t seed, std::uint64_t index) {
+  std::uint64_t a = seed;
+  std::uint64_t h = splitmix64(a);
+  std::uint64_t b = h ^ (index * 0xD1B54A32D192ED03ull + 0x8CB92BA72F3D8DD7ull);
+  return splitmix64(b);
+}
+
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) {
+    std::uint64_t sm = seed;
+    for (auto& w : s_) w = splitmix64(sm);
+  }
+  std::uint64_t next() {
+    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
+  /// Uniform in [0, 1) with 53 random bits.
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  /// Approximately standard normal: the sum of four uniforms, rescaled (bounded by +-3.46).
+  double normal() {
+    double s = uniform() + uniform() + uniform() + uniform();
+    return (s - 2.0) * 1.7320508075688772;
+  }
+  /// mean + sd * normal, clamped to [lo, hi].
+  double normal(double mean, double sd, double lo, double hi) {
+    return std::clamp(mean + sd * normal(), lo, hi);
+  }
+  bool chance(double p) { return uniform() < p; }
+  /// Index drawn with the given (unnormalised) weights.
+  int pick(std::initializer_list<double> weights) {
+    double total = 0;
+    for (double w : weights) total += w;
+    double u = uniform() * total;
+    int i = 0;
+    for (double w : weights) {
+      if (u < w) return i;
+      u -= w;
+      ++i;
+    }
+    return i - 1;
+  }
+  int integer(int lo, int hi) {  // inclusive
+    return lo + static_cast<int>(uniform() * (hi - lo + 1));
+  }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t s_[4];
+};
+
+// ---------------------------------------------------------------------------------------------
+// Rig description.
+
+enum class Role { Root, HipJoint, UpLeg, Leg, Foot, Toe, Spine, Neck, Head, Clavicle, Arm, ForeArm, Hand, Finger };
+
+enum class Style { Cmu, Mixamo, Snake, Unreal };
+
+const char* const kFingerCmu[5] = {"Thumb", "Index", "Middle", "Ring", "Pinky"};
+const char* const kFingerLow[5] = {"thumb", "index", "middle", "ring", "pinky"};
+
+struct Part {
+  Role role = Role::Root;
+  int side = 0;    ///< +1 left, -1 right, 0 centre
+  int index = 0;   ///< spine/neck segment, finger number (0 = thumb)
+  int seg = 0;     ///< finger segment
+  int parent = -1;
+  Vec3 offset = Vec3::Zero();  ///< metres until scaled, then rig units
+  bool end = false;
+  Vec3 end_offset = Vec3::Zero();
+  std::string name;
+  std::vector<int> axes;
+  bool six = false;
+};
+
+std::string part_name(Style style, Role role, int side, int index, int seg) {
+  const bool left = side > 0;
+  const std::string LR = left ? "Left" : "Right";
+  const std::string lr = left ? "l" : "r";
+  auto num = [](int n, int width) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%0*d", width, n);
+    return std::string(buf);
+  };
+  switch (style) {
+    case Style::Cmu:
+    case Style::Mixamo: {
+      const std::string pre = style == Style::Mixamo ? "mixamorig:" : "";
+      switch (role) {
+        case Role::Root: return pre + "Hips";
+        case Role::HipJoint: return pre + (style == Style::Cmu ? std::string(left ? "LHipJoint" : "RHipJoint") : LR + "HipJoint");
+        case Role::UpLeg: return pre + LR + "UpLeg";
+        case Role::Leg: return pre + LR + "Leg";
+        case Role::Foot: return pre + LR + "Foot";
+        case Role::Toe: return pre + LR + "ToeBase";
+        case Role::Spine: return pre + "Spine" + (index == 0 ? "" : std::to_string(index));
+        case Role::Neck: return pre + "Neck" + (index == 0 ? "" : std::to_string(index));
+        case Role::Head: return pre + "Head";
+        case Role::Clavicle: return pre + LR + "Shoulder";
+        case Role::Arm: return pre + LR + "Arm";
+        case Role::ForeArm: return pre + LR + "ForeArm";
+        case Role::Hand: return pre + LR + "Hand";
+        case Role::Finger: return pre + LR + "Hand" + kFingerCmu[index] + std::to_string(seg + 1);
+      }
+      break;
+    }
+    case Style::Snake:
+      switch (role) {
+        case Role::Root: return "hips";
+        case Role::HipJoint: return lr + "_hip";
+        case Role::UpLeg: return lr + "_thigh";
+        case Role::Leg: return lr + "_shin";
+        case Role::Foot: return lr + "_foot";
+        case Role::Toe: return lr + "_toe";
+        case Role::Spine: return "spine_" + std::to_string(index + 1);
+        case Role::Neck: return "neck_" + std::to_string(index + 1);
+        case Role::Head: return "head";
+        case Role::Clavicle: return lr + "_clavicle";
+        case Role::Arm: return lr + "_upperarm";
+        case Role::ForeArm: return lr + "_forearm";
+        case Role::Hand: return lr + "_hand";
+        case Role::Finger: return lr + "_" + kFingerLow[index] + "_" + std::to_string(seg + 1);
+      }
+      break;
+    case Style::Unreal:
+      switch (role) {
+        case Role::Root: return "pelvis";
+        case Role::HipJoint: return "hip_" + lr;
+        case Role::UpLeg: return "thigh_" + lr;
+        case Role::Leg: return "calf_" + lr;
+        case Role::Foot: return "foot_" + lr;
+        case Role::Toe: return "ball_" + lr;
+        case Role::Spine: return "spine_" + num(index + 1, 2);
+        case Role::Neck: return "neck_" + num(index + 1, 2);
+        case Role::Head: return "head";
+        case Role::Clavicle: return "clavicle_" + lr;
+        case Role::Arm: return "upperarm_" + lr;
+        case Role::ForeArm: return "lowerarm_" + lr;
+        case Role::Hand: return "hand_" + lr;
+        case Role::Finger: return std::string(kFingerLow[index]) + "_" + num(seg + 1, 2) + "_" + lr;
+      }
+      break;
+  }
+  return "joint";
+}
+
+std::vector<int> order_axes(const char* order) {
+  std::vector<int> axes;
+  for (const char* c = order; *c; ++c) axes.push_back(*c - 'X');
+  return axes;
+}
+
+const char* const kOrders[6] = {"ZXY", "ZYX", "XYZ", "YXZ", "YZX", "XZY"};
+int draw_order(Rng& rng) { return rng.pick({0.26, 0.26, 0.2, 0.1, 0.09, 0.09}); }
+
+/// Rest-pose world positions of every joint and End Site (rest: every rotation identity).
+void rest_extent(const std::vector<Part>& parts, double& ymin, double& ymax) {
+  std::vector<Vec3> pos(parts.size());
+  ymin = std::numeric_limits<double>::infinity();
+  ymax = -ymin;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    pos[j] = parts[j].parent < 0 ? parts[j].offset : pos[parts[j].parent] + parts[j].offset;
+    ymin = std::min(ymin, pos[j].y());
+    ymax = std::max(ymax, pos[j].y());
+    if (parts[j].end) {
+      const Vec3 e = pos[j] + parts[j].end_offset;
+      ymin = std::min(ymin, e.y());
+      ymax = std::max(ymax, e.y());
+    }
+  }
+}
+
+/// Every drawn quantity of one clip.
+struct Design {
+  std::vector<Part> parts;
+  double units = 1.0;        // rig units per metre
+  double height_m = 1.7;
+  double leg_m = 0.9;        // hip joint centre to the ground at rest
+  double fps = 30.0;
+  Vec3 heel = Vec3::Zero();  // heel contact point from the ankle (rig units; not a joint)
+  double arm_pose_deg = 0;   // rest arm angle below horizontal (0: T-pose)
+  // gait
+  double stride_ratio = 1.4; // stride / leg length
+  double cadence = 1.0;      // cycles per second
+  double phase0 = 0;         // cycle phase at t = 0
+  bool left_first = true;
+  double heading_deg = 0;
+  Vec3 start = Vec3::Zero(); // start position on the ground (rig units)
+  double hip_amp = 20, hip_mean = 6;
+  double knee_stance = 15, knee_swing = 60, knee_base = 4;
+  double ankle_dorsi = 10, ankle_plantar = 16, ankle_load = 5;
+  double toe_ext = 28;
+  double toe_out = 6;
+  double pelvis_yaw = 4, pelvis_list = 4, pelvis_tilt = 2, pelvis_tilt_osc = 1.5;
+  double sway = 0.025;       // metres
+  double spine_counter = 1.2, spine_lean = 3;
+  double head_pitch = 0, head_nod = 1;
+  double arm_down = 80, arm_swing = 16, arm_mean = 3;
+  double elbow_base = 18, elbow_swing = 10;
+  double wrist = 8, finger_curl = 15;
+  double clav_elev = 1.5;
+};
+
+/// Builds a rig: parts in depth-first order, offsets in metres for a ~1.0 m reference body
+/// before scaling to the drawn height and units.
+void draw_rig(Rng& rng, Design& d) {
+  // Topology.
+  const double profile = rng.uniform();
+  const bool minimal = profile < 0.08, maximal = profile >= 0.08 && profile < 0.16;
+  bool hipjoint = rng.chance(0.3), toes = rng.chance(0.7), head = rng.chance(0.9), clav = rng.chance(0.7);
+  int spines = 1 + rng.pick({0.2, 0.3, 0.35, 0.15});
+  int necks = rng.pick({0.2, 0.6, 0.2});
+  const int fseg_pick = rng.pick({0.4, 0.3, 0.3});
+  int finger_segs = fseg_pick == 0 ? 0 : fseg_pick == 1 ? 1 : 3;
+  int fingers = rng.integer(1, 5);
+  if (minimal) {
+    hipjoint = toes = clav = false;
+    head = true;
+    spines = 1;
+    necks = 0;
+    finger_segs = 0;
+  } else if (maximal) {
+    hipjoint = toes = clav = head = true;
+    spines = 4;
+    necks = 2;
+    finger_segs = 3;
+    fingers = 5;
+  }
+  if (necks == 0) head = true;
+  const Style style = static_cast<Style>(rng.pick({0.3, 0.25, 0.25, 0.2}));
+  const bool legs_first = rng.chance(0.6);
+  const bool left_first_child = rng.chance(0.75);
+  const bool cmu_zero = rng.chance(0.35);  // zero-length hip joints / clavicles / first spine, as CMU
+
+  // Proportions (fractions of height before the final rescale).
+  const double legr = rng.normal(1.0, 0.04, 0.9, 1.1);
+  const double torsor = rng.normal(1.0, 0.04, 0.9, 1.1);
+  const double armr = rng.normal(1.0, 0.04, 0.9, 1.1);
+  const double hipw = 0.052 * rng.normal(1.0, 0.06, 0.85, 1.15);
+  const double shw = 0.13 * rng.normal(1.0, 0.05, 0.88, 1.12);
+  const double headr = rng.normal(1.0, 0.05, 0.88, 1.12);
+  const double footr = rng.normal(1.0, 0.05, 0.88, 1.12);
+  const double thigh = 0.245 * legr, shank = 0.246 * legr, ankle_h = 0.043 * footr;
+  const double hip_drop = 0.045;
+  const double foot_fwd = 0.115 * footr, toe_len = 0.04 * footr, toe_h = 0.008;
+  const double chest = 0.20 * torsor;  // root to top spine joint
+  const double neck_base = 0.065 * torsor, neck_len = 0.06, head_len = 0.11 * headr;
+  const double clav_up = 0.02, arm_up = 0.03;
+  const double upper = 0.186 * armr, fore = 0.146 * armr, palm = 0.055 * armr, finger = 0.05 * armr;
+  d.arm_pose_deg = rng.chance(0.4) ? rng.uniform(20, 45) : 0.0;
+  const double ca = std::cos(d.arm_pose_deg * kPi / 180), sa = std::sin(d.arm_pose_deg * kPi / 180);
+  auto asym = [&]() { return rng.normal(1.0, 0.006, 0.98, 1.02); };
+
+  // Channel orders.
+  const int rig_order = draw_order(rng);
+  const int root_order = rng.chance(0.3) ? draw_order(rng) : rig_order;
+  const int order_mode = rng.pick({0.65, 0.2, 0.15});  // one order / per joint / arms differ
+  const int arm_order = draw_order(rng);
+  const int six_mode = rng.pick({0.6, 0.2, 0.2});      // none / every joint / some joints
+  const double six_p = rng.uniform(0.1, 0.4);
+
+  auto add = [&](Role role, int side, int index, int seg, int parent, Vec3 off) {
+    Part p;
+    p.role = role;
+    p.side = side;
+    p.index = index;
+    p.seg = seg;
+    p.parent = parent;
+    p.offset = off;
+    p.name = part_name(style, role, side, index, seg);
+    int order = rig_order;
+    if (role == Role::Root) order = root_order;
+    else if (order_mode == 1) order = draw_order(rng);
+    else if (order_mode == 2 && (role == Role::Clavicle || role == Role::Arm || role == Role::ForeArm || role == Role::Hand || role == Role::Finger)) order = arm_order;
+    p.axes = order_axes(kOrders[order]);
+    if (role != Role::Root) p.six = six_mode == 1 || (six_mode == 2 && rng.chance(six_p));
+    d.parts.push_back(p);
+    return static_cast<int>(d.parts.size()) - 1;
+  };
+  auto leaf = [&](int j, Vec3 end) {
+    d.parts[j].end = true;
+    d.parts[j].end_offset = end;
+  };
+
+  add(Role::Root, 0, 0, 0, -1, Vec3::Zero());
+  auto leg = [&](int s) {
+    const double k = asym();
+    Vec3 hip(s * hipw, -hip_drop, 0.01);
+    int parent = 0;
+    if (hipjoint) {
+      const Vec3 first = cmu_zero ? Vec3::Zero() : Vec3(hip * 0.5);
+      parent = add(Role::HipJoint, s, 0, 0, parent, first);
+      hip -= first;
+    }
+    int j = add(Role::UpLeg, s, 0, 0, parent, hip);
+    j = add(Role::Leg, s, 0, 0, j, Vec3(0, -thigh * k, 0.004));
+    j = add(Role::Foot, s, 0, 0, j, Vec3(0, -shank * k, -0.01));
+    if (toes) {
+      j = add(Role::Toe, s, 0, 0, j, Vec3(0, -(ankle_h - toe_h), foot_fwd));
+      leaf(j, Vec3(0, 0, toe_len));
+    } else {
+      leaf(j, Vec3(0, -ankle_h, foot_fwd + toe_len));
+    }
+  };
+  auto arm = [&](int s, int top) {
+    const double k = asym();
+    Vec3 shoulder(s * shw, neck_base - arm_up, -0.01);  // from the top spine joint
+    int parent = top;
+    if (clav) {
+      const Vec3 first = cmu_zero ? Vec3::Zero() : Vec3(s * 0.02, clav_up, 0.0);
+      parent = add(Role::Clavicle, s, 0, 0, parent, first);
+      shoulder -= first;
+    }
+    const Vec3 dir(s * ca, -sa, 0);
+    int j = add(Role::Arm, s, 0, 0, parent, shoulder);
+    j = add(Role::ForeArm, s, 0, 0, j, dir * upper * k);
+    const int hand = add(Role::Hand, s, 0, 0, j, dir * fore * k);
+    if (finger_segs == 0) {
+      leaf(hand, dir * (palm + finger));
+      return;
+    }
+    static const int sets[6][5] = {{0}, {1}, {0, 1}, {0, 1, 2}, {0, 1, 2, 3}, {0, 1, 2, 3, 4}};
+    const Vec3 across(0, 0, 1);  // fingers spread front (thumb, index) to back (pinky)
+    for (int f = 0; f < fingers; ++f) {
+      const int which = sets[fingers][f];
+      Vec3 base, fdir;
+      double len;
+      if (which == 0) {  // thumb: nearer the wrist, pointing forward and along the arm
+        base = dir * (palm * 0.3) + across * 0.02;
+        fdir = (dir + across).normalized();
+        len = finger * 0.9;
+      } else {
+        base = dir * palm + across * (0.012 * (2.5 - which));
+        fdir = dir;
+        len = finger * (which == 2 ? 1.05 : which == 4 ? 0.8 : 1.0);
+      }
+      int p = add(Role::Finger, s, which, 0, hand, base);
+      if (finger_segs == 1) {
+        leaf(p, fdir * len);
+      } else {
+        p = add(Role::Finger, s, which, 1, p, fdir * len * 0.45);
+        p = add(Role::Finger, s, which, 2, p, fdir * len * 0.3);
+        leaf(p, fdir * len * 0.25);
+      }
+    }
+  };
+  auto upper_body = [&]() {
+    int j = 0;
+    for (int k = 0; k < spines; ++k) {
+      Vec3 off(0, chest / spines, k == 0 ? -0.01 : 0.004);
+      if (k == 0 && cmu_zero && spines > 1) off = Vec3::Zero();
+      if (cmu_zero && spines > 1 && k > 0) off = Vec3(0, chest / (spines - 1), 0.004);
+      j = add(Role::Spine, 0, k, 0, j, off);
+    }
+    const int top = j;
+    // neck and head
+    int n = top;
+    for (int k = 0; k < necks; ++k) n = add(Role::Neck, 0, k, 0, n, Vec3(0, k == 0 ? neck_base : neck_len / necks, 0.005));
+    const double to_head = necks == 0 ? neck_base + neck_len : necks == 1 ? neck_len : neck_len / necks;
+    if (head) {
+      n = add(Role::Head, 0, 0, 0, n, Vec3(0, to_head, 0.01));
+      leaf(n, Vec3(0, head_len, 0.0));
+    } else {
+      leaf(n, Vec3(0, to_head + head_len, 0.01));
+    }
+    if (left_first_child) {
+      arm(+1, top);
+      arm(-1, top);
+    } else {
+      arm(-1, top);
+      arm(+1, top);
+    }
+  };
+  auto legs = [&]() {
+    if (left_first_child) {
+      leg(+1);
+      leg(-1);
+    } else {
+      leg(-1);
+      leg(+1);
+    }
+  };
+  if (legs_first) {
+    legs();
+    upper_body();
+  } else {
+    upper_body();
+    legs();
+  }
+
+  // Scale to the drawn height and units.
+  d.height_m = rng.uniform(1.4, 2.0);
+  const int unit = rng.pick({0.4, 0.2, 0.15, 0.25});
+  d.units = unit == 0 ? 100.0 : unit == 1 ? 1.0 : unit == 2 ? 1.0 / 0.0254 : 1.0 / 0.0564;
+  double ymin, ymax;
+  rest_extent(d.parts, ymin, ymax);
+  const double to_m = d.height_m / (ymax - ymin);
+  const double scale = to_m * d.units;
+  for (auto& p : d.parts) {
+    p.offset *= scale;
+    p.end_offset *= scale;
+  }
+  d.heel = Vec3(0, -ankle_h, -0.045 * footr) * scale;
+  d.leg_m = (thigh + shank + ankle_h) * to_m;
+  d.fps = std::array<double, 3>{30.0, 60.0, 120.0}[rng.pick({0.35, 0.35, 0.3})];
+}
+
+/// Gait parameters, drawn after the rig (they depend on its leg length).
+void draw_gait(Rng& rng, Design& d) {
+  d.stride_ratio = rng.uniform(1.2, 1.65);
+  const double stride_m = d.stride_ratio * d.leg_m;
+  // Froude-like cadence: longer legs swing slower.
+  d.cadence = rng.uniform(0.24, 0.29) * std::sqrt(9.81 / d.leg_m);
+  d.phase0 = rng.uniform();
+  d.left_first = rng.chance(0.5);
+  d.heading_deg = rng.uniform(-180.0, 180.0);
+  d.start = Vec3(rng.uniform(-2, 2), 0, rng.uniform(-2, 2)) * d.units;
+  // Hip: the feet sweep about one step (half a stride) under the hip in each stance.
+  const double s = std::clamp(stride_m / (4.0 * d.leg_m), 0.1, 0.6);
+  d.hip_amp = std::asin(s) * 180 / kPi * rng.normal(1.0, 0.03, 0.92, 1.08);
+  d.hip_mean = rng.uniform(4, 8);
+  const double vigour = (d.stride_ratio - 1.2) / 0.45;  // 0 slow .. 1 brisk
+  d.knee_stance = rng.uniform(10, 18) + 4 * vigour;
+  d.knee_swing = rng.uniform(52, 60) + 6 * vigour;
+  d.knee_base = rng.uniform(2, 6);
+  d.ankle_dorsi = rng.uniform(7, 12);
+  d.ankle_plantar = rng.uniform(12, 20) + 4 * vigour;
+  d.ankle_load = rng.uniform(3, 7);
+  d.toe_ext = rng.uniform(20, 35);
+  d.toe_out = rng.uniform(2, 10);
+  d.pelvis_yaw = rng.uniform(3, 6) + 2 * vigour;
+  d.pelvis_list = rng.uniform(2.5, 5.5);
+  d.pelvis_tilt = rng.uniform(0, 4);
+  d.pelvis_tilt_osc = rng.uniform(0.8, 2.0);
+  d.sway = rng.uniform(0.015, 0.035) * d.height_m / 1.75;
+  d.spine_counter = rng.uniform(0.8, 1.5);
+  d.spine_lean = rng.uniform(1, 5);
+  d.head_pitch = rng.uniform(-3, 5);
+  d.head_nod = rng.uniform(0.5, 1.5);
+  d.arm_down = 90.0 - d.arm_pose_deg - rng.uniform(6, 12);
+  d.arm_swing = d.hip_amp * rng.uniform(0.55, 1.0);
+  d.arm_mean = rng.uniform(0, 5);
+  d.elbow_base = rng.uniform(12, 25);
+  d.elbow_swing = rng.uniform(5, 15);
+  d.wrist = rng.uniform(3, 12);
+  d.finger_curl = rng.uniform(8, 25);
+  d.clav_elev = rng.uniform(0.5, 2.5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The gait, as joint angles over the cycle phase.
+
+/// Periodic bump centred at c with widths w_rise before and w_fall after (phase units).
+double bump(double p, double c, double w_rise, double w_fall) {
+  double x = p - c;
+  x -= std::floor(x + 0.5);  // wrapped to [-0.5, 0.5)
+  const double w = x < 0 ? w_rise : w_fall;
+  return std::exp(-0.5 * (x / w) * (x / w));
+}
+double bump(double p, double c, double w) { return bump(p, c, w, w); }
+
+Mat3 rx(double deg) { return axis_rotation(0, deg); }
+Mat3 ry(double deg) { return axis_rotation(1, deg); }
+Mat3 rz(double deg) { return axis_rotation(2, deg); }
+Mat3 about(const Vec3& axis, double deg) {
+  return Eigen::AngleAxisd(deg * kPi / 180.0, axis.normalized()).toRotationMatrix();
+}
+Mat3 partial(const Mat3& r, double t) {
+  return Quat::Identity().slerp(t, Quat(r)).normalized().toRotationMatrix();
+}
+
+struct PoseOut {
+  std::vector<Mat3> local;   // local rotation of each joint
+  std::vector<Vec3> points;  // world positions of joints, End Sites and heels (root at the origin)
+};
+
+/// Local rotations of every joint at cycle phase p (0: left heel strike) and the world points
+/// with the root translation at the origin.
+void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
+  const auto& parts = d.parts;
+  const std::size_t n = parts.size();
+  out.local.assign(n, Mat3::Identity());
+  std::vector<Mat3> world(n);
+  std::vector<Vec3> pos(n);
+  out.points.clear();
+  const double w = kTwoPi;
+  // Pelvis.
+  const double hipc = std::cos(w * (p + 0.05));              // +1: left hip most flexed
+  const double pyaw = -d.pelvis_yaw * hipc;                  // left side forward with left leg
+  const double plist = d.pelvis_list * std::sin(w * (p - 0.05));  // raise left in left stance
+  const double ptilt = d.pelvis_tilt + d.pelvis_tilt_osc * std::cos(2 * w * p);
+  const Mat3 target_head = ry(heading_deg) * rx(d.head_pitch + d.head_nod * std::cos(2 * w * (p - 0.1)));
+  const Vec3 arm_dir_l(std::cos(d.arm_pose_deg * kPi / 180), -std::sin(d.arm_pose_deg * kPi / 180), 0);
+
+  // How many steadying joints (necks + head) there are, for sharing the head correction.
+  int steady_total = 0;
+  for (const auto& q : parts) steady_total += q.role == Role::Neck || q.role == Role::Head;
+  int steady_seen = 0;
+  int spines = 0;
+  for (const auto& q : parts) spines += q.role == Role::Spine;
+
+  for (std::size_t j = 0; j < n; ++j) {
+    const Part& q = parts[j];
+    const int s = q.side;
+    const double leg_p = s > 0 ? p : p + 0.5;  // leg phase: 0 = this side's heel strike
+    const double lc = std::cos(w * (leg_p + 0.05));
+    Mat3 R = Mat3::Identity();
+    switch (q.role) {
+      case Role::Root: R = ry(heading_deg + pyaw) * rx(ptilt) * rz(plist); break;
+      case Role::HipJoint: break;
+      case Role::UpLeg: {
+        const double flex = d.hip_mean + d.hip_amp * lc;
+        const double abd = -0.8 * plist + s * 2.0 * bump(leg_p, 0.72, 0.12);
+        const double rot = -0.6 * pyaw + s * d.toe_out;
+        R = rz(abd) * rx(-flex) * ry(rot);
+        break;
+      }
+      case Role::Leg: {
+        const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.15, 0.07) +
+                         d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
+        R = rx(k);
+        break;
+      }
+      case Role::Foot: {
+        const double dorsi = -d.ankle_load * bump(leg_p, 0.06, 0.04) + d.ankle_dorsi * bump(leg_p, 0.43, 0.12, 0.07) -
+                             d.ankle_plantar * bump(leg_p, 0.63, 0.05, 0.07) + 2.0 * bump(leg_p, 0.88, 0.08);
+        R = rx(-dorsi);
+        break;
+      }
+      case Role::Toe: R = rx(-d.toe_ext * bump(leg_p, 0.56, 0.07, 0.04)); break;
+      case Role::Spine: {
+        const double k = 1.0 / spines;
+        R = ry(-pyaw * d.spine_counter * k) * rz(-0.7 * plist * k) * rx((d.spine_lean + 0.6 * std::cos(2 * w * p)) * k);
+        break;
+      }
+      case Role::Neck:
+      case Role::Head: {
+        const Mat3 corr = world[q.parent].transpose() * target_head;
+        R = partial(corr, 1.0 / (steady_total - steady_seen));
+        ++steady_seen;
+        break;
+      }
+      case Role::Clavicle: R = rz(s * d.clav_elev * (0.5 + 0.5 * std::cos(2 * w * p))) * ry(s * 1.5 * lc); break;
+      case Role::Arm: {
+        const double swing = d.arm_mean - d.arm_swing * lc;  // forward when the other leg is
+        R = rx(-swing) * rz(-s * d.arm_down);
+        break;
+      }
+      case Role::ForeArm: {
+        const Vec3 dir(s * arm_dir_l.x(), arm_dir_l.y(), 0);
+        const double e = d.elbow_base + d.elbow_swing * 0.5 * (1.0 - lc);
+        R = about(dir.cross(Vec3::UnitZ()), e);
+        break;
+      }
+      case Role::Hand:
+      case Role::Finger: {
+        const Vec3 dir(s * arm_dir_l.x(), arm_dir_l.y(), 0);
+        Vec3 palm = -Vec3::UnitY() - dir * dir.dot(-Vec3::UnitY());
+        const Vec3 axis = dir.cross(palm.normalized());
+        double a = q.role == Role::Hand ? d.wrist : d.finger_curl * (1.0 + 0.3 * q.seg);
+        if (q.role == Role::Finger && q.index == 0) a *= 0.4;
+        a += 2.0 * std::cos(w * leg_p);
+        R = about(axis, a);
+        break;
+      }
+    }
+    out.local[j] = R;
+    if (q.parent < 0) {
+      world[j] = R;
+      pos[j] = Vec3::Zero();
+    } else {
+      world[j] = world[q.parent] * R;
+      pos[j] = pos[q.parent] + world[q.parent] * q.offset;
+    }
+    out.points.push_back(pos[j]);
+    if (q.end) out.points.push_back(pos[j] + world[j] * q.end_offset);
+    // The heel touches the ground at heel strike; BVH rigs have no joint there.
+    if (q.role == Role::Foot) out.points.push_back(pos[j] + world[j] * d.heel);
+  }
+}
+
+int lowest(const std::vector<Vec3>& pts) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(pts.size()); ++i)
+    if (pts[i].y() < pts[best].y()) best = i;
+  return best;
+}
+
+/// Forward speed (rig units/s) at which the supporting point (the lowest) stays planted on
+/// average over one cycle: the mean backward speed of that point relative to the root.
+double planted_speed(const Design& d) {
+  const int N = 400;
+  const double dt = 1.0 / (N * d.cadence);
+  PoseOut a, b;
+  gait_pose(d, 0.0, 0.0, a);
+  double sum = 0;
+  int count = 0;
+  for (int i = 1; i <= N; ++i) {
+    gait_pose(d, static_cast<double>(i) / N, 0.0, b);
+    const int la = lowest(a.points), lb = lowest(b.points);
+    if (la == lb) {
+      sum += -(b.points[lb].z() - a.points[la].z()) / dt;
+      ++count;
+    }
+    std::swap(a, b);
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
+double quantise(double v) {
+  const double r = std::round(v * 1e6) / 1e6;
+  return r == 0.0 ? 0.0 : r;  // no "-0"
+}
+
+}  // namespace
+
+SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
+  if (index < 0) throw std::invalid_argument("synth: clip index must be >= 0");
+  SynthParams check_only;
+  check_only.seconds = seconds;
+  check_only.check();
+
+  Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
+  Design d;
+  draw_rig(rng, d);
+  draw_gait(rng, d);
+
+  SynthClip clip;
+  char name[64];
+  std::snprintf(name, sizeof name, "synth_s%llu_%03d", static_cast<unsigned long long>(seed), index);
+  clip.name = name;
+  clip.bvh.source = clip.name;
+
+  // Hierarchy.
+  Skeleton& sk = clip.bvh.skeleton;
+  int channel = 0;
+  for (const Part& q : d.parts) {
+    Joint jt;
+    jt.name = q.name;
+    jt.parent = q.parent;
+    for (int c = 0; c < 3; ++c) jt.offset[c] = quantise(q.offset[c]);
+    if (q.parent < 0 || q.six)
+      jt.channels = {ChannelType::Xposition, ChannelType::Yposition, ChannelType::Zposition};
+    for (int a : q.axes) jt.channels.push_back(static_cast<ChannelType>(3 + a));
+    jt.first_channel = channel;
+    channel += static_cast<int>(jt.channels.size());
+    jt.has_end_site = q.end;
+    if (q.end)
+      for (int c = 0; c < 3; ++c) jt.end_site[c] = quantise(q.end_offset[c]);
+    sk.joints.push_back(jt);
+    if (q.parent >= 0) sk.joints[q.parent].children.push_back(static_cast<int>(sk.joints.size()) - 1);
+  }
+  // The walk uses the quantised offsets, so the ground contact matches what is written.
+  for (std::size_t j = 0; j < d.parts.size(); ++j) {
+    d.parts[j].offset = sk.joints[j].offset;
+    d.parts[j].end_offset = sk.joints[j].end_site;
+  }
+
+  // Motion.
+  const double speed = [&] {
+    const double nominal = d.stride_ratio * d.leg_m * d.cadence * d.units;
+    const double planted = planted_speed(d);
+    return std::isfinite(planted) ? std::clamp(planted, 0.6 * nominal, 1.5 * nominal) : nominal;
+  }();
+  Motion& m = clip.bvh.motion;
+  m.frame_time = 1.0 / d.fps;
+  m.frames = std::max(1, static_cast<int>(std::lround(seconds * d.fps)));
+  m.channels = channel;
+  m.values.assign(static_cast<std::size_t>(m.frames) * channel, 0.0);
+  const double h = d.heading_deg * kPi / 180;
+  const Vec3 fwd(std::sin(h), 0, std::cos(h)), left(std::cos(h), 0, -std::sin(h));
+  std::vector<double> prev(d.parts.size() * 3, 0.0);
+  PoseOut pose;
+  for (int f = 0; f < m.frames; ++f) {
+    const double t = f * m.frame_time;
+    const double cyc = d.phase0 + d.cadence * t;
+    const double p = d.left_first ? cyc : cyc + 0.5;
+    gait_pose(d, p - std::floor(p), d.heading_deg, pose);
+    const double ground = pose.points[lowest(pose.points)].y();
+    const double sway = d.sway * d.units * std::sin(kTwoPi * (p - 0.05));
+    Vec3 root = d.start + fwd * (speed * t) + left * sway;
+    root.y() = -ground;
+    double* row = m.frame(f);
+    for (std::size_t j = 0; j < d.parts.size(); ++j) {
+      const Joint& jt = sk.joints[j];
+      double* out = row + jt.first_channel;
+      if (j == 0) {
+        for (int c = 0; c < 3; ++c) *out++ = quantise(root[c]);
+      } else if (d.parts[j].six) {
+        for (int c = 0; c < 3; ++c) *out++ = jt.offset[c];
+      }
+      double ang[3];
+      matrix_to_euler(pose.local[j], d.parts[j].axes, ang, f > 0 ? &prev[3 * j] : nullptr);
+      for (int c = 0; c < 3; ++c) {
+        prev[3 * j + c] = ang[c];
+        out[c] = quantise(ang[c]);
+      }
+    }
+  }
+
+  clip.info.units_per_metre = d.units;
+  clip.info.height_m = d.height_m;
+  clip.info.leg_m = d.leg_m;
+  clip.info.heading_deg = d.heading_deg;
+  clip.info.speed_mps = speed / d.units;
+  clip.info.cadence_hz = d.cadence;
+  clip.info.stride_m = clip.info.speed_mps / d.cadence;
+  return clip;
+}
+
+std::vector<SynthClip> synth_clips(const SynthParams& params) {
+  params.check();
+  std::vector<SynthClip> clips;
+  clips.reserve(static_cast<std::size_t>(params.rigs));
+  for (int i = 0; i < params.rigs; ++i) clips.push_back(synth_clip(params.seed, i, params.seconds));
+  return clips;
+}
+
+std::vector<std::filesystem::path> write_synth(const std::filesystem::path& dir, const SynthParams& params) {
+  params.check();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError(dir.string(), 0, "cannot create folder: " + (ec ? ec.message() : std::string("not a folder")));
+  std::vector<std::filesystem::path> paths;
+  for (int i = 0; i < params.rigs; ++i) {
+    const SynthClip clip = synth_clip(params.seed, i, params.seconds);
+    const auto path = dir / (clip.name + ".bvh");
+    write_bvh(path, clip.bvh.skeleton, clip.bvh.motion);
+    paths.push_back(path);
+  }
+  return paths;
+}
+
+}  // namespace anyrig

@@ -1,0 +1,482 @@
+// The Eigen/CPU backend of anyrig::Compute against plain reference implementations.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "compute.hpp"
+
+namespace anyrig {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// References
+
+/// Brute-force DTW of one pair: memoised recursion on D(i, j), 1-based, straight from the
+/// definition (D(0,0) = 0, D(i,0) = D(0,j) = inf).
+double dtw_reference(const double* a, int la, const double* b, int lb, int ch) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> memo(static_cast<size_t>(la + 1) * (lb + 1), std::nan(""));
+  std::function<double(int, int)> D = [&](int i, int j) -> double {
+    if (i == 0 && j == 0) return 0.0;
+    if (i == 0 || j == 0) return inf;
+    double& m = memo[static_cast<size_t>(i) * (lb + 1) + j];
+    if (!std::isnan(m)) return m;
+    double s = 0.0;
+    for (int c = 0; c < ch; ++c) {
+      const double t = a[(i - 1) * ch + c] - b[(j - 1) * ch + c];
+      s += t * t;
+    }
+    m = std::sqrt(s) + std::min({D(i - 1, j), D(i, j - 1), D(i - 1, j - 1)});
+    return m;
+  };
+  return D(la, lb);
+}
+
+DtwBatch random_batch(int pairs, int la, int lb, int ch, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  DtwBatch b;
+  b.pairs = pairs;
+  b.length_a = la;
+  b.length_b = lb;
+  b.channels = ch;
+  b.a.resize(static_cast<size_t>(pairs) * la * ch);
+  b.b.resize(static_cast<size_t>(pairs) * lb * ch);
+  for (auto& v : b.a) v = u(rng);
+  for (auto& v : b.b) v = u(rng);
+  return b;
+}
+
+/// Plain Lloyd with the backend's documented semantics (see compute_cpu.cpp / docs/COMPUTE.md):
+/// assign; then per iteration: update, re-assign, stop when no label changed.
+KMeansResult kmeans_reference(const RowMatrix& x, const RowMatrix& init, int max_iterations) {
+  const auto n = x.rows(), k = init.rows(), d = x.cols();
+  KMeansResult r;
+  r.centroids = init;
+  r.labels.assign(n, -1);
+  auto assign = [&] {
+    bool changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      int best = 0;
+      double bd = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < k; ++j) {
+        double s = 0.0;
+        for (Eigen::Index c = 0; c < d; ++c) {
+          const double t = x(i, c) - r.centroids(j, c);
+          s += t * t;
+        }
+        if (s < bd) {
+          bd = s;
+          best = static_cast<int>(j);
+        }
+      }
+      if (r.labels[i] != best) changed = true;
+      r.labels[i] = best;
+    }
+    return changed;
+  };
+  assign();
+  for (int it = 1; it <= max_iterations; ++it) {
+    RowMatrix sum = RowMatrix::Zero(k, d);
+    std::vector<int> count(k, 0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      sum.row(r.labels[i]) += x.row(i);
+      ++count[r.labels[i]];
+    }
+    for (Eigen::Index j = 0; j < k; ++j)
+      if (count[j] > 0) r.centroids.row(j) = sum.row(j) / count[j];
+    r.iterations = it;
+    if (!assign()) {
+      r.converged = true;
+      break;
+    }
+  }
+  return r;
+}
+
+/// Naive gradient descent, exactly the documented update.
+RowMatrix gd_reference(const GramProblem& p, double alpha, int iterations) {
+  RowMatrix theta = RowMatrix::Zero(p.B.rows(), p.B.cols());
+  for (int it = 0; it < iterations; ++it) {
+    RowMatrix grad = p.G * theta - p.B;
+    theta = theta - alpha * grad;
+  }
+  return theta;
+}
+
+/// A random well-conditioned Gram problem: G = X^T X / m with m >> n, B = X^T Y / m.
+GramProblem random_problem(int n, int targets, std::mt19937& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int m = 4 * n + 20;
+  RowMatrix X(m, n), Y(m, targets);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) X(i, j) = g(rng);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < targets; ++j) Y(i, j) = g(rng);
+  GramProblem p;
+  p.G = X.transpose() * X / m;
+  p.B = X.transpose() * Y / m;
+  return p;
+}
+
+double rel_err(const RowMatrix& a, const RowMatrix& b) {
+  const double scale = std::max(b.norm(), 1e-300);
+  return (a - b).norm() / scale;
+}
+
+// ---------------------------------------------------------------------------------------------
+// DTW
+
+TEST(CpuDtw, MatchesBruteForceRecursion) {
+  auto cpu = make_cpu_compute();
+  struct Shape {
+    int la, lb, ch;
+  };
+  const Shape shapes[] = {{1, 1, 3}, {1, 7, 3}, {6, 1, 3}, {5, 5, 3}, {9, 4, 3},
+                          {4, 13, 3}, {17, 17, 1}, {8, 11, 2}, {12, 10, 5}, {30, 25, 3}};
+  unsigned seed = 1;
+  for (const auto& s : shapes) {
+    const int pairs = 21;  // not a multiple of the lane width
+    DtwBatch b = random_batch(pairs, s.la, s.lb, s.ch, seed++);
+    const auto got = cpu->dtw(b);
+    ASSERT_EQ(got.size(), static_cast<size_t>(pairs));
+    for (int p = 0; p < pairs; ++p) {
+      const double want = dtw_reference(b.a.data() + static_cast<size_t>(p) * s.la * s.ch, s.la,
+                                        b.b.data() + static_cast<size_t>(p) * s.lb * s.ch, s.lb, s.ch);
+      EXPECT_NEAR(got[p], want, 1e-9 * std::abs(want))
+          << "la=" << s.la << " lb=" << s.lb << " ch=" << s.ch << " pair " << p;
+    }
+  }
+}
+
+TEST(CpuDtw, LengthOneIsTheFrameDistance) {
+  auto cpu = make_cpu_compute();
+  DtwBatch b;
+  b.pairs = 1;
+  b.length_a = 1;
+  b.length_b = 1;
+  b.channels = 3;
+  b.a = {1.0, 2.0, 3.0};
+  b.b = {4.0, 6.0, 3.0};
+  EXPECT_DOUBLE_EQ(cpu->dtw(b)[0], 5.0);
+}
+
+TEST(CpuDtw, ZeroOnIdenticalCurves) {
+  auto cpu = make_cpu_compute();
+  DtwBatch b = random_batch(19, 40, 40, 3, 7);
+  b.b = b.a;
+  for (double v : cpu->dtw(b)) EXPECT_EQ(v, 0.0);
+}
+
+TEST(CpuDtw, Symmetric) {
+  auto cpu = make_cpu_compute();
+  DtwBatch ab = random_batch(37, 23, 31, 3, 11);
+  DtwBatch ba = ab;
+  std::swap(ba.a, ba.b);
+  std::swap(ba.length_a, ba.length_b);
+  const auto x = cpu->dtw(ab), y = cpu->dtw(ba);
+  for (int p = 0; p < ab.pairs; ++p) EXPECT_NEAR(x[p], y[p], 1e-12 * x[p]);
+}
+
+TEST(CpuDtw, SmallForATimeShiftedPeriodicCurve) {
+  auto cpu = make_cpu_compute();
+  const int T = 120, pairs = 2;
+  DtwBatch b;
+  b.pairs = pairs;
+  b.length_a = T;
+  b.length_b = T;
+  b.channels = 3;
+  b.a.resize(pairs * T * 3);
+  b.b.resize(pairs * T * 3);
+  const double w = 2.0 * M_PI / 40.0;  // period 40 frames
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < T; ++i)
+    for (int c = 0; c < 3; ++c) {
+      b.a[i * 3 + c] = std::sin(w * i + c);
+      b.b[i * 3 + c] = std::sin(w * (i + 5) + c);  // pair 0: shifted by 5 frames
+      b.a[(T + i) * 3 + c] = std::sin(w * i + c);
+      b.b[(T + i) * 3 + c] = u(rng);  // pair 1: noise of a similar amplitude
+    }
+  const auto d = cpu->dtw(b);
+  EXPECT_GT(d[1], 0.0);
+  EXPECT_LT(d[0], 0.1 * d[1]) << "shifted " << d[0] << " random " << d[1];
+}
+
+TEST(CpuDtw, BatchedEqualsSinglePairs) {
+  auto cpu = make_cpu_compute();
+  for (int pairs : {1, 7, 15, 17, 33, 100}) {
+    DtwBatch b = random_batch(pairs, 26, 19, 3, 100 + pairs);
+    const auto all = cpu->dtw(b);
+    ASSERT_EQ(all.size(), static_cast<size_t>(pairs));
+    for (int p = 0; p < pairs; ++p) {
+      DtwBatch one;
+      one.pairs = 1;
+      one.length_a = b.length_a;
+      one.length_b = b.length_b;
+      one.channels = 3;
+      one.a.assign(b.a.begin() + p * 26 * 3, b.a.begin() + (p + 1) * 26 * 3);
+      one.b.assign(b.b.begin() + p * 19 * 3, b.b.begin() + (p + 1) * 19 * 3);
+      EXPECT_EQ(cpu->dtw(one)[0], all[p]) << "pairs " << pairs << " pair " << p;
+    }
+  }
+}
+
+TEST(CpuDtw, LargeBatchUsesThreadsAndStillMatches) {
+  auto cpu = make_cpu_compute();
+  DtwBatch b = random_batch(203, 60, 50, 3, 99);
+  const auto got = cpu->dtw(b);
+  for (int p = 0; p < b.pairs; p += 17) {
+    const double want =
+        dtw_reference(b.a.data() + p * 60 * 3, 60, b.b.data() + p * 50 * 3, 50, 3);
+    EXPECT_NEAR(got[p], want, 1e-9 * want);
+  }
+}
+
+TEST(CpuDtw, ZeroPairsAndBadShapes) {
+  auto cpu = make_cpu_compute();
+  DtwBatch empty;
+  EXPECT_TRUE(cpu->dtw(empty).empty());
+  DtwBatch b = random_batch(3, 5, 5, 3, 1);
+  b.a.pop_back();
+  EXPECT_THROW(cpu->dtw(b), std::invalid_argument);
+  DtwBatch z = random_batch(3, 5, 5, 3, 1);
+  z.length_a = 0;
+  EXPECT_THROW(cpu->dtw(z), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// k-means
+
+RowMatrix rows(std::initializer_list<std::initializer_list<double>> v) {
+  RowMatrix m(v.size(), v.begin()->size());
+  int i = 0;
+  for (const auto& r : v) {
+    int j = 0;
+    for (double x : r) m(i, j++) = x;
+    ++i;
+  }
+  return m;
+}
+
+TEST(CpuKMeans, HandMadeTwoDimensionalCase) {
+  auto cpu = make_cpu_compute();
+  // Two blobs around (0,0) and (10,10); initial centroids at (1,1) and (9,8).
+  const RowMatrix pts = rows({{0, 0}, {1, 0}, {0, 1}, {10, 10}, {11, 10}, {10, 11}, {2, 2}});
+  const RowMatrix init = rows({{1, 1}, {9, 8}});
+  const auto r = cpu->kmeans(pts, init, 100);
+  EXPECT_EQ(r.labels, (std::vector<int>{0, 0, 0, 1, 1, 1, 0}));
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 1);  // the first update already gives the final means
+  EXPECT_NEAR(r.centroids(0, 0), 0.75, 1e-15);
+  EXPECT_NEAR(r.centroids(0, 1), 0.75, 1e-15);
+  EXPECT_NEAR(r.centroids(1, 0), 31.0 / 3.0, 1e-14);
+  EXPECT_NEAR(r.centroids(1, 1), 31.0 / 3.0, 1e-14);
+}
+
+TEST(CpuKMeans, LabelsMoveUntilConverged) {
+  auto cpu = make_cpu_compute();
+  // 1-D: labels change over three updates before they settle.
+  const RowMatrix pts = rows({{0}, {1}, {5}, {6}, {7}});
+  const RowMatrix init = rows({{0}, {12}});
+  const auto first = cpu->kmeans(pts, init, 0);
+  EXPECT_EQ(first.labels, (std::vector<int>{0, 0, 0, 0, 1}));  // 6 ties: lowest index
+  const auto r = cpu->kmeans(pts, init, 50);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 3);  // means (3,7), (2,6.5), (0.5,6)
+  EXPECT_EQ(r.labels, (std::vector<int>{0, 0, 1, 1, 1}));
+  EXPECT_DOUBLE_EQ(r.centroids(0, 0), 0.5);
+  EXPECT_DOUBLE_EQ(r.centroids(1, 0), 6.0);
+  const auto two = cpu->kmeans(pts, init, 2);
+  EXPECT_FALSE(two.converged);
+  EXPECT_EQ(two.iterations, 2);
+  EXPECT_DOUBLE_EQ(two.centroids(0, 0), 2.0);
+  EXPECT_DOUBLE_EQ(two.centroids(1, 0), 6.5);
+  // A second run from the result does exactly one iteration and changes nothing.
+  const auto again = cpu->kmeans(pts, r.centroids, 50);
+  EXPECT_TRUE(again.converged);
+  EXPECT_EQ(again.iterations, 1);
+  EXPECT_EQ(again.labels, r.labels);
+  EXPECT_EQ(again.centroids, r.centroids);
+}
+
+TEST(CpuKMeans, TiesGoToTheLowestIndex) {
+  auto cpu = make_cpu_compute();
+  // The point (0,0) is at distance 1 from all four centroids.
+  const RowMatrix pts = rows({{0, 0}});
+  const RowMatrix init = rows({{0, 1}, {1, 0}, {-1, 0}, {0, -1}});
+  EXPECT_EQ(cpu->kmeans(pts, init, 0).labels[0], 0);
+  const RowMatrix init2 = rows({{3, 3}, {1, 0}, {-1, 0}, {0, -1}});
+  EXPECT_EQ(cpu->kmeans(pts, init2, 0).labels[0], 1);
+  // Ties among many clusters (past the first lane vector): 20 copies of one centroid.
+  RowMatrix many = RowMatrix::Constant(20, 2, 50.0);
+  for (int j = 11; j < 20; ++j) many.row(j) << 0.0, 1.0;
+  EXPECT_EQ(cpu->kmeans(pts, many, 0).labels[0], 11);
+}
+
+TEST(CpuKMeans, EmptyClusterKeepsItsCentroid) {
+  auto cpu = make_cpu_compute();
+  const RowMatrix pts = rows({{0, 0}, {1, 0}, {10, 0}});
+  const RowMatrix init = rows({{0, 0}, {100, 100}, {10, 0}});
+  const auto r = cpu->kmeans(pts, init, 10);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.labels, (std::vector<int>{0, 0, 2}));
+  EXPECT_EQ(r.centroids(1, 0), 100.0);
+  EXPECT_EQ(r.centroids(1, 1), 100.0);
+  EXPECT_EQ(r.centroids(0, 0), 0.5);
+}
+
+TEST(CpuKMeans, MaxIterationsStopsEarly) {
+  auto cpu = make_cpu_compute();
+  const RowMatrix pts = rows({{0}, {1}, {4}, {6}, {7}});
+  const auto r = cpu->kmeans(pts, rows({{0}, {7}}), 0);  // assignment only, no update
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.centroids(1, 0), 7.0);
+}
+
+TEST(CpuKMeans, RandomCasesAgreeWithPlainLloyd) {
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  struct Case {
+    int n, d, k, iters;
+  };
+  // Includes k not a multiple of 8, k > 8, d = 1, and n large enough to use both threads.
+  const Case cases[] = {{50, 2, 3, 100}, {500, 8, 31, 100}, {1000, 1, 5, 100},
+                        {3000, 11, 9, 100}, {40000, 8, 31, 3}, {20000, 3, 40, 100}};
+  for (const auto& c : cases) {
+    RowMatrix x(c.n, c.d);
+    for (int i = 0; i < c.n; ++i)
+      for (int j = 0; j < c.d; ++j) x(i, j) = g(rng) + 4.0 * (i % 4);
+    RowMatrix init(c.k, c.d);
+    for (int j = 0; j < c.k; ++j) init.row(j) = x.row((j * 7919) % c.n);
+    const auto want = kmeans_reference(x, init, c.iters);
+    const auto got = cpu->kmeans(x, init, c.iters);
+    EXPECT_EQ(got.iterations, want.iterations) << "n=" << c.n << " k=" << c.k;
+    EXPECT_EQ(got.converged, want.converged) << "n=" << c.n << " k=" << c.k;
+    EXPECT_EQ(got.labels, want.labels) << "n=" << c.n << " k=" << c.k;
+    EXPECT_LT((got.centroids - want.centroids).cwiseAbs().maxCoeff(), 1e-12) << "n=" << c.n;
+  }
+}
+
+TEST(CpuKMeans, ShapeMismatchThrows) {
+  auto cpu = make_cpu_compute();
+  const RowMatrix pts = RowMatrix::Zero(5, 3);
+  EXPECT_THROW(cpu->kmeans(pts, RowMatrix::Zero(2, 2), 5), std::invalid_argument);
+  EXPECT_THROW(cpu->kmeans(pts, RowMatrix::Zero(0, 3), 5), std::invalid_argument);
+  EXPECT_THROW(cpu->kmeans(pts, RowMatrix::Zero(2, 3), -1), std::invalid_argument);
+  EXPECT_NO_THROW(cpu->kmeans(RowMatrix::Zero(0, 3), RowMatrix::Zero(2, 3), 5));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gradient descent
+
+TEST(CpuGd, ConvergesToTheExactSolve) {
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(17);
+  for (int n : {5, 9, 20}) {
+    std::vector<GramProblem> ps;
+    for (int t : {1, 8, 13, 70}) ps.push_back(random_problem(n, t, rng));
+    // alpha = 1 / lambda_max over all problems: every problem contracts.
+    double lmax = 0.0;
+    for (const auto& p : ps) {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(p.G));
+      lmax = std::max(lmax, es.eigenvalues().maxCoeff());
+    }
+    GdParams params;
+    params.alpha = 1.0 / lmax;
+    params.iterations = 3000;
+    const auto theta = cpu->gradient_descent(ps, params);
+    ASSERT_EQ(theta.size(), ps.size());
+    for (size_t i = 0; i < ps.size(); ++i) {
+      const RowMatrix exact = Eigen::MatrixXd(ps[i].G).ldlt().solve(Eigen::MatrixXd(ps[i].B));
+      EXPECT_LT(rel_err(theta[i], exact), 1e-4) << "n=" << n << " problem " << i;
+    }
+  }
+}
+
+TEST(CpuGd, EqualsNaiveLoopAfterKIterations) {
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(23);
+  for (int n : {1, 5, 9, 12, 13, 20}) {
+    std::vector<GramProblem> ps;
+    for (int t : {1, 7, 8, 9, 33, 100}) ps.push_back(random_problem(n, t, rng));
+    for (int k : {0, 1, 2, 17, 250}) {
+      GdParams params;
+      params.alpha = 0.01;
+      params.iterations = k;
+      const auto theta = cpu->gradient_descent(ps, params);
+      for (size_t i = 0; i < ps.size(); ++i) {
+        const RowMatrix want = gd_reference(ps[i], params.alpha, k);
+        ASSERT_EQ(theta[i].rows(), n);
+        ASSERT_EQ(theta[i].cols(), ps[i].B.cols());
+        if (k == 0) {
+          EXPECT_EQ(theta[i].norm(), 0.0);
+        } else {
+          EXPECT_LT(rel_err(theta[i], want), 1e-12) << "n=" << n << " k=" << k << " problem " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(CpuGd, CmuShapeUsesThreadsAndMatches) {
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(29);
+  std::vector<GramProblem> ps;
+  for (int i = 0; i < 31; ++i) ps.push_back(random_problem(9, 720, rng));
+  GdParams params;  // paper defaults: alpha 0.01, 1000 iterations
+  const auto theta = cpu->gradient_descent(ps, params);
+  for (int i = 0; i < 31; i += 10)
+    EXPECT_LT(rel_err(theta[i], gd_reference(ps[i], params.alpha, params.iterations)), 1e-12);
+}
+
+TEST(CpuGd, EarlyStoppingIsNotTheClosedForm) {
+  // Ten iterations of alpha = 0.01 must stay far from the solution: GD is iterative.
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(31);
+  std::vector<GramProblem> ps{random_problem(9, 16, rng)};
+  GdParams params;
+  params.iterations = 10;
+  const auto theta = cpu->gradient_descent(ps, params);
+  const RowMatrix exact = Eigen::MatrixXd(ps[0].G).ldlt().solve(Eigen::MatrixXd(ps[0].B));
+  EXPECT_GT(rel_err(theta[0], exact), 0.5);
+}
+
+TEST(CpuGd, ZeroProblemsAndZeroTargets) {
+  auto cpu = make_cpu_compute();
+  EXPECT_TRUE(cpu->gradient_descent({}, GdParams{}).empty());
+  std::mt19937 rng(37);
+  std::vector<GramProblem> ps{random_problem(9, 0, rng), random_problem(9, 3, rng),
+                              random_problem(9, 0, rng)};
+  const auto theta = cpu->gradient_descent(ps, GdParams{});
+  ASSERT_EQ(theta.size(), 3u);
+  EXPECT_EQ(theta[0].rows(), 9);
+  EXPECT_EQ(theta[0].cols(), 0);
+  EXPECT_EQ(theta[2].cols(), 0);
+  EXPECT_LT(rel_err(theta[1], gd_reference(ps[1], 0.01, 1000)), 1e-12);
+}
+
+TEST(CpuGd, ShapeMismatchThrows) {
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(41);
+  std::vector<GramProblem> ps{random_problem(9, 4, rng), random_problem(5, 4, rng)};
+  EXPECT_THROW(cpu->gradient_descent(ps, GdParams{}), std::invalid_argument);
+  std::vector<GramProblem> bad{random_problem(4, 4, rng)};
+  bad[0].B = RowMatrix::Zero(3, 4);
+  EXPECT_THROW(cpu->gradient_descent(bad, GdParams{}), std::invalid_argument);
+}
+
+TEST(CpuCompute, NameSaysCpu) {
+  EXPECT_EQ(make_cpu_compute()->name().rfind("cpu", 0), 0u);
+}
+
+}  // namespace
+}  // namespace anyrig
