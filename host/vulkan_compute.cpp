@@ -67,7 +67,7 @@ class VulkanComputeImpl final : public VulkanCompute {
   // Every Vulkan failure becomes a BackendError naming the operation and the call (vulkan.hpp
   // puts the function's name in what()); validation messages make the operation fail too.
   template <class F>
-  auto guarded(const char* op, F&& f) {
+  auto guarded(const char* op, F&& f) -> decltype(f()) {
     ctx_.take_device_ms();
     try {
       auto result = f();

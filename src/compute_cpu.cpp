@@ -147,25 +147,68 @@ inline v8d select_lt(v8d lhs, v8d rhs, v8d yes, v8d no) {
 #endif
 }
 
-/// Nearest centroids of 8 points held transposed in x[c] (lane = point): squared Euclidean
-/// distance summed over c in order, strict "<" over ascending centroid index, so ties go to
-/// the lowest index (and an all-NaN row to 0). Labels come back as doubles, one a lane.
-template <int D>  // D > 0: fixed dimension; D == 0: runtime ps.d
-inline v8d nearest8(const KMeansPass& ps, const v8d* x) {
+/// Nearest centroids of P blocks of 8 points held transposed in x[b*d + c] (lane = point):
+/// squared Euclidean distance summed over c in order, strict "<" over ascending centroid
+/// index, so ties go to the lowest index (and an all-NaN row to 0). Labels come back as
+/// doubles, one a lane. P > 1 gives the core independent chains to overlap.
+template <int D, int P>  // D > 0: fixed dimension; D == 0: runtime ps.d
+inline void nearest8(const KMeansPass& ps, const v8d* x, v8d* label) {
   const int d = D > 0 ? D : ps.d;
-  v8d best = splat(std::numeric_limits<double>::infinity());
-  v8d label = splat(0.0);
-  const double* cj = ps.centroids;
-  for (int j = 0; j < ps.k; ++j, cj += d) {
-    v8d s = splat(0.0);
-    for (int c = 0; c < d; ++c) {
-      const v8d t = x[c] - splat(cj[c]);
-      s = fma8(t, t, s);
-    }
-    label = select_lt(s, best, splat(static_cast<double>(j)), label);
-    best = min8(s, best);  // s < best ? s : best
+  v8d best[P];
+  for (int b = 0; b < P; ++b) {
+    best[b] = splat(std::numeric_limits<double>::infinity());
+    label[b] = splat(0.0);
   }
-  return label;
+  // J centroids at a time: J independent dependency chains (the sum over c stays in order).
+  constexpr int J = 4;
+  int j = 0;
+  for (; j + J <= ps.k; j += J) {
+    const double* cj = ps.centroids + static_cast<size_t>(j) * d;
+    v8d s[J][P];
+    for (int u = 0; u < J; ++u)
+      for (int b = 0; b < P; ++b) s[u][b] = splat(0.0);
+    for (int c = 0; c < d; ++c)
+      for (int u = 0; u < J; ++u) {
+        const v8d cc = splat(cj[u * d + c]);
+        for (int b = 0; b < P; ++b) {
+          const v8d t = x[b * d + c] - cc;
+          s[u][b] = fma8(t, t, s[u][b]);
+        }
+      }
+    for (int u = 0; u < J; ++u) {
+      const v8d jj = splat(static_cast<double>(j + u));
+      for (int b = 0; b < P; ++b) {
+        label[b] = select_lt(s[u][b], best[b], jj, label[b]);
+        best[b] = min8(s[u][b], best[b]);  // s < best ? s : best
+      }
+    }
+  }
+  for (; j < ps.k; ++j) {
+    const double* cj = ps.centroids + static_cast<size_t>(j) * d;
+    v8d s[P];
+    for (int b = 0; b < P; ++b) s[b] = splat(0.0);
+    for (int c = 0; c < d; ++c) {
+      const v8d cc = splat(cj[c]);
+      for (int b = 0; b < P; ++b) {
+        const v8d t = x[b * d + c] - cc;
+        s[b] = fma8(t, t, s[b]);
+      }
+    }
+    const v8d jj = splat(static_cast<double>(j));
+    for (int b = 0; b < P; ++b) {
+      label[b] = select_lt(s[b], best[b], jj, label[b]);
+      best[b] = min8(s[b], best[b]);
+    }
+  }
+}
+
+/// Loads `m` (<= 8) consecutive points of dimension d into lanes: x[c][l] = p[l*d + c], zero
+/// past m. (Scalar: AVX-512 gathers measured 1.6x slower here.)
+inline void load_points_transposed(const double* p, int d, int m, v8d* x) {
+  for (int c = 0; c < d; ++c) {
+    x[c] = splat(0.0);
+    for (int l = 0; l < m; ++l) x[c][l] = p[l * d + c];
+  }
 }
 
 /// Assigns every point; if `sums` is given, also accumulates per-chunk cluster sums and counts
@@ -174,6 +217,8 @@ inline v8d nearest8(const KMeansPass& ps, const v8d* x) {
 template <int D>
 bool assign_pass_t(const KMeansPass& ps, std::vector<int>& labels, std::vector<double>* sums,
                    std::vector<int64_t>* counts) {
+  constexpr int P = D > 0 && D <= 8 ? 2 : 1;  // blocks of 8 points at a time
+  constexpr int kBlock = P * kLanes;
   const int64_t chunks = (ps.n + kKMeansChunk - 1) / kKMeansChunk;
   std::atomic<bool> changed{false};
   const int workers = ps.n * static_cast<int64_t>(ps.k) * ps.d < 200000 ? 1 : thread_count();
@@ -182,25 +227,24 @@ bool assign_pass_t(const KMeansPass& ps, std::vector<int>& labels, std::vector<d
       chunks,
       [&](int64_t chunk, int) {
         const int64_t lo = chunk * kKMeansChunk, hi = std::min(ps.n, lo + kKMeansChunk);
-        std::vector<v8d> xbuf(D > 0 ? 0 : d);
-        v8d xfixed[D > 0 ? D : 1];
+        std::vector<v8d> xbuf(D > 0 ? 0 : static_cast<size_t>(d) * P);
+        v8d xfixed[D > 0 ? D * P : 1];
         v8d* x = D > 0 ? xfixed : xbuf.data();
         double* s = sums ? sums->data() + chunk * ps.k * d : nullptr;
         int64_t* cnt = counts ? counts->data() + chunk * ps.k : nullptr;
         if (s) std::fill(s, s + static_cast<size_t>(ps.k) * d, 0.0);
         if (cnt) std::fill(cnt, cnt + ps.k, int64_t{0});
         bool ch = false;
-        for (int64_t i0 = lo; i0 < hi; i0 += kLanes) {
-          const int m = static_cast<int>(std::min<int64_t>(kLanes, hi - i0));
-          // Transpose 8 points into lanes (the last block repeats its last point).
-          for (int l = 0; l < kLanes; ++l) {
-            const double* p = ps.points + (i0 + std::min(l, m - 1)) * d;
-            for (int c = 0; c < d; ++c) x[c][l] = p[c];
-          }
-          const v8d lab = nearest8<D>(ps, x);
+        for (int64_t i0 = lo; i0 < hi; i0 += kBlock) {
+          const int m = static_cast<int>(std::min<int64_t>(kBlock, hi - i0));
+          for (int b = 0; b < P; ++b)
+            load_points_transposed(ps.points + (i0 + b * kLanes) * d, d,
+                                   std::clamp(m - b * kLanes, 0, kLanes), x + b * d);
+          v8d lab[P];
+          nearest8<D, P>(ps, x, lab);
           for (int l = 0; l < m; ++l) {
             const int64_t i = i0 + l;
-            const int label = static_cast<int>(lab[l]);
+            const int label = static_cast<int>(lab[l / kLanes][l % kLanes]);
             if (labels[i] != label) {
               ch = true;
               labels[i] = label;
@@ -208,7 +252,11 @@ bool assign_pass_t(const KMeansPass& ps, std::vector<int>& labels, std::vector<d
             if (s) {
               const double* p = ps.points + i * d;
               double* sl = s + static_cast<size_t>(label) * d;
-              for (int c = 0; c < d; ++c) sl[c] += p[c];
+              if constexpr (D == kLanes) {
+                store8(sl, load8(sl) + load8(p));
+              } else {
+                for (int c = 0; c < d; ++c) sl[c] += p[c];
+              }
               ++cnt[label];
             }
           }

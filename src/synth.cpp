@@ -244,6 +244,7 @@ struct Design {
   double knee_stance = 15, knee_swing = 60, knee_base = 4;
   double ankle_dorsi = 10, ankle_plantar = 16, ankle_load = 5;
   double toe_ext = 28;
+  double heel_strike = 15, heel_rise = 18, toe_off = 42;  // stance foot pitch keys
   double toe_out = 6;
   double pelvis_yaw = 4, pelvis_list = 4, pelvis_tilt = 2, pelvis_tilt_osc = 1.5;
   double sway = 0.025;       // metres
@@ -296,7 +297,7 @@ void draw_rig(Rng& rng, Design& d) {
   const double footr = rng.normal(1.0, 0.05, 0.88, 1.12);
   const double thigh = 0.245 * legr, shank = 0.246 * legr, ankle_h = 0.043 * footr;
   const double hip_drop = 0.045;
-  const double foot_fwd = 0.115 * footr, toe_len = 0.04 * footr, toe_h = 0.008;
+  const double foot_fwd = 0.08 * footr, toe_len = 0.035 * footr, toe_h = 0.008;
   const double chest = 0.20 * torsor;  // root to top spine joint
   const double neck_base = 0.065 * torsor, neck_len = 0.06, head_len = 0.11 * headr;
   const double clav_up = 0.02, arm_up = 0.03;
@@ -454,7 +455,7 @@ void draw_rig(Rng& rng, Design& d) {
     p.offset *= scale;
     p.end_offset *= scale;
   }
-  d.heel = Vec3(0, -ankle_h, -0.045 * footr) * scale;
+  d.heel = Vec3(0, -ankle_h, -0.04 * footr) * scale;
   d.leg_m = (thigh + shank + ankle_h) * to_m;
   d.fps = std::array<double, 3>{30.0, 60.0, 120.0}[rng.pick({0.35, 0.35, 0.3})];
 }
@@ -472,15 +473,18 @@ void draw_gait(Rng& rng, Design& d) {
   // Hip: the feet sweep about one step (half a stride) under the hip in each stance.
   const double s = std::clamp(stride_m / (4.0 * d.leg_m), 0.1, 0.6);
   d.hip_amp = std::asin(s) * 180 / kPi * rng.normal(1.0, 0.03, 0.92, 1.08);
-  d.hip_mean = rng.uniform(4, 8);
+  d.hip_mean = rng.uniform(-2, 3);  // the thigh swings about the vertical
   const double vigour = (d.stride_ratio - 1.2) / 0.45;  // 0 slow .. 1 brisk
   d.knee_stance = rng.uniform(10, 18) + 4 * vigour;
-  d.knee_swing = rng.uniform(52, 60) + 6 * vigour;
+  d.knee_swing = rng.uniform(56, 64) + 4 * vigour;
   d.knee_base = rng.uniform(2, 6);
   d.ankle_dorsi = rng.uniform(7, 12);
   d.ankle_plantar = rng.uniform(12, 20) + 4 * vigour;
   d.ankle_load = rng.uniform(3, 7);
   d.toe_ext = rng.uniform(20, 35);
+  d.heel_strike = rng.uniform(10, 20);
+  d.heel_rise = rng.uniform(12, 22);
+  d.toe_off = rng.uniform(35, 50);
   d.toe_out = rng.uniform(2, 10);
   d.pelvis_yaw = rng.uniform(3, 6) + 2 * vigour;
   d.pelvis_list = rng.uniform(2.5, 5.5);
@@ -513,6 +517,43 @@ double bump(double p, double c, double w_rise, double w_fall) {
 }
 double bump(double p, double c, double w) { return bump(p, c, w, w); }
 
+/// Smooth (C1) periodic curve through keys (phase, value), phases increasing in [0, 1):
+/// a Catmull-Rom spline, with the first key following the last.
+double keyed(double p, const std::initializer_list<std::pair<double, double>>& keys) {
+  const auto* k = keys.begin();
+  const int n = static_cast<int>(keys.size());
+  p -= std::floor(p);
+  auto at = [&](int i) {  // key i with its phase unwrapped around the cycle
+    const int m = ((i % n) + n) % n;
+    const double shift = std::floor(static_cast<double>(i) / n);
+    return std::pair<double, double>{k[m].first + shift, k[m].second};
+  };
+  int i = n - 1;
+  for (int j = 0; j < n; ++j)
+    if (k[j].first <= p) i = j;
+  if (p < k[0].first) i = -1;
+  const auto p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
+  const double t = (p - p1.first) / (p2.first - p1.first);
+  // tangents from the neighbours (non-uniform spacing)
+  const double m1 = (p2.second - p0.second) / (p2.first - p0.first) * (p2.first - p1.first);
+  const double m2 = (p3.second - p1.second) / (p3.first - p1.first) * (p2.first - p1.first);
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * p1.second + (t3 - 2 * t2 + t) * m1 + (-2 * t3 + 3 * t2) * p2.second +
+         (t3 - t2) * m2;
+}
+
+/// Thigh flexion over the cycle, -1 (most extended, 53%) to +1 (most flexed, 90%), after
+/// Winter's normal-gait hip angle: fast flexion in swing, slow extension in stance.
+double hip_curve(double p) {
+  return keyed(p, {{0.0, 0.9}, {0.1, 0.8}, {0.2, 0.43}, {0.3, -0.05}, {0.4, -0.5}, {0.53, -1.0}, {0.6, -0.6},
+                   {0.7, 0.3}, {0.8, 0.82}, {0.9, 1.0}});
+}
+
+/// 1 while the foot is on the ground (heel strike to toe-off), 0 in swing, smooth between.
+double stance_weight(double p) {
+  return std::clamp(keyed(p, {{0.0, 1.0}, {0.56, 1.0}, {0.63, 0.5}, {0.7, 0.0}, {0.88, 0.0}, {0.94, 0.5}, {0.98, 1.0}}), 0.0, 1.0);
+}
+
 Mat3 rx(double deg) { return axis_rotation(0, deg); }
 Mat3 ry(double deg) { return axis_rotation(1, deg); }
 Mat3 rz(double deg) { return axis_rotation(2, deg); }
@@ -539,7 +580,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
   out.points.clear();
   const double w = kTwoPi;
   // Pelvis.
-  const double hipc = std::cos(w * (p + 0.05));              // +1: left hip most flexed
+  const double hipc = hip_curve(p);                          // +1: left hip most flexed
   const double pyaw = -d.pelvis_yaw * hipc;                  // left side forward with left leg
   const double plist = d.pelvis_list * std::sin(w * (p - 0.05));  // raise left in left stance
   const double ptilt = d.pelvis_tilt + d.pelvis_tilt_osc * std::cos(2 * w * p);
@@ -556,8 +597,8 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
   for (std::size_t j = 0; j < n; ++j) {
     const Part& q = parts[j];
     const int s = q.side;
-    const double leg_p = s > 0 ? p : p + 0.5;  // leg phase: 0 = this side's heel strike
-    const double lc = std::cos(w * (leg_p + 0.05));
+    const double leg_p = s > 0 ? p : (p < 0.5 ? p + 0.5 : p - 0.5);  // 0 = this side's heel strike
+    const double lc = hip_curve(leg_p);
     Mat3 R = Mat3::Identity();
     switch (q.role) {
       case Role::Root: R = ry(heading_deg + pyaw) * rx(ptilt) * rz(plist); break;
@@ -570,18 +611,31 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
         break;
       }
       case Role::Leg: {
-        const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.15, 0.07) +
+        const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) +
                          d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
         R = rx(k);
         break;
       }
       case Role::Foot: {
-        const double dorsi = -d.ankle_load * bump(leg_p, 0.06, 0.04) + d.ankle_dorsi * bump(leg_p, 0.43, 0.12, 0.07) -
-                             d.ankle_plantar * bump(leg_p, 0.63, 0.05, 0.07) + 2.0 * bump(leg_p, 0.88, 0.08);
-        R = rx(-dorsi);
+        const double dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
+                                           {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
+                                           {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
+        // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
+        // whatever the leg above does; in swing the ankle follows its own curve.
+        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.32, 0.0}, {0.5, -d.heel_rise},
+                                           {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
+        const Mat3 ground = world[q.parent].transpose() * ry(heading_deg + s * d.toe_out) * rx(-pitch);
+        R = slerp(rx(-dorsi), ground, stance_weight(leg_p));
         break;
       }
-      case Role::Toe: R = rx(-d.toe_ext * bump(leg_p, 0.56, 0.07, 0.04)); break;
+      case Role::Toe: {
+        // The toes stay flat on the ground as the heel rises.
+        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.32, 0.0}, {0.5, -d.heel_rise},
+                                           {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
+        const double w = stance_weight(leg_p);
+        R = rx(-(w * std::max(0.0, -pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
+        break;
+      }
       case Role::Spine: {
         const double k = 1.0 / spines;
         R = ry(-pyaw * d.spine_counter * k) * rz(-0.7 * plist * k) * rx((d.spine_lean + 0.6 * std::cos(2 * w * p)) * k);

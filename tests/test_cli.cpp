@@ -1,0 +1,200 @@
+// The command line as a user meets it: exit codes, one-line errors naming the file, no
+// half-written output, the --json keys.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  static const fs::path d = [] {
+    const fs::path p = fs::temp_directory_path() / ("anyrig-cli-" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+Result run(const std::string& args) {
+  const fs::path err = scratch() / "stderr.txt";
+  const std::string cmd = std::string(ANYRIG_BINARY) + " " + args + " 2>" + err.string();
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err);
+  return r;
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
+// stderr holds exactly one line (the progress lines start with "anyrig: " too; errors are last)
+std::string last_line(const std::string& s) {
+  std::string t = s;
+  while (!t.empty() && t.back() == '\n') t.pop_back();
+  const auto nl = t.rfind('\n');
+  return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+const char* kTinyRig =
+    "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    " JOINT Spine\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 10 0\n  }\n }\n"
+    "}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n0 0 0 0 0 0 0 0 0\n0 0 1 0 0 0 0 0 0\n";
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Result r = run("synth --out " + (scratch() / "walks").string() + " --rigs 8 --seed 3");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+};
+
+}  // namespace
+
+TEST_F(Cli, HelpAndUsage) {
+  EXPECT_EQ(run("--help").code, 0);
+  for (const char* c : {"info", "synth", "train", "generate", "evaluate"}) {
+    const Result r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.code, 0) << c;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << c;
+  }
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("frobnicate").code, 2);
+  EXPECT_EQ(run("train --data x").code, 2);                     // no -o
+  EXPECT_EQ(run("train --data x -o m --backend gpu").code, 2);  // not a backend
+}
+
+TEST_F(Cli, BadOptionValuesAreUsageErrors) {
+  const std::string walks = (scratch() / "walks").string();
+  const fs::path model = scratch() / "never.json";
+  Result r = run("train --data " + walks + " -o " + model.string() + " --alpha -1 --backend cpu");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(last_line(r.err).find("--alpha"), std::string::npos) << r.err;
+  r = run("train --data " + walks + " -o " + model.string() + " --features position,wings --backend cpu");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(last_line(r.err).find("wings"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(model));
+}
+
+TEST_F(Cli, DivergingGradientDescentWritesNoModel) {
+  const fs::path model = scratch() / "diverged.json";
+  const Result r = run("train --data " + (scratch() / "walks").string() + " -o " + model.string() +
+                       " --alpha 50 --backend cpu");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(last_line(r.err).find("--alpha 50"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(model));
+}
+
+TEST_F(Cli, BadInputIsOneLineNamingTheFileWithExitCodeOne) {
+  const fs::path d = scratch();
+  write(d / "empty.bvh", "");
+  write(d / "binary.bvh", std::string("\x7f" "ELF\0\0\0\x01\x02\x03", 10));
+  write(d / "short.bvh", std::string(kTinyRig).substr(0, std::string(kTinyRig).size() - 4) + "\n");
+  std::string one = "HIERARCHY\nROOT Only\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3\n";
+  write(d / "one.bvh", one);
+  fs::create_directories(d / "nobvh");
+  write(d / "nobvh" / "readme.txt", "no clips here");
+  write(d / "foreign.json", "{\"weights\": [1, 2, 3]}");
+  struct Case {
+    std::string args, needle;
+  };
+  const std::vector<Case> cases = {
+      {"info " + (d / "missing.bvh").string(), "missing.bvh"},
+      {"info " + (d / "empty.bvh").string(), "empty.bvh"},
+      {"info " + (d / "binary.bvh").string(), "binary.bvh"},
+      {"info " + (d / "short.bvh").string(), "short.bvh:"},
+      {"train --backend cpu -o " + (d / "m.json").string() + " --data " + (d / "nobvh").string(), "nobvh"},
+      {"train --backend cpu -o " + (d / "m.json").string() + " --data " + (d / "one.bvh").string(), "one.bvh"},
+      {"generate --model " + (d / "foreign.json").string() + " --rig " + (d / "one.bvh").string() + " -o " +
+           (d / "out.bvh").string(),
+       "foreign.json"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, 1) << c.args << "\n" << r.err;
+    const std::string line = last_line(r.err);
+    EXPECT_NE(line.find(c.needle), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(line.find("internal error"), std::string::npos) << line;
+  }
+  // a parse error names the line
+  const Result r = run("info " + (d / "short.bvh").string());
+  EXPECT_NE(last_line(r.err).find("short.bvh:20"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "m.json"));
+  EXPECT_FALSE(fs::exists(d / "out.bvh"));
+}
+
+TEST_F(Cli, TrainGenerateEvaluateWithJson) {
+  const fs::path d = scratch();
+  const std::string walks = (d / "walks").string();
+  Result r = run("train --data " + walks + " -o " + (d / "model.json").string() + " --json " +
+                 (d / "train.json").string() + " --backend cpu");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json t = json::parse(slurp(d / "train.json"));
+  for (const char* key : {"clips", "joints", "k", "frames", "kmeans_iterations", "backend", "gd_cost", "exact_cost", "seconds"})
+    EXPECT_TRUE(t.contains(key)) << key;
+  EXPECT_EQ(t["clips"], 8);
+  EXPECT_TRUE(t["seconds"].contains("kmeans"));
+
+  r = run("synth --out " + (d / "rig").string() + " --rigs 1 --seed 99");
+  ASSERT_EQ(r.code, 0);
+  const std::string rig = (d / "rig" / "synth_s99_000.bvh").string();
+  r = run("generate --model " + (d / "model.json").string() + " --rig " + rig + " -o " + (d / "walk.bvh").string() +
+          " --backend cpu --json " + (d / "gen.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("walk.bvh"), std::string::npos);
+  EXPECT_NE(r.out.find("DTW error"), std::string::npos);
+  EXPECT_TRUE(json::parse(slurp(d / "gen.json")).contains("dtw_translation"));
+  r = run("info " + (d / "walk.bvh").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+
+  r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json e = json::parse(slurp(d / "eval.json"));
+  for (const char* key : {"dtw_translation", "dtw_rotation", "baselines", "train_clips", "test_clips"})
+    EXPECT_TRUE(e.contains(key)) << key;
+  EXPECT_TRUE(e["baselines"]["all_points"].contains("dtw_translation"));
+  EXPECT_TRUE(e["baselines"]["nearest_joint"].contains("dtw_rotation"));
+  EXPECT_EQ(e["train_clips"].get<int>() + e["test_clips"].get<int>(), 8);
+
+  r = run("evaluate --data " + walks + " --model " + (d / "model.json").string() + " --backend cpu --json " +
+          (d / "evalm.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(slurp(d / "evalm.json"))["test_clips"], 8);
+}
+
+TEST_F(Cli, SynthIsDeterministic) {
+  const fs::path d = scratch();
+  ASSERT_EQ(run("synth --out " + (d / "a").string() + " --rigs 3 --seed 42").code, 0);
+  ASSERT_EQ(run("synth --out " + (d / "b").string() + " --rigs 3 --seed 42").code, 0);
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = "synth_s42_00" + std::to_string(i) + ".bvh";
+    EXPECT_EQ(slurp(d / "a" / name), slurp(d / "b" / name)) << name;
+    EXPECT_FALSE(slurp(d / "a" / name).empty());
+  }
+}

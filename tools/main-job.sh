@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The main job on the embedded default: install and build, write the procedural walk set, train
+# on it, generate a walk for a rig the model has not seen, and report where it went and its
+# DTW error against the generator's own walk for that rig.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/setup.sh
+anyrig=build/anyrig
+out=out/main-job
+rm -rf "$out"
+"$anyrig" synth --out "$out/train" --rigs 40 --seed 1
+"$anyrig" synth --out "$out/new-rig" --rigs 1 --seed 777     # a rig (and walk) not in the training set
+"$anyrig" train --data "$out/train" -o "$out/model.json" --json "$out/train.json"
+rig=$(ls "$out"/new-rig/*.bvh | head -n 1)
+"$anyrig" info "$rig" | head -n 7
+"$anyrig" generate --model "$out/model.json" --rig "$rig" -o "$out/walk.bvh" --json "$out/generate.json"
+echo "main job done: the walk is $out/walk.bvh (open it in Blender: File > Import > Motion Capture (.bvh))"
