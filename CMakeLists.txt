@@ -45,7 +45,8 @@ if(ANYRIG_VULKAN)
   endif()
 endif()
 
-add_executable(anyrig ${PROJECT_SOURCE_DIR}/tools/anyrig.cpp)
+file(GLOB ANYRIG_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
+add_executable(anyrig ${ANYRIG_TOOL_SOURCES})
 target_link_libraries(anyrig PRIVATE anyrig_lib CLI11::CLI11)
 
 if(ANYRIG_TESTS)

@@ -260,33 +260,35 @@ class VulkanComputeImpl final : public VulkanCompute {
     std::vector<double> result(static_cast<size_t>(b.pairs), 0.0);
     if (b.pairs == 0) return result;
     const uint64_t la = b.length_a, lb = b.length_b, C = b.channels;
+    // Frames as vec4s (channels padded with zeros: one load a frame for C <= 4).
+    const uint64_t C4 = ceil_div(C, 4), F = C4 * 4;
     // Column block: at most dtw_block columns, and at most ~384 b values in registers.
-    const int wmax = std::max(1, std::min<int>(opt_.dtw_block, std::max<int>(4, static_cast<int>(384 / C))));
+    const int wmax = std::max(1, std::min<int>(opt_.dtw_block, std::max<int>(4, static_cast<int>(384 / F))));
     const uint64_t blocks = ceil_div(lb, wmax);
     const int W = static_cast<int>(ceil_div(lb, blocks));
-    Kernel& k = ctx_.kernel("dtw", 4, 12, {static_cast<int32_t>(C), W});
-    const uint64_t per_pair = std::max(la, lb) * C * 4;
+    Kernel& k = ctx_.kernel("dtw", 4, 12, {static_cast<int32_t>(C4), W});
+    const uint64_t per_pair = std::max(la, lb) * F * 4;
     const uint64_t max_pairs = std::min<uint64_t>({max_bytes_ / per_pair, uint64_t{max_groups_} * kGroup});
     if (max_pairs == 0) throw BackendError("vulkan dtw: one pair exceeds the device's buffer limit");
     const uint64_t pairs = b.pairs;
     const uint64_t nchunks = ceil_div(pairs, max_pairs);
+    auto pack = [&](const std::vector<double>& src, uint64_t p0, uint64_t np, uint64_t len, void* dst) {
+      float* out = static_cast<float*>(dst);
+      const double* in = src.data() + p0 * len * C;
+      for (uint64_t f = 0; f < np * len; ++f) {
+        for (uint64_t c = 0; c < C; ++c) out[f * F + c] = static_cast<float>(in[f * C + c]);
+        for (uint64_t c = C; c < F; ++c) out[f * F + c] = 0.0f;
+      }
+    };
     Batch batch(ctx_);
     for (uint64_t ci = 0; ci < nchunks; ++ci) {
       const uint64_t p0 = ci * max_pairs, np = std::min(max_pairs, pairs - p0);
-      Buffer& A = buffer(slot(ci, 0), np * la * C * 4);
-      Buffer& Bb = buffer(slot(ci, 1), np * lb * C * 4);
+      Buffer& A = buffer(slot(ci, 0), np * la * F * 4);
+      Buffer& Bb = buffer(slot(ci, 1), np * lb * F * 4);
       Buffer& E = buffer(slot(ci, 2), blocks > 1 ? np * la * 4 : 16);
       Buffer& R = buffer(slot(ci, 3), np * 4);
-      ctx_.write(A, np * la * C * 4, [&](void* dst) {
-        float* a = static_cast<float*>(dst);
-        const double* src = b.a.data() + p0 * la * C;
-        for (uint64_t e = 0; e < np * la * C; ++e) a[e] = static_cast<float>(src[e]);
-      });
-      ctx_.write(Bb, np * lb * C * 4, [&](void* dst) {
-        float* bb = static_cast<float*>(dst);
-        const double* src = b.b.data() + p0 * lb * C;
-        for (uint64_t e = 0; e < np * lb * C; ++e) bb[e] = static_cast<float>(src[e]);
-      });
+      ctx_.write(A, np * la * F * 4, [&](void* dst) { pack(b.a, p0, np, la, dst); });
+      ctx_.write(Bb, np * lb * F * 4, [&](void* dst) { pack(b.b, p0, np, lb, dst); });
       const uint32_t push[3] = {static_cast<uint32_t>(np), static_cast<uint32_t>(la), static_cast<uint32_t>(lb)};
       batch.dispatch(k, {&A, &Bb, &E, &R}, push, sizeof push, static_cast<uint32_t>(ceil_div(np, kGroup)));
     }
@@ -305,18 +307,20 @@ class VulkanComputeImpl final : public VulkanCompute {
   // k-means
 
   KMeansResult kmeans_impl(const RowMatrix& points, const RowMatrix& init, int max_iterations) {
-    const uint64_t n = points.rows(), d = points.cols(), k = init.rows();
+    const uint64_t n = points.rows(), d_in = points.cols(), k = init.rows();
+    // The fused kernel loads points as vec4s: it sees d padded with zero columns to a multiple
+    // of 4 (zeros change no distance and no mean), stripped again on the way back.
+    const bool fused = !opt_.kmeans_force_generic &&
+                       k * (ceil_div(d_in, 4) * 4 + 1) <= static_cast<uint64_t>(opt_.kmeans_fused_max_slots);
+    const uint64_t d = fused ? ceil_div(d_in, 4) * 4 : d_in;
     const uint64_t S = k * (d + 1);
-    const auto& lim = ctx_.properties().limits;
-    const bool fused = !opt_.kmeans_force_generic && ctx_.subgroup_arithmetic() &&
-                       S <= static_cast<uint64_t>(opt_.kmeans_fused_max_slots) && S * 4 <= lim.maxComputeSharedMemorySize;
     if (k * d * 4 > max_bytes_ || S * 4 > max_bytes_)
       throw BackendError("vulkan kmeans: k x d centroids exceed the device's buffer limit");
 
     // Point chunks (buffer limits), and the partial sums each chunk writes.
     const uint64_t max_pts = std::max<uint64_t>(1, max_bytes_ / (d * 4));
     const uint64_t nchunks = ceil_div(n, max_pts);
-    std::vector<uint64_t> first(nchunks), count(nchunks), parts(nchunks), part_base(nchunks);
+    std::vector<uint64_t> first(nchunks), count(nchunks), parts(nchunks), part_base(nchunks), groups(nchunks);
     uint64_t chunk_points = 4096;  // generic reduction: points per partial
     uint64_t total_parts = 0;
     for (int attempt = 0; attempt < 64; ++attempt) {
@@ -324,8 +328,10 @@ class VulkanComputeImpl final : public VulkanCompute {
       for (uint64_t c = 0; c < nchunks; ++c) {
         first[c] = c * max_pts;
         count[c] = std::min(max_pts, n - first[c]);
-        parts[c] = fused ? std::min<uint64_t>({ceil_div(count[c], 64 * kGroup), 1024, max_groups_})
-                         : ceil_div(count[c], chunk_points);
+        // Fused: groups of 64 invocations, each partial one invocation's points (>= 256 of
+        // them where there are enough: few partials to add); generic: chunk_points a partial.
+        groups[c] = fused ? std::min<uint64_t>({ceil_div(count[c], 256 * kGroup), 4096, max_groups_}) : 0;
+        parts[c] = fused ? groups[c] * kGroup : ceil_div(count[c], chunk_points);
         part_base[c] = total_parts;
         total_parts += parts[c];
       }
@@ -350,13 +356,19 @@ class VulkanComputeImpl final : public VulkanCompute {
       lab[c] = &buffer(slot(c, 1), count[c] * 4);
       ctx_.write(*pts[c], count[c] * d * 4, [&](void* dst) {
         float* x = static_cast<float*>(dst);
-        const double* src = points.data() + first[c] * d;
-        for (uint64_t e = 0; e < count[c] * d; ++e) x[e] = static_cast<float>(src[e]);
+        const double* src = points.data() + first[c] * d_in;
+        for (uint64_t i = 0; i < count[c]; ++i) {
+          for (uint64_t j = 0; j < d_in; ++j) x[i * d + j] = static_cast<float>(src[i * d_in + j]);
+          for (uint64_t j = d_in; j < d; ++j) x[i * d + j] = 0.0f;
+        }
       });
     }
     ctx_.write(cent, k * d * 4, [&](void* dst) {
       float* x = static_cast<float*>(dst);
-      for (uint64_t e = 0; e < k * d; ++e) x[e] = static_cast<float>(init.data()[e]);
+      for (uint64_t c = 0; c < k; ++c) {
+        for (uint64_t j = 0; j < d_in; ++j) x[c * d + j] = static_cast<float>(init(c, j));
+        for (uint64_t j = d_in; j < d; ++j) x[c * d + j] = 0.0f;
+      }
     });
 
     auto record_assign = [&](Batch& b) {
@@ -365,7 +377,7 @@ class VulkanComputeImpl final : public VulkanCompute {
         if (fused) {
           const uint32_t push[2] = {static_cast<uint32_t>(count[c]), static_cast<uint32_t>(part_base[c])};
           b.dispatch(assign, {pts[c], lab[c], &cent, &part, &changed}, push, sizeof push,
-                     static_cast<uint32_t>(parts[c]));
+                     static_cast<uint32_t>(groups[c]));
         } else {
           const uint32_t push[1] = {static_cast<uint32_t>(count[c])};
           b.dispatch(assign, {pts[c], lab[c], &cent, &changed}, push, sizeof push,
@@ -430,10 +442,11 @@ class VulkanComputeImpl final : public VulkanCompute {
       ctx_.read(*lab[c], count[c] * 4, [&](const void* src) {
         std::memcpy(r.labels.data() + first[c], src, count[c] * 4);
       });
-    r.centroids.resize(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d));
+    r.centroids.resize(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d_in));
     ctx_.read(cent, k * d * 4, [&](const void* src) {
       const float* x = static_cast<const float*>(src);
-      for (uint64_t e = 0; e < k * d; ++e) r.centroids.data()[e] = x[e];
+      for (uint64_t c = 0; c < k; ++c)
+        for (uint64_t j = 0; j < d_in; ++j) r.centroids(c, j) = x[c * d + j];
     });
     return r;
   }

@@ -17,8 +17,8 @@ struct VulkanOptions {
   /// Most workgroups one dispatch may use in x (0: the device's maxComputeWorkGroupCount[0]).
   uint32_t max_groups = 0;
   /// Widest DTW column block held in registers (the DP splits longer curves into blocks).
-  int dtw_block = 64;
-  /// k-means: fused register kernel when k*(d+1) is at most this (and subgroups allow).
+  int dtw_block = 32;
+  /// k-means: fused register kernel when k*(d+1) (d rounded up to a multiple of 4) is at most this.
   int kmeans_fused_max_slots = 512;
   /// k-means: force the generic (any k, d) kernels.
   bool kmeans_force_generic = false;

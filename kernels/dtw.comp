@@ -8,11 +8,11 @@
 //   D(0,0) = 0, D(i,0) = D(0,j) = inf; result D(la, lb).
 #extension GL_EXT_control_flow_attributes : require
 layout(local_size_x = 64) in;
-layout(constant_id = 0) const int C = 3;   // channels
+layout(constant_id = 0) const int C4 = 1;  // channels / 4, rounded up (the host pads with zeros)
 layout(constant_id = 1) const int W = 64;  // block width
 
-layout(std430, set = 0, binding = 0) readonly buffer ABuf { float a[]; };  // pairs x la x C
-layout(std430, set = 0, binding = 1) readonly buffer BBuf { float b[]; };  // pairs x lb x C
+layout(std430, set = 0, binding = 0) readonly buffer ABuf { vec4 a[]; };  // pairs x la x C4
+layout(std430, set = 0, binding = 1) readonly buffer BBuf { vec4 b[]; };  // pairs x lb x C4
 layout(std430, set = 0, binding = 2) buffer EBuf { float edge[]; };        // pairs x la
 layout(std430, set = 0, binding = 3) writeonly buffer RBuf { float result[]; };
 
@@ -26,32 +26,32 @@ void main() {
   const uint p = gl_GlobalInvocationID.x;
   if (p >= pc.pairs) return;
   const float INF = uintBitsToFloat(0x7f800000u);
-  const uint abase = p * pc.la * uint(C);
-  const uint bbase = p * pc.lb * uint(C);
+  const uint abase = p * pc.la * uint(C4);
+  const uint bbase = p * pc.lb * uint(C4);
   const uint ebase = p * pc.la;
   float res = INF;
   for (uint j0 = 0u; j0 < pc.lb; j0 += uint(W)) {
     const bool first = j0 == 0u;
     const bool last = j0 + uint(W) >= pc.lb;
-    float bv[W * C];
+    vec4 bv[W * C4];
     float r[W];
     [[unroll]] for (int jj = 0; jj < W; ++jj) {
       const uint j = j0 + uint(jj);
-      [[unroll]] for (int ch = 0; ch < C; ++ch)
-        bv[jj * C + ch] = j < pc.lb ? b[bbase + j * uint(C) + uint(ch)] : 0.0;
+      [[unroll]] for (int q = 0; q < C4; ++q)
+        bv[jj * C4 + q] = j < pc.lb ? b[bbase + j * uint(C4) + uint(q)] : vec4(0.0);
       r[jj] = INF;  // D(0, j)
     }
     float diag = first ? 0.0 : INF;  // D(0, j0)
     for (uint i = 0u; i < pc.la; ++i) {
-      float av[C];
-      [[unroll]] for (int ch = 0; ch < C; ++ch) av[ch] = a[abase + i * uint(C) + uint(ch)];
+      vec4 av[C4];
+      [[unroll]] for (int q = 0; q < C4; ++q) av[q] = a[abase + i * uint(C4) + uint(q)];
       float left = first ? INF : edge[ebase + i];  // D(i+1, j0)
       const float next_diag = left;
       [[unroll]] for (int jj = 0; jj < W; ++jj) {
         float s = 0.0;
-        [[unroll]] for (int ch = 0; ch < C; ++ch) {
-          const float d = av[ch] - bv[jj * C + ch];
-          s = fma(d, d, s);
+        [[unroll]] for (int q = 0; q < C4; ++q) {
+          const vec4 d = av[q] - bv[jj * C4 + q];
+          s += dot(d, d);
         }
         const float up = r[jj];
         const float v = sqrt(s) + min(min(up, left), diag);

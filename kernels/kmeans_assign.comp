@@ -1,21 +1,21 @@
 #version 450
 // k-means, fused assignment + accumulation, for small k*(d+1) (the host picks it when
-// k*(d+1) <= 512 and the device has subgroup arithmetic). Grid-stride over the points of one
-// chunk: each invocation finds the nearest centroid (squared Euclidean, ties to the lowest
-// index), rewrites its label, counts changed labels, and accumulates the one-hot cluster sums
-// and counts of its points in registers (K*(D+1) floats: unrolled, no dynamic indexing). At
-// the end the workgroup adds them (subgroupAdd, then one subgroup at a time into shared
-// memory) and writes one partial: partial[part_base + workgroup][c*(D+1) + j], j == D being the
-// count. kmeans_update.comp adds the partials in a fixed order: deterministic centroids.
+// k*(d+1) <= 512). Grid-stride over the points of one chunk: each invocation finds the nearest
+// centroid of its points (squared Euclidean, ties to the lowest index), rewrites their labels,
+// counts changed labels, and accumulates the one-hot cluster sums and counts of its points in
+// registers (K*(D+1) floats: unrolled loops, no dynamic indexing, centroids held in registers).
+// It then writes them as one partial: partial[part_base + invocation][c*(D+1) + j], j == D
+// being the count. No barriers and no shared memory (on lavapipe a barrier turns the shader
+// into coroutines, 3-4x slower here). kmeans_update.comp adds the partials in a fixed order:
+// deterministic centroids.
 #extension GL_EXT_control_flow_attributes : require
-#extension GL_KHR_shader_subgroup_basic : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int K = 31;
-layout(constant_id = 1) const int D = 8;
+layout(constant_id = 1) const int D = 8;  // a multiple of 4: the host pads with zeros
 const int S = K * (D + 1);
+const int D4 = D / 4;
 
-layout(std430, set = 0, binding = 0) readonly buffer PBuf { float pts[]; };       // n x D
+layout(std430, set = 0, binding = 0) readonly buffer PBuf { vec4 pts[]; };        // n x D/4
 layout(std430, set = 0, binding = 1) buffer LBuf { int labels[]; };               // n
 layout(std430, set = 0, binding = 2) readonly buffer CBuf { float cent[]; };      // K x D
 layout(std430, set = 0, binding = 3) writeonly buffer SBuf { float partial[]; };  // parts x S
@@ -26,12 +26,7 @@ layout(push_constant) uniform Push {
   uint part_base;  // first partial of this dispatch
 } pc;
 
-shared float red[S];
-
 void main() {
-  const uint lid = gl_LocalInvocationID.x;
-  for (uint s = lid; s < uint(S); s += 64u) red[s] = 0.0;
-
   float cv[K * D];
   [[unroll]] for (int e = 0; e < K * D; ++e) cv[e] = cent[e];
   float acc[S];
@@ -41,7 +36,13 @@ void main() {
   const uint stride = gl_NumWorkGroups.x * 64u;
   for (uint p = gl_GlobalInvocationID.x; p < pc.n; p += stride) {
     float x[D];
-    [[unroll]] for (int j = 0; j < D; ++j) x[j] = pts[p * uint(D) + uint(j)];
+    [[unroll]] for (int q = 0; q < D4; ++q) {
+      const vec4 v = pts[p * uint(D4) + uint(q)];
+      x[4 * q] = v.x;
+      x[4 * q + 1] = v.y;
+      x[4 * q + 2] = v.z;
+      x[4 * q + 3] = v.w;
+    }
     const float INF = uintBitsToFloat(0x7f800000u);
     float best = INF;
     int label = 0;
@@ -66,17 +67,7 @@ void main() {
       acc[c * (D + 1) + D] += m;
     }
   }
-
-  const uint sg_changed = subgroupAdd(my_changed);
-  if (subgroupElect() && sg_changed > 0u) atomicAdd(changed, sg_changed);
-  [[unroll]] for (int e = 0; e < S; ++e) acc[e] = subgroupAdd(acc[e]);
-  barrier();  // red[] zeroed
-  for (uint q = 0u; q < gl_NumSubgroups; ++q) {
-    if (gl_SubgroupID == q && subgroupElect()) {
-      [[unroll]] for (int e = 0; e < S; ++e) red[e] += acc[e];
-    }
-    barrier();
-  }
-  const uint obase = (pc.part_base + gl_WorkGroupID.x) * uint(S);
-  for (uint s = lid; s < uint(S); s += 64u) partial[obase + s] = red[s];
+  if (my_changed > 0u) atomicAdd(changed, my_changed);
+  const uint obase = (pc.part_base + gl_GlobalInvocationID.x) * uint(S);
+  [[unroll]] for (int e = 0; e < S; ++e) partial[obase + uint(e)] = acc[e];
 }

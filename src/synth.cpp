@@ -304,7 +304,7 @@ void draw_rig(Rng& rng, Design& d) {
   const double upper = 0.186 * armr, fore = 0.146 * armr, palm = 0.055 * armr, finger = 0.05 * armr;
   d.arm_pose_deg = rng.chance(0.4) ? rng.uniform(20, 45) : 0.0;
   const double ca = std::cos(d.arm_pose_deg * kPi / 180), sa = std::sin(d.arm_pose_deg * kPi / 180);
-  auto asym = [&]() { return rng.normal(1.0, 0.006, 0.98, 1.02); };
+  auto asym = [&]() { return rng.normal(1.0, 0.002, 0.995, 1.005); };  // left/right
 
   // Channel orders.
   const int rig_order = draw_order(rng);
@@ -483,7 +483,7 @@ void draw_gait(Rng& rng, Design& d) {
   d.ankle_load = rng.uniform(3, 7);
   d.toe_ext = rng.uniform(20, 35);
   d.heel_strike = rng.uniform(10, 20);
-  d.heel_rise = rng.uniform(12, 22);
+  d.heel_rise = rng.uniform(8, 15);
   d.toe_off = rng.uniform(35, 50);
   d.toe_out = rng.uniform(2, 10);
   d.pelvis_yaw = rng.uniform(3, 6) + 2 * vigour;
@@ -622,7 +622,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
                                            {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
         // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
         // whatever the leg above does; in swing the ankle follows its own curve.
-        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.32, 0.0}, {0.5, -d.heel_rise},
+        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
                                            {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
         const Mat3 ground = world[q.parent].transpose() * ry(heading_deg + s * d.toe_out) * rx(-pitch);
         R = slerp(rx(-dorsi), ground, stance_weight(leg_p));
@@ -630,7 +630,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
       }
       case Role::Toe: {
         // The toes stay flat on the ground as the heel rises.
-        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.32, 0.0}, {0.5, -d.heel_rise},
+        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
                                            {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
         const double w = stance_weight(leg_p);
         R = rx(-(w * std::max(0.0, -pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
@@ -694,25 +694,114 @@ int lowest(const std::vector<Vec3>& pts) {
   return best;
 }
 
-/// Forward speed (rig units/s) at which the supporting point (the lowest) stays planted on
-/// average over one cycle: the mean backward speed of that point relative to the root.
-double planted_speed(const Design& d) {
-  const int N = 400;
-  const double dt = 1.0 / (N * d.cadence);
-  PoseOut a, b;
-  gait_pose(d, 0.0, 0.0, a);
-  double sum = 0;
-  int count = 0;
-  for (int i = 1; i <= N; ++i) {
-    gait_pose(d, static_cast<double>(i) / N, 0.0, b);
-    const int la = lowest(a.points), lb = lowest(b.points);
-    if (la == lb) {
-      sum += -(b.points[lb].z() - a.points[la].z()) / dt;
-      ++count;
-    }
-    std::swap(a, b);
+/// Forward travel of the root over one gait cycle, as a table over the phase: the root
+/// moves so that the supporting foot stays planted. At each phase the root's forward velocity
+/// is minus the velocity (relative to the root) of each foot's contact point, its lowest point,
+/// averaged over the feet with their stance weights. The stride is the travel over a cycle.
+struct Travel {
+  std::vector<double> x;  // travel at phase i / N, i = 0..N (x[0] = 0, x[N] = stride)
+  double stride() const { return x.back(); }
+  double at(double p) const {  // any phase, cycles accumulate
+    const double cycles = std::floor(p);
+    const double u = (p - cycles) * (x.size() - 1);
+    const std::size_t i = std::min(static_cast<std::size_t>(u), x.size() - 2);
+    const double t = u - i;
+    return cycles * stride() + x[i] + (x[i + 1] - x[i]) * t;
   }
-  return count > 0 ? sum / count : 0.0;
+};
+
+/// The points of each foot (ankle, heel, toe, End Sites) within PoseOut::points, and its side.
+struct Feet {
+  std::vector<std::vector<int>> points;
+  std::vector<int> side;
+};
+
+Feet foot_points(const Design& d) {
+  Feet out;
+  auto& feet = out.points;
+  auto& foot_side = out.side;
+  {
+    std::vector<int> owner(d.parts.size(), -1);
+    int k = 0;
+    for (std::size_t j = 0; j < d.parts.size(); ++j) {
+      const Part& q = d.parts[j];
+      if (q.role == Role::Foot) {
+        owner[j] = static_cast<int>(feet.size());
+        feet.emplace_back();
+        foot_side.push_back(q.side);
+      } else if (q.parent >= 0) {
+        owner[j] = owner[q.parent];
+      }
+      const int count = 1 + q.end + (q.role == Role::Foot);
+      for (int c = 0; c < count; ++c, ++k)
+        if (owner[j] >= 0) feet[owner[j]].push_back(k);
+    }
+  }
+  return out;
+}
+
+/// Height of the root above the ground: the feet on the ground (by stance weight) touch it,
+/// and no point goes more than `slack` below it.
+double root_height(const Design& d, const Feet& feet, const PoseOut& pose, double p, double slack) {
+  double sum = 0, weight = 0;
+  for (std::size_t f = 0; f < feet.points.size(); ++f) {
+    double low = std::numeric_limits<double>::infinity();
+    for (int k : feet.points[f]) low = std::min(low, pose.points[k].y());
+    double leg_p = feet.side[f] > 0 ? p : p + 0.5;
+    leg_p -= std::floor(leg_p);
+    const double w = stance_weight(leg_p) + 1e-6;
+    sum += w * low;
+    weight += w;
+  }
+  const double all = pose.points[lowest(pose.points)].y();
+  return std::max(-sum / weight, -all - slack);
+}
+
+Travel travel_table(const Design& d) {
+  constexpr int N = 256;
+  const Feet fp = foot_points(d);
+  const auto& feet = fp.points;
+  const auto& foot_side = fp.side;
+  std::vector<PoseOut> poses(N);
+  for (int i = 0; i < N; ++i) gait_pose(d, static_cast<double>(i) / N, 0.0, poses[i]);
+  std::vector<double> v(N, 0.0);  // forward velocity per unit phase
+  for (int i = 0; i < N; ++i) {
+    const PoseOut& prev = poses[(i + N - 1) % N];
+    const PoseOut& next = poses[(i + 1) % N];
+    double sum = 0, weight = 0;
+    for (std::size_t f = 0; f < feet.size(); ++f) {
+      int c = feet[f][0];
+      for (int k : feet[f])
+        if (poses[i].points[k].y() < poses[i].points[c].y()) c = k;
+      const double leg_p = foot_side[f] > 0 ? static_cast<double>(i) / N : static_cast<double>(i) / N + 0.5;
+      const double w = stance_weight(leg_p - std::floor(leg_p)) + 1e-6;
+      sum += w * -(next.points[c].z() - prev.points[c].z()) * N / 2.0;
+      weight += w;
+    }
+    v[i] = weight > 0 ? sum / weight : 0.0;
+  }
+  // Keep 70% of the within-cycle speed changes that planting asks for: a pelvis speeds up and
+  // slows down a little in every step, but exact planting exaggerates it where the contact
+  // point rolls from heel to toe.
+  double mean = 0;
+  for (double x : v) mean += x / N;
+  for (double& x : v) x = 0.7 * x + 0.3 * mean;
+  Travel t;
+  t.x.assign(N + 1, 0.0);
+  for (int i = 0; i < N; ++i) t.x[i + 1] = t.x[i] + 0.5 * (v[i] + v[(i + 1) % N]) / N;
+  return t;
+}
+
+/// Scales the hip amplitude so that the planted stride is the drawn one; returns the travel.
+Travel calibrate_stride(Design& d) {
+  const double target = d.stride_ratio * d.leg_m * d.units;
+  Travel t = travel_table(d);
+  for (int it = 0; it < 3; ++it) {
+    if (!(t.stride() > 0)) break;
+    d.hip_amp = std::clamp(d.hip_amp * target / t.stride(), 12.0, 32.0);
+    t = travel_table(d);
+  }
+  return t;
 }
 
 double quantise(double v) {
@@ -765,11 +854,8 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   }
 
   // Motion.
-  const double speed = [&] {
-    const double nominal = d.stride_ratio * d.leg_m * d.cadence * d.units;
-    const double planted = planted_speed(d);
-    return std::isfinite(planted) ? std::clamp(planted, 0.6 * nominal, 1.5 * nominal) : nominal;
-  }();
+  const Travel travel = calibrate_stride(d);
+  const double speed = travel.stride() * d.cadence;  // rig units per second
   Motion& m = clip.bvh.motion;
   m.frame_time = 1.0 / d.fps;
   m.frames = std::max(1, static_cast<int>(std::lround(seconds * d.fps)));
@@ -779,14 +865,16 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   const Vec3 fwd(std::sin(h), 0, std::cos(h)), left(std::cos(h), 0, -std::sin(h));
   std::vector<double> prev(d.parts.size() * 3, 0.0);
   PoseOut pose;
+  const Feet feet = foot_points(d);
   for (int f = 0; f < m.frames; ++f) {
     const double t = f * m.frame_time;
     const double cyc = d.phase0 + d.cadence * t;
     const double p = d.left_first ? cyc : cyc + 0.5;
     gait_pose(d, p - std::floor(p), d.heading_deg, pose);
-    const double ground = pose.points[lowest(pose.points)].y();
+    const double ground = -root_height(d, feet, pose, p - std::floor(p), 0.003 * d.height_m * d.units);
     const double sway = d.sway * d.units * std::sin(kTwoPi * (p - 0.05));
-    Vec3 root = d.start + fwd * (speed * t) + left * sway;
+    const double p_start = d.left_first ? d.phase0 : d.phase0 + 0.5;
+    Vec3 root = d.start + fwd * (travel.at(p) - travel.at(p_start)) + left * sway;
     root.y() = -ground;
     double* row = m.frame(f);
     for (std::size_t j = 0; j < d.parts.size(); ++j) {

@@ -315,20 +315,34 @@ TEST(Synth, WalkIsPlausible) {
 }
 
 TEST(Synth, BobIsTwicePerCycle) {
-  // Count the root-height maxima over a long clip: about two per gait cycle.
-  const SynthClip c = synth_clip(4, 1, 6.0);
-  const Motion& m = c.bvh.motion;
-  const Skeleton& sk = c.bvh.skeleton;
-  std::vector<double> y(m.frames);
-  for (int f = 0; f < m.frames; ++f) y[f] = m.frame(f)[sk.joints[0].first_channel + 1];
-  // smooth lightly, then count peaks that stand above the mean
-  const double mean = std::accumulate(y.begin(), y.end(), 0.0) / y.size();
-  int peaks = 0;
-  bool above = false;
-  for (int f = 0; f < m.frames; ++f) {
-    if (!above && y[f] > mean + 1e-9) above = true, ++peaks;
-    else if (above && y[f] < mean - 1e-9) above = false;
+  // The root height's main harmonic is at twice the gait frequency (one bob per step), not
+  // once per cycle (a limp) or three times. (Heel rise and heel strike add a smaller wiggle
+  // at four times the frequency; in a minority of clips it is as strong as the bob.)
+  int bob_over_1_3 = 0, bob_over_4 = 0;
+  const int clips = 20;
+  for (int i = 0; i < clips; ++i) {
+    const SynthClip c = synth_clip(4, i, 6.0);
+    const Motion& m = c.bvh.motion;
+    const int y = c.bvh.skeleton.joints[0].first_channel + 1;
+    // whole cycles only, so the harmonics are clean
+    const int frames = static_cast<int>(std::floor(c.info.cadence_hz * m.frames * m.frame_time) /
+                                        c.info.cadence_hz / m.frame_time);
+    ASSERT_GT(frames, 10);
+    double mean = 0;
+    for (int f = 0; f < frames; ++f) mean += m.frame(f)[y] / frames;
+    double amp[5] = {0};
+    for (int k = 1; k <= 4; ++k) {
+      double re = 0, im = 0;
+      for (int f = 0; f < frames; ++f) {
+        const double a = 2 * kPi * k * c.info.cadence_hz * f * m.frame_time;
+        re += (m.frame(f)[y] - mean) * std::cos(a);
+        im += (m.frame(f)[y] - mean) * std::sin(a);
+      }
+      amp[k] = std::hypot(re, im);
+    }
+    bob_over_1_3 += amp[2] > amp[1] && amp[2] > amp[3];
+    bob_over_4 += amp[2] > amp[4];
   }
-  const double cycles = c.info.cadence_hz * (m.frames * m.frame_time);
-  EXPECT_NEAR(peaks, 2 * cycles, 2.0);
+  EXPECT_GE(bob_over_1_3, clips * 9 / 10);
+  EXPECT_GE(bob_over_4, clips * 6 / 10);
 }

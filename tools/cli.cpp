@@ -1,0 +1,59 @@
+#include "cli.hpp"
+
+#include <iostream>
+
+#include "fileio.hpp"
+
+namespace anyrig::cli {
+
+void progress(const std::string& line) { std::cerr << "anyrig: " << line << "\n" << std::flush; }
+
+void write_json(const std::string& path, const json& j) {
+  if (path.empty()) return;
+  write_file_atomic(path, j.dump(2) + "\n");
+  progress("wrote " + path);
+}
+
+void add_backend(CLI::App* app, Globals& g) {
+  app->add_option("--backend", g.backend, "cpu, vulkan or auto (Vulkan where a device answers)")
+      ->check(CLI::IsMember({"cpu", "vulkan", "auto"}));
+  app->add_option("--device", g.device, "Vulkan device index (see anyrig devices)");
+}
+
+std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options) {
+  std::vector<std::string> paths;
+  for (const auto& p : list_bvh_files(data)) paths.push_back(p.string());
+  progress("reading " + std::to_string(paths.size()) + " BVH file(s)");
+  return load_clips(paths, options, progress);
+}
+
+void TrainArgs::add(CLI::App* app, bool data_required) {
+  auto* d = app->add_option("--data", data, "BVH files or folders of them")->expected(1, -1);
+  if (data_required) d->required();
+  app->add_option("--fps", fps, "common frame rate (the paper's 30)");
+  app->add_option("--frames", frames, "common length T (default: the shortest training clip)");
+  app->add_option("--features", features, "position,offset,depth,children[,curve]");
+  app->add_option("--k", k, "clusters (default: the largest joint count)");
+  app->add_option("--solver", solver, "gd (gradient descent, the paper's) or exact");
+  app->add_option("--alpha", alpha, "gradient descent learning rate");
+  app->add_option("--iters", iters, "gradient descent iterations");
+  app->add_option("--ridge", ridge, "ridge term of the exact solve");
+  app->add_flag("--no-heading", no_heading, "keep each clip's own walking direction");
+}
+
+TrainOptions TrainArgs::options() const {
+  TrainOptions o;
+  o.clip.fps = fps;
+  o.clip.heading = !no_heading;
+  o.frames = frames;
+  o.features = FeatureSet::parse(features);
+  o.kmeans.k = k;
+  o.regression.solver = solver;
+  o.regression.alpha = alpha;
+  o.regression.iterations = iters;
+  o.regression.ridge = ridge;
+  o.check();
+  return o;
+}
+
+}  // namespace anyrig::cli

@@ -1,0 +1,59 @@
+// Shared pieces of the command line: each command lives in its own tools/cmd_*.cpp and adds
+// itself to the app through a registration function listed here.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "clip.hpp"
+#include "model.hpp"
+
+namespace anyrig::cli {
+
+using json = nlohmann::json;
+
+/// Options every computing command shares.
+struct Globals {
+  std::string backend = "auto";
+  int device = -1;
+  std::string json_path;
+};
+
+/// A registered subcommand and what runs it.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+/// A progress line on stderr ("anyrig: ...").
+void progress(const std::string& line);
+/// Writes `j` to `path` atomically (nothing when path is empty) and says so.
+void write_json(const std::string& path, const json& j);
+/// Adds --backend and --device to a subcommand.
+void add_backend(CLI::App* app, Globals& g);
+/// Reads and prepares the clips named by files or folders.
+std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options);
+
+/// The options of the commands that train (train, evaluate, reproduce).
+struct TrainArgs {
+  std::vector<std::string> data;
+  double fps = 30.0;
+  int frames = 0;
+  std::string features = "position,offset,depth,children";
+  int k = 0;
+  std::string solver = "gd";
+  double alpha = 0.01;
+  int iters = 1000;
+  double ridge = 0.0;
+  bool no_heading = false;
+
+  void add(CLI::App* app, bool data_required = true);
+  TrainOptions options() const;  ///< throws std::invalid_argument
+};
+
+// The commands, in the order `anyrig --help` lists them.
+std::vector<Command> add_core_commands(CLI::App& app, Globals& g);  // info synth train generate evaluate
+
+}  // namespace anyrig::cli

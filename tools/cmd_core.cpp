@@ -1,0 +1,256 @@
+// The core commands: info, synth, train, generate, evaluate.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "bvh.hpp"
+#include "cli.hpp"
+#include "compute.hpp"
+#include "dtw.hpp"
+#include "error.hpp"
+#include "evaluate.hpp"
+#include "fileio.hpp"
+#include "generate.hpp"
+#include "synth.hpp"
+
+namespace anyrig::cli {
+
+namespace {
+
+std::string fixed(double v, int digits = 4) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+std::string units_guess(double height) {
+  if (height >= 1.2 && height <= 2.3) return "metres";
+  if (height >= 120 && height <= 230) return "centimetres";
+  if (height >= 1200 && height <= 2300) return "millimetres";
+  if (height >= 47 && height <= 91) return "inches";
+  if (height >= 21 && height <= 41) return "CMU units (1 = 0.0564 m)";
+  return "unknown";
+}
+
+json scores_json(const Scores& s) {
+  json d = json::object();
+  for (const auto& [depth, g] : s.by_depth)
+    d[std::to_string(depth)] = {{"dtw_translation", g.dtw_translation}, {"dtw_rotation", g.dtw_rotation}, {"joints", g.joints}};
+  return {{"dtw_translation", s.dtw_translation}, {"dtw_rotation", s.dtw_rotation}, {"joints", s.joints}, {"by_depth", d}};
+}
+
+void print_scores(const char* label, const Scores& s) {
+  std::printf("  %-14s translation %10.4f   rotation %10.2f deg   (%d joints)\n", label, s.dtw_translation,
+              s.dtw_rotation, s.joints);
+}
+
+int cmd_info(const std::string& file, const std::string& json_path) {
+  const BvhFile b = read_bvh(file);
+  const Reference ref = reference_pose(b.skeleton, &b.motion, b.source);
+  std::printf("%s\n", file.c_str());
+  std::printf("  joints        %d\n", b.skeleton.size());
+  std::printf("  channels      %d per frame\n", b.skeleton.channel_count());
+  std::printf("  frames        %d\n", b.motion.frames);
+  std::printf("  frame rate    %.4g fps (frame time %.7g s)\n", b.motion.fps(), b.motion.frame_time);
+  std::printf("  rest height   %.6g (reference: %s)\n", ref.height, ref.source.c_str());
+  std::printf("  units guess   %s\n", units_guess(ref.height).c_str());
+  std::printf("  %-5s %-32s %-6s %s\n", "depth", "joint", "order", "channels");
+  json joints = json::array();
+  for (int j = 0; j < b.skeleton.size(); ++j) {
+    const Joint& jt = b.skeleton.joints[j];
+    std::string ch;
+    json chj = json::array();
+    for (ChannelType c : jt.channels) {
+      ch += std::string(ch.empty() ? "" : " ") + channel_name(c);
+      chj.push_back(channel_name(c));
+    }
+    const int d = b.skeleton.depth(j);
+    std::printf("  %-5d %-32s %-6s %s\n", d, (std::string(2 * std::min(d, 12), ' ') + jt.name).c_str(),
+                jt.rotation_order().c_str(), ch.c_str());
+    joints.push_back({{"name", jt.name}, {"depth", d}, {"rotation_order", jt.rotation_order()}, {"channels", chj},
+                      {"children", jt.children.size()}, {"end_site", jt.has_end_site}});
+  }
+  write_json(json_path, {{"file", file}, {"joints", joints}, {"joint_count", b.skeleton.size()},
+                         {"frames", b.motion.frames}, {"fps", b.motion.fps()}, {"rest_height", ref.height},
+                         {"reference", ref.source}, {"units_guess", units_guess(ref.height)}});
+  return 0;
+}
+
+int cmd_synth(const std::string& out, int rigs, std::uint64_t seed, double seconds) {
+  SynthParams p;
+  p.rigs = rigs;
+  p.seed = seed;
+  p.seconds = seconds;
+  p.check();
+  progress("writing " + std::to_string(rigs) + " procedural walk(s), seed " + std::to_string(seed));
+  const auto paths = write_synth(out, p);
+  std::printf("wrote %zu BVH file(s) to %s\n", paths.size(), out.c_str());
+  return 0;
+}
+
+int cmd_train(const TrainArgs& a, const std::string& out, const std::string& backend, int device,
+              const std::string& json_path) {
+  const TrainOptions opt = a.options();
+  std::string chosen;
+  auto compute = make_compute(backend, device, &chosen);
+  progress(chosen);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Clip> clips = load(a.data, opt.clip);
+  const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  TrainReport rep;
+  const Model model = train_model(clips, opt, *compute, &rep, progress);
+  rep.seconds["read"] = read_s;
+  save_model(out, model);
+  std::printf("trained on %d clips, %d joints: k = %d, T = %d frames, k-means %d iterations%s\n", rep.clips,
+              rep.joints, rep.k, rep.frames, rep.kmeans_iterations, rep.kmeans_converged ? "" : " (not converged)");
+  std::printf("cost (mean squared residual / 2): gradient descent %s, exact solve %s%s\n",
+              std::isnan(rep.gd_cost) ? "diverged" : fixed(rep.gd_cost, 6).c_str(), fixed(rep.exact_cost, 6).c_str(),
+              a.ridge > 0 ? (" (ridge " + fixed(a.ridge, 6) + ")").c_str() : "");
+  std::printf("solver: %s; backend: %s\n", opt.regression.solver.c_str(), rep.backend.c_str());
+  std::printf("model written to %s\n", out.c_str());
+  json sec = rep.seconds;
+  write_json(json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
+                         {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
+                         {"backend", rep.backend}, {"solver", opt.regression.solver},
+                         {"gd_cost", std::isnan(rep.gd_cost) ? json(nullptr) : json(rep.gd_cost)},
+                         {"exact_cost", rep.exact_cost}, {"seconds", sec}, {"model", out}});
+  return 0;
+}
+
+int cmd_generate(const std::string& model_path, const std::string& rig_path, const std::string& out, int frames,
+                 const std::string& backend, int device, const std::string& json_path) {
+  const Model model = load_model(model_path);
+  const BvhFile rig = read_bvh(rig_path);
+  const Reference ref = reference_pose(rig.skeleton, &rig.motion, rig.source);
+  GenerateOptions g;
+  g.frames = frames;
+  const RowMatrix curves = predict_curves(model, rig.skeleton, ref);
+  const Motion motion = curves_to_motion(rig.skeleton, ref, curves, model.frames, model.fps, g);
+  write_bvh(out, rig.skeleton, motion);
+  std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", out.c_str(), rig.skeleton.size(), motion.frames,
+              model.fps);
+  json j = {{"output", out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps}};
+  if (rig.motion.frames >= 2) {
+    // The rig came with its own walk (the generator's ground truth, say): score against it.
+    ClipOptions co;
+    co.fps = model.fps;
+    co.heading = model.heading;
+    const Clip truth = prepare_clip(rig, co);
+    auto compute = make_compute(backend, device);
+    const Scores s = score_curves({curves}, {truth}, model.frames, *compute);
+    std::printf("DTW error against the rig's own motion (%d frames): translation %.4f (height 1), rotation %.2f deg\n",
+                std::min(model.frames, truth.frames), s.dtw_translation, s.dtw_rotation);
+    j["dtw_translation"] = s.dtw_translation;
+    j["dtw_rotation"] = s.dtw_rotation;
+  }
+  write_json(json_path, j);
+  return 0;
+}
+
+int cmd_evaluate(const TrainArgs& a, const std::string& model_path, double split, std::uint64_t seed,
+                 const std::string& backend, int device, const std::string& json_path) {
+  std::string chosen;
+  auto compute = make_compute(backend, device, &chosen);
+  progress(chosen);
+  if (!model_path.empty()) {
+    const Model model = load_model(model_path);
+    ClipOptions co;
+    co.fps = model.fps;
+    co.heading = model.heading;
+    const std::vector<Clip> clips = load(a.data, co);
+    const Scores s = evaluate_model(model, clips, *compute);
+    std::printf("model %s on %zu clip(s), T = %d\n", model_path.c_str(), clips.size(), model.frames);
+    print_scores("model", s);
+    write_json(json_path, {{"dtw_translation", s.dtw_translation}, {"dtw_rotation", s.dtw_rotation},
+                           {"joints", s.joints}, {"by_depth", scores_json(s)["by_depth"]}, {"test_clips", clips.size()},
+                           {"model", model_path}});
+    return 0;
+  }
+  const TrainOptions opt = a.options();
+  EvaluateOptions e;
+  e.split = split;
+  e.seed = seed;
+  e.check();
+  const std::vector<Clip> clips = load(a.data, opt.clip);
+  const SplitReport r = evaluate_split(clips, opt, e, *compute, progress);
+  std::printf("split by clip: %d train, %d test (seed %llu), T = %d; mean DTW per joint\n", r.train_clips,
+              r.test_clips, static_cast<unsigned long long>(seed), r.train.frames);
+  print_scores("method", r.method);
+  print_scores("all points", r.all_points);
+  print_scores("nearest joint", r.nearest_joint);
+  std::printf("  by depth (method):\n");
+  for (const auto& [d, g] : r.method.by_depth)
+    std::printf("    depth %2d: translation %8.4f   rotation %9.2f deg   (%d joints)\n", d, g.dtw_translation,
+                g.dtw_rotation, g.joints);
+  json j = scores_json(r.method);
+  j["baselines"] = {{"all_points", scores_json(r.all_points)}, {"nearest_joint", scores_json(r.nearest_joint)}};
+  j["train_clips"] = r.train_clips;
+  j["test_clips"] = r.test_clips;
+  j["test_sources"] = r.test_sources;
+  j["frames"] = r.train.frames;
+  j["backend"] = compute->name();
+  write_json(json_path, j);
+  return 0;
+}
+
+}  // namespace
+
+std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
+  struct State {
+    std::string info_file, synth_out, model_out, gen_model, gen_rig, gen_out, eval_model;
+    int synth_rigs = 40, gen_frames = 0;
+    std::uint64_t synth_seed = 1, eval_seed = 1;
+    double synth_seconds = 4.0, eval_split = 0.8;
+    TrainArgs train_args, eval_args;
+  };
+  auto s = std::make_shared<State>();
+  std::vector<Command> out;
+
+  auto* info = app.add_subcommand("info", "describe a BVH file: joints, channels, frames, rate, height, units");
+  info->add_option("file", s->info_file, "BVH file")->required();
+  info->add_option("--json", g.json_path, "write the description as JSON");
+
+  auto* synth = app.add_subcommand("synth", "write procedural walk clips on varied humanoid rigs");
+  synth->add_option("--out", s->synth_out, "output folder")->required();
+  synth->add_option("--rigs", s->synth_rigs, "number of clips");
+  synth->add_option("--seed", s->synth_seed, "seed (same seed, same bytes)");
+  synth->add_option("--seconds", s->synth_seconds, "length of each walk");
+
+  auto* train = app.add_subcommand("train", "train a model (k-means + regression per cluster)");
+  s->train_args.add(train);
+  train->add_option("-o,--out", s->model_out, "model file to write")->required();
+  train->add_option("--json", g.json_path, "write the training summary as JSON");
+  add_backend(train, g);
+
+  auto* gen = app.add_subcommand("generate", "generate a walk for a rig");
+  gen->add_option("--model", s->gen_model, "model file")->required();
+  gen->add_option("--rig", s->gen_rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
+  gen->add_option("-o,--out", s->gen_out, "BVH file to write")->required();
+  gen->add_option("--frames", s->gen_frames, "frames to write (default: the model's T)");
+  gen->add_option("--json", g.json_path, "write a summary as JSON");
+  add_backend(gen, g);
+
+  auto* eval = app.add_subcommand("evaluate", "split by clip, train, score held-out clips against baselines");
+  s->eval_args.add(eval, true);
+  eval->add_option("--model", s->eval_model, "score this model on every clip given instead of splitting");
+  eval->add_option("--split", s->eval_split, "share of clips for training");
+  eval->add_option("--seed", s->eval_seed, "seed of the split");
+  eval->add_option("--json", g.json_path, "write the scores as JSON");
+  add_backend(eval, g);
+
+  out.push_back({info, [s, &g] { return cmd_info(s->info_file, g.json_path); }});
+  out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth_rigs, s->synth_seed, s->synth_seconds); }});
+  out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g.backend, g.device, g.json_path); }});
+  out.push_back({gen, [s, &g] {
+    return cmd_generate(s->gen_model, s->gen_rig, s->gen_out, s->gen_frames, g.backend, g.device, g.json_path);
+  }});
+  out.push_back({eval, [s, &g] {
+    return cmd_evaluate(s->eval_args, s->eval_model, s->eval_split, s->eval_seed, g.backend, g.device, g.json_path);
+  }});
+  return out;
+}
+
+}  // namespace anyrig::cli
