@@ -306,11 +306,12 @@ class VulkanComputeImpl final : public VulkanCompute {
   // ---------------------------------------------------------------------------------------------
   // k-means
 
-  KMeansResult kmeans_impl(const RowMatrix& points, const RowMatrix& init, int max_iterations) {
+  KMeansResult kmeans_impl(const RowMatrix& points, const RowMatrix& init, int max_iterations,
+                           bool allow_fused = true) {
     const uint64_t n = points.rows(), d_in = points.cols(), k = init.rows();
     // The fused kernel loads points as vec4s: it sees d padded with zero columns to a multiple
     // of 4 (zeros change no distance and no mean), stripped again on the way back.
-    const bool fused = !opt_.kmeans_force_generic &&
+    const bool fused = allow_fused && !opt_.kmeans_force_generic &&
                        k * (ceil_div(d_in, 4) * 4 + 1) <= static_cast<uint64_t>(opt_.kmeans_fused_max_slots);
     const uint64_t d = fused ? ceil_div(d_in, 4) * 4 : d_in;
     const uint64_t S = k * (d + 1);
@@ -338,7 +339,7 @@ class VulkanComputeImpl final : public VulkanCompute {
       const bool fits = total_parts * S * 4 <= max_bytes_ &&
                         (fused || *std::max_element(parts.begin(), parts.end()) <= max_groups_y_);
       if (nchunks == 0 || fits) break;
-      if (fused) throw BackendError("vulkan kmeans: partial sums exceed the device's buffer limit");
+      if (fused) return kmeans_impl(points, init, max_iterations, false);  // partials too big
       chunk_points *= 2;
     }
 

@@ -194,17 +194,31 @@ TEST(Model, CorruptTruncatedForeignAndOtherVersionsAreRefusedNamingTheFile) {
 }
 
 TEST(EndToEnd, ProceduralHeldOutErrorIsBelowBothBaselines) {
-  const auto clips = synth_set(21, 30);
+  // One 80/20 split of 40 clips holds out 8 walks, and which 8 moves each score by several
+  // percent; the claim is about the expected error, so it is averaged over five splits.
+  // T = 60 frames (2 s, what the CMU set gives by default): the procedural walks draw their
+  // speed partly apart from the rig (stride ratio, cadence), so over the whole 4 s clip the
+  // root's unpredictable drift dominates every method's translation error alike (measured:
+  // the method still wins on average, but by 1 to 5%, within split noise).
+  const auto clips = synth_set(21, 40);
   auto cpu = make_cpu_compute();
-  EvaluateOptions e;
-  e.seed = 4;
-  const SplitReport r = evaluate_split(clips, TrainOptions{}, e, *cpu);
-  EXPECT_EQ(r.train_clips, 24);
-  EXPECT_EQ(r.test_clips, 6);
-  EXPECT_TRUE(std::isfinite(r.method.dtw_translation));
-  EXPECT_LT(r.method.dtw_translation, r.all_points.dtw_translation);
-  EXPECT_LT(r.method.dtw_translation, r.nearest_joint.dtw_translation);
-  EXPECT_GT(r.method.dtw_translation, 0.0);
+  TrainOptions options;
+  options.frames = 60;
+  double method = 0, all_points = 0, nearest = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    EvaluateOptions e;
+    e.seed = seed;
+    const SplitReport r = evaluate_split(clips, options, e, *cpu);
+    ASSERT_EQ(r.train_clips, 32);
+    ASSERT_EQ(r.test_clips, 8);
+    ASSERT_TRUE(std::isfinite(r.method.dtw_translation));
+    ASSERT_GT(r.method.dtw_translation, 0.0);
+    method += r.method.dtw_translation / 5;
+    all_points += r.all_points.dtw_translation / 5;
+    nearest += r.nearest_joint.dtw_translation / 5;
+  }
+  EXPECT_LT(method, all_points);
+  EXPECT_LT(method, nearest);
 }
 
 TEST(EndToEnd, GeneratedWalkForANewRigReadsBackAndMovesForward) {

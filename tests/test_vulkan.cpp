@@ -384,10 +384,14 @@ TEST(VulkanKMeans, ChunksBeyondBufferLimits) {
     SCOPED_TRACE(generic ? "generic" : "fused");
     anyrig::VulkanOptions o;
     o.kmeans_force_generic = generic;
-    o.max_buffer_bytes = 64 * 1024;  // 2048 points of d = 8 a chunk
+    o.max_buffer_bytes = 1 << 20;  // 32768 points of d = 8 a chunk
     o.max_groups = 3;
     auto gpu = make_gpu(o);
-    kmeans_parity(*gpu, *cpu, 10007, 8, 31, 100, 31);
+    kmeans_parity(*gpu, *cpu, 70001, 8, 31, 100, 31);
+    // A limit too small for the fused kernel's partial sums: the generic kernels take over.
+    o.max_buffer_bytes = 64 * 1024;
+    auto small = make_gpu(o);
+    kmeans_parity(*small, *cpu, 10007, 8, 31, 100, 32);
   }
 }
 
