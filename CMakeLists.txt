@@ -20,6 +20,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # the figures of anyrig reproduce --plots
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(ANYRIG_NATIVE)
@@ -30,7 +32,7 @@ endif()
 file(GLOB ANYRIG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(anyrig_lib STATIC ${ANYRIG_SOURCES})
 target_include_directories(anyrig_lib PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(anyrig_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(anyrig_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PkgConfig::CAIRO)
 target_compile_definitions(anyrig_lib PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
 
 # The Vulkan backend (host/ and kernels/), built when the loader and glslang are there.

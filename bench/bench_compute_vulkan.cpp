@@ -1,7 +1,9 @@
 // Benchmarks of the Vulkan backend (BM_Vulkan_*), twins of bench_compute_cpu.cpp's BM_Cpu_*:
 // the same sizes and inputs. Each case builds its backend (and pipelines) once and runs one
 // warm-up call before timing, so a cold shader compile never lands in the numbers; the
-// "kernel_ms" counter is the device time of the last call (timestamp queries).
+// "kernel_ms" counter is the device time of the last call (timestamp queries). Without the
+// Vulkan backend (-DANYRIG_VULKAN=OFF) this file compiles to nothing.
+#ifdef ANYRIG_HAVE_VULKAN
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -95,3 +97,4 @@ BENCHMARK(BM_Vulkan_KMeansIteration)
     ->UseRealTime();
 
 }  // namespace
+#endif  // ANYRIG_HAVE_VULKAN

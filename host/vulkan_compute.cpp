@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -23,6 +24,7 @@ using vkc::Context;
 using vkc::Kernel;
 
 constexpr uint32_t kGroup = 64;  // local_size_x of every kernel
+constexpr uint64_t kGdColumns = 2;  // targets per gd.comp invocation
 
 uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
 
@@ -154,26 +156,34 @@ class VulkanComputeImpl final : public VulkanCompute {
     if (wide && static_cast<uint64_t>(n) * 4 > ctx_.properties().limits.maxComputeSharedMemorySize)
       throw BackendError("vulkan gradient_descent: n = " + std::to_string(n) +
                          " coefficients do not fit the device's shared memory");
+    // gd.comp: one invocation per R targets of one problem (each problem's targets padded to
+    // a multiple of R with zero columns, whose results are dropped); gd_wide.comp: R = 1.
+    const uint64_t R = wide ? 1 : gd_columns();
     const uint64_t nn = static_cast<uint64_t>(n) * n;
-    const uint64_t max_cols = std::min<uint64_t>({max_bytes_ / (4 * n), max_bytes_ / 4,
-                                                  wide ? max_groups_ : uint64_t{max_groups_} * kGroup});
+    const uint64_t max_cols = std::min<uint64_t>({max_bytes_ / (4 * n), max_bytes_ / 4 * R,
+                                                  wide ? max_groups_ : uint64_t{max_groups_} * kGroup * R}) /
+                              R * R;
     const uint64_t max_probs = max_bytes_ / (4 * nn);
     if (max_cols == 0 || max_probs == 0)
       throw BackendError("vulkan gradient_descent: one problem exceeds the device's buffer limit");
 
-    // Columns (problem, target) in problem order, split into chunks within the limits.
+    // Columns (problem, target) in problem order, split into chunks within the limits; a
+    // padding column has target -1.
     struct Chunk {
       size_t c0, c1, p0, p1;
     };
     std::vector<Chunk> chunks;
-    std::vector<uint32_t> col_problem(total);
-    std::vector<uint32_t> col_target(total);
+    size_t padded = 0;
+    for (const auto& pr : problems) padded += ceil_div(static_cast<uint64_t>(pr.B.cols()), R) * R;
+    std::vector<uint32_t> col_problem(padded);
+    std::vector<int64_t> col_target(padded);
     {
       size_t col = 0;
       bool open = false;
       Chunk cur{};
       for (size_t p = 0; p < problems.size(); ++p) {
-        const size_t t = static_cast<size_t>(problems[p].B.cols());
+        const size_t real = static_cast<size_t>(problems[p].B.cols());
+        const size_t t = ceil_div(real, R) * R;
         size_t done = 0;
         while (done < t) {
           if (open && (cur.c1 - cur.c0 == max_cols || p - cur.p0 + 1 > max_probs)) {
@@ -187,7 +197,7 @@ class VulkanComputeImpl final : public VulkanCompute {
           const size_t take = std::min<size_t>(t - done, max_cols - (cur.c1 - cur.c0));
           for (size_t e = 0; e < take; ++e) {
             col_problem[col + e] = static_cast<uint32_t>(p);
-            col_target[col + e] = static_cast<uint32_t>(done + e);
+            col_target[col + e] = done + e < real ? static_cast<int64_t>(done + e) : -1;
           }
           cur.c1 += take;
           cur.p1 = p;
@@ -200,42 +210,46 @@ class VulkanComputeImpl final : public VulkanCompute {
 
     const int ni = static_cast<int>(n);
     Kernel& k = wide ? ctx_.kernel("gd_wide", 4, 16, {ni, static_cast<int32_t>(ceil_div(n, kGroup))})
-                     : ctx_.kernel("gd", 4, 12, {ni});
+                     : ctx_.kernel("gd", 4, 12, {ni, static_cast<int32_t>(R)});
+    const double alpha = params.alpha;
     Batch batch(ctx_);
     for (size_t ci = 0; ci < chunks.size(); ++ci) {
       const Chunk& ch = chunks[ci];
-      const size_t cols = ch.c1 - ch.c0, probs = ch.p1 - ch.p0 + 1;
+      const size_t cols = ch.c1 - ch.c0, probs = ch.p1 - ch.p0 + 1, groups = cols / R;
       Buffer& G = buffer(slot(ci, 0), probs * nn * 4);
       Buffer& B = buffer(slot(ci, 1), cols * n * 4);
-      Buffer& P = buffer(slot(ci, 2), cols * 4);
+      Buffer& P = buffer(slot(ci, 2), groups * 4);
       Buffer& T = buffer(slot(ci, 3), cols * n * 4);
+      // gd.comp takes M = I - alpha G and alpha B (formed in double); gd_wide.comp G and B.
       ctx_.write(G, probs * nn * 4, [&](void* dst) {
         float* g = static_cast<float*>(dst);
         for (size_t q = 0; q < probs; ++q) {
           const double* src = problems[ch.p0 + q].G.data();  // row-major
-          for (uint64_t e = 0; e < nn; ++e) g[q * nn + e] = static_cast<float>(src[e]);
+          for (uint64_t e = 0; e < nn; ++e)
+            g[q * nn + e] = static_cast<float>(wide ? src[e] : (e % (n + 1) == 0 ? 1.0 : 0.0) - alpha * src[e]);
         }
       });
       ctx_.write(B, cols * n * 4, [&](void* dst) {
         float* b = static_cast<float*>(dst);
         for (size_t c = 0; c < cols; ++c) {
           const RowMatrix& Bm = problems[col_problem[ch.c0 + c]].B;
-          const Eigen::Index t = col_target[ch.c0 + c];
-          for (Eigen::Index i = 0; i < n; ++i) b[c * n + i] = static_cast<float>(Bm(i, t));
+          const int64_t t = col_target[ch.c0 + c];
+          for (Eigen::Index i = 0; i < n; ++i)
+            b[c * n + i] = t < 0 ? 0.0f : static_cast<float>(wide ? Bm(i, t) : alpha * Bm(i, t));
         }
       });
-      ctx_.write(P, cols * 4, [&](void* dst) {
+      ctx_.write(P, groups * 4, [&](void* dst) {
         uint32_t* pp = static_cast<uint32_t*>(dst);
-        for (size_t c = 0; c < cols; ++c) pp[c] = col_problem[ch.c0 + c] - static_cast<uint32_t>(ch.p0);
+        for (size_t v = 0; v < groups; ++v) pp[v] = col_problem[ch.c0 + v * R] - static_cast<uint32_t>(ch.p0);
       });
       struct {
         uint32_t columns, iterations;
         float alpha;
         uint32_t first_column;
-      } push{static_cast<uint32_t>(cols), static_cast<uint32_t>(params.iterations),
+      } push{static_cast<uint32_t>(groups), static_cast<uint32_t>(params.iterations),
              static_cast<float>(params.alpha), 0u};
       batch.dispatch(k, {&G, &B, &P, &T}, &push, k.push_bytes,
-                     static_cast<uint32_t>(wide ? cols : ceil_div(cols, kGroup)));
+                     static_cast<uint32_t>(wide ? cols : ceil_div(groups, kGroup)));
     }
     batch.submit();
     for (size_t ci = 0; ci < chunks.size(); ++ci) {
@@ -245,7 +259,8 @@ class VulkanComputeImpl final : public VulkanCompute {
         const float* t = static_cast<const float*>(src);
         for (size_t c = 0; c < cols; ++c) {
           RowMatrix& th = out[col_problem[ch.c0 + c]];
-          const Eigen::Index tt = col_target[ch.c0 + c];
+          const int64_t tt = col_target[ch.c0 + c];
+          if (tt < 0) continue;
           for (Eigen::Index i = 0; i < n; ++i) th(i, tt) = t[c * n + i];
         }
       });
@@ -266,7 +281,9 @@ class VulkanComputeImpl final : public VulkanCompute {
     const int wmax = std::max(1, std::min<int>(opt_.dtw_block, std::max<int>(4, static_cast<int>(384 / F))));
     const uint64_t blocks = ceil_div(lb, wmax);
     const int W = static_cast<int>(ceil_div(lb, blocks));
-    Kernel& k = ctx_.kernel("dtw", 4, 12, {static_cast<int32_t>(C4), W});
+    // Rows a wavefront: more rows, more overlapping dependency chains (and longer code).
+    const int rows = std::max(1, std::min<int>(opt_.dtw_rows, static_cast<int>(la)));
+    Kernel& k = ctx_.kernel("dtw", 4, 12, {static_cast<int32_t>(C4), W, static_cast<int32_t>(C), rows});
     const uint64_t per_pair = std::max(la, lb) * F * 4;
     const uint64_t max_pairs = std::min<uint64_t>({max_bytes_ / per_pair, uint64_t{max_groups_} * kGroup});
     if (max_pairs == 0) throw BackendError("vulkan dtw: one pair exceeds the device's buffer limit");
@@ -345,7 +362,10 @@ class VulkanComputeImpl final : public VulkanCompute {
 
     const int32_t K = static_cast<int32_t>(k), D = static_cast<int32_t>(d);
     Kernel& update = ctx_.kernel("kmeans_update", 2, 4, {K, D});
-    Kernel& assign = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D}) : ctx_.kernel("kmeans_assign_generic", 4, 4, {K, D});
+    // The last assignment of a run (iteration max_iterations, or max_iterations = 0) needs
+    // labels only: no sums (fused: the ACC = 0 variant; generic: no reduction).
+    Kernel& assign = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 1}) : ctx_.kernel("kmeans_assign_generic", 4, 4, {K, D});
+    Kernel& assign_labels = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 0}) : assign;
     Kernel* reduce = fused ? nullptr : &ctx_.kernel("kmeans_reduce", 3, 12, {K, D});
 
     Buffer& cent = buffer(slot(0, 10), k * d * 4);
@@ -372,12 +392,12 @@ class VulkanComputeImpl final : public VulkanCompute {
       }
     });
 
-    auto record_assign = [&](Batch& b) {
+    auto record_assign = [&](Batch& b, bool sums) {
       for (uint64_t c = 0; c < nchunks; ++c) {
         if (count[c] == 0) continue;
         if (fused) {
           const uint32_t push[2] = {static_cast<uint32_t>(count[c]), static_cast<uint32_t>(part_base[c])};
-          b.dispatch(assign, {pts[c], lab[c], &cent, &part, &changed}, push, sizeof push,
+          b.dispatch(sums ? assign : assign_labels, {pts[c], lab[c], &cent, &part, &changed}, push, sizeof push,
                      static_cast<uint32_t>(groups[c]));
         } else {
           const uint32_t push[1] = {static_cast<uint32_t>(count[c])};
@@ -385,7 +405,7 @@ class VulkanComputeImpl final : public VulkanCompute {
                      static_cast<uint32_t>(std::min<uint64_t>({ceil_div(count[c], kGroup), 4096, max_groups_})));
         }
       }
-      if (!fused) {
+      if (!fused && sums) {
         b.barrier();
         for (uint64_t c = 0; c < nchunks; ++c) {
           if (count[c] == 0) continue;
@@ -396,13 +416,13 @@ class VulkanComputeImpl final : public VulkanCompute {
         }
       }
     };
-    auto record_iteration = [&](Batch& b) {
+    auto record_iteration = [&](Batch& b, bool sums) {
       const uint32_t push[1] = {static_cast<uint32_t>(total_parts)};
       b.dispatch(update, {&part, &cent}, push, sizeof push, static_cast<uint32_t>(ceil_div(k * d, kGroup)));
       b.barrier();
       b.fill(changed, 0u);
       b.barrier();
-      record_assign(b);
+      record_assign(b, sums);
     };
 
     KMeansResult r;
@@ -411,24 +431,28 @@ class VulkanComputeImpl final : public VulkanCompute {
     Batch first_batch(ctx_);
     for (uint64_t c = 0; c < nchunks; ++c) first_batch.fill(*lab[c], 0xFFFFFFFFu);
     first_batch.barrier();
-    record_assign(first_batch);
+    record_assign(first_batch, max_iterations > 0);
     if (max_iterations > 0) {
       first_batch.barrier();
-      record_iteration(first_batch);
+      record_iteration(first_batch, max_iterations > 1);
     }
-    std::unique_ptr<Batch> again;
+    std::unique_ptr<Batch> again, last;
     if (max_iterations == 0) {
       first_batch.submit();
     } else {
       for (int it = 1; it <= max_iterations; ++it) {
         if (it == 1) {
           first_batch.submit();
-        } else {
+        } else if (it < max_iterations) {
           if (!again) {
             again = std::make_unique<Batch>(ctx_);
-            record_iteration(*again);
+            record_iteration(*again, true);
           }
           again->submit();
+        } else {
+          last = std::make_unique<Batch>(ctx_);
+          record_iteration(*last, false);
+          last->submit();
         }
         uint32_t moved = 0;
         ctx_.read(changed, 4, [&](const void* src) { std::memcpy(&moved, src, 4); });
@@ -449,6 +473,16 @@ class VulkanComputeImpl final : public VulkanCompute {
       for (uint64_t c = 0; c < k; ++c)
         for (uint64_t j = 0; j < d_in; ++j) r.centroids(c, j) = x[c * d + j];
     });
+    return r;
+  }
+
+  // Targets per gd.comp invocation ($ANYRIG_VK_GD_R overrides, for tuning).
+  static uint64_t gd_columns() {
+    static const uint64_t r = [] {
+      const char* e = std::getenv("ANYRIG_VK_GD_R");
+      const int v = e ? std::atoi(e) : 0;
+      return static_cast<uint64_t>(v >= 1 && v <= 8 ? v : kGdColumns);
+    }();
     return r;
   }
 
@@ -474,6 +508,14 @@ const char* type_name(vk::PhysicalDeviceType t) {
 }
 
 }  // namespace
+
+int env_int(const char* name, int fallback) {
+  const char* e = std::getenv(name);
+  if (!e || !*e) return fallback;
+  char* end = nullptr;
+  const long v = std::strtol(e, &end, 10);
+  return *end == 0 ? static_cast<int>(v) : fallback;
+}
 
 std::unique_ptr<VulkanCompute> make_vulkan_compute(int device, const VulkanOptions& options) {
   try {

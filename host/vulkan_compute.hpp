@@ -11,13 +11,18 @@ namespace anyrig {
 
 /// Tuning and limits of the Vulkan backend (defaults suit every device; tests shrink the
 /// limits to exercise chunking).
+/// $name as an int, or fallback (tuning knobs of VulkanOptions' defaults).
+int env_int(const char* name, int fallback);
+
 struct VulkanOptions {
   /// Largest storage buffer a chunk may bind, in bytes (0: the device's maxStorageBufferRange).
   uint64_t max_buffer_bytes = 0;
   /// Most workgroups one dispatch may use in x (0: the device's maxComputeWorkGroupCount[0]).
   uint32_t max_groups = 0;
   /// Widest DTW column block held in registers (the DP splits longer curves into blocks).
-  int dtw_block = 32;
+  int dtw_block = env_int("ANYRIG_VK_DTW_BLOCK", 32);
+  /// DTW rows computed together as a skewed wavefront (overlapping dependency chains).
+  int dtw_rows = env_int("ANYRIG_VK_DTW_ROWS", 4);
   /// k-means: fused register kernel when k*(d+1) (d rounded up to a multiple of 4) is at most this.
   int kmeans_fused_max_slots = 512;
   /// k-means: force the generic (any k, d) kernels.

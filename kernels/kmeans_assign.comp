@@ -12,6 +12,8 @@
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;  // a multiple of 4: the host pads with zeros
+// 0: labels only (the last assignment of a run, whose sums nobody reads: no partials written).
+layout(constant_id = 2) const int ACC = 1;
 const int S = K * (D + 1);
 const int D4 = D / 4;
 
@@ -52,22 +54,23 @@ void main() {
         const float t = x[j] - cv[c * D + j];
         s = fma(t, t, s);
       }
-      if (s < best) {
-        best = s;
-        label = c;
-      }
+      const bool closer = s < best;  // strict: ties keep the lower index
+      best = closer ? s : best;
+      label = closer ? c : label;
     }
     if (labels[p] != label) {
       labels[p] = label;
       ++my_changed;
     }
-    [[unroll]] for (int c = 0; c < K; ++c) {
+    if (ACC != 0) [[unroll]] for (int c = 0; c < K; ++c) {
       const float m = label == c ? 1.0 : 0.0;
       [[unroll]] for (int j = 0; j < D; ++j) acc[c * (D + 1) + j] = fma(m, x[j], acc[c * (D + 1) + j]);
       acc[c * (D + 1) + D] += m;
     }
   }
   if (my_changed > 0u) atomicAdd(changed, my_changed);
-  const uint obase = (pc.part_base + gl_GlobalInvocationID.x) * uint(S);
-  [[unroll]] for (int e = 0; e < S; ++e) partial[obase + uint(e)] = acc[e];
+  if (ACC != 0) {
+    const uint obase = (pc.part_base + gl_GlobalInvocationID.x) * uint(S);
+    [[unroll]] for (int e = 0; e < S; ++e) partial[obase + uint(e)] = acc[e];
+  }
 }

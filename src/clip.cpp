@@ -55,14 +55,13 @@ Vec3 subtree_centroid(const Skeleton& s, int top, const std::vector<Vec3>& p) {
 // Up and forward directions of a pose from the rig's layout; false if they cannot be found.
 bool body_axes(const Skeleton& s, const RigLayout& L, const PoseView& pose, Vec3& up, Vec3& forward) {
   if (L.spine < 0 || L.leg_tips.empty()) return false;
-  // Up: from the hub (the pelvis) to the centroid of the spine's subtree (torso, arms and head,
-  // symmetric about the spine). The feet are no good for it: toes reach forward.
-  up = subtree_centroid(s, L.spine, pose.joints) - pose.joints[L.hub];
-  if (up.norm() < 1e-9) {  // a spine that starts at the hub with no length: use the feet
-    Vec3 bottom = Vec3::Zero();
-    for (int t : L.leg_tips) bottom += pose.ends[t];
-    up = subtree_centroid(s, L.spine, pose.joints) - bottom / static_cast<double>(L.leg_tips.size());
-  }
+  // Up: from the hub (the pelvis) up the spine to the chest, the first joint where the spine
+  // branches (or its top). Neither the feet (toes reach forward) nor a centroid of the upper
+  // body (hanging arms with many finger joints pull it down) will do.
+  int chest = L.spine;
+  while (s.joints[chest].children.size() == 1) chest = s.joints[chest].children[0];
+  up = pose.joints[chest] - pose.joints[L.hub];
+  if (up.norm() < 1e-9) up = subtree_centroid(s, L.spine, pose.joints) - pose.joints[L.hub];
   if (up.norm() < 1e-9) return false;
   up.normalize();
   Vec3 lateral = Vec3::Zero();

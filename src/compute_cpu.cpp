@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX__)
 // GCC 12 warns falsely about _mm512_undefined_pd() inside the AVX-512 intrinsics it inlines.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -462,11 +462,13 @@ std::vector<RowMatrix> gd_cpu(const std::vector<GramProblem>& problems, const Gd
 }
 
 // ---------------------------------------------------------------------------------------------
-// DTW: kDtwGroups * 8 pairs side by side in SIMD lanes, the DP row by row, double precision.
-// The double sqrt unit bounds it (about 3.8e9 vsqrtpd lanes/s a core here).
+// DTW: 8 pairs side by side in SIMD lanes (lane = pair), the DP two rows at a time, double
+// precision. The local cost's square root is the expensive part: vsqrtpd runs about 3.8e9
+// lanes/s a core here, so with AVX-512 it is computed from the 14-bit reciprocal square root
+// estimate (vrsqrt14pd) and a fourth-order correction in double FMAs (see dtw_cost8).
 
-// One group (8 pairs a tile) measured as fast as 2 or 4 (the chain latency hides behind the
-// sqrt throughput), and keeps a tile's b curves and DP row in L1.
+// One group of 8 pairs a tile: the two rows of the DP give two independent dependency chains,
+// which is enough, and a tile's b curves and DP row stay in L1.
 constexpr int kDtwGroups = 1;
 constexpr int kDtwTile = kDtwGroups * kLanes;  // pairs per tile
 
@@ -492,26 +494,74 @@ void transpose_lanes(const double* src, int len, int valid, int groups, v8d* out
 #endif
 }
 
+/// sqrt(s) per lane, s >= 0, to within about 2 ulps of the correctly rounded root.
+/// AVX-512: y = rsqrt14(s) (relative error |e| <= 2^-14), x = s*y, r = 1 - x*y (= 1 - s*y^2,
+/// one rounding), then sqrt(s) = x * (1 - r)^(-1/2) = x * (1 + r/2 + 3r^2/8 + 5r^3/16 + ...),
+/// summed to the r^3 term: the truncation is 35/128 r^4 ~ 4.4 e^4 <= 4e-17 relative, below the
+/// rounding of the few FMAs. 7 cheap instructions instead of one vsqrtpd (about 8 cycles a
+/// zmm here). s = 0: rsqrt14 gives +inf, clamped to 1e300 so that x = 0, r = 1 and the result
+/// is exactly 0 (true rsqrt values are below 5e161 for any s > 0, so the clamp never bites
+/// otherwise). Non-finite s (non-finite input) gives NaN instead of inf.
+inline v8d dtw_cost8(v8d s) {
+#if defined(__AVX512F__)
+  v8d y = (v8d)_mm512_rsqrt14_pd((__m512d)s);
+  y = min8(y, splat(1e300));
+  const v8d x = s * y;
+  const v8d r = (v8d)_mm512_fnmadd_pd((__m512d)x, (__m512d)y, (__m512d)splat(1.0));
+  const v8d p = fma8(fma8(r, splat(5.0 / 16.0), splat(3.0 / 8.0)), r, splat(0.5));
+  return fma8(x * r, p, x);
+#elif defined(__AVX__)
+  __m256d lo, hi;
+  std::memcpy(&lo, &s, sizeof lo);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&s) + sizeof lo, sizeof hi);
+  lo = _mm256_sqrt_pd(lo);
+  hi = _mm256_sqrt_pd(hi);
+  v8d out;
+  std::memcpy(&out, &lo, sizeof lo);
+  std::memcpy(reinterpret_cast<char*>(&out) + sizeof lo, &hi, sizeof hi);
+  return out;
+#else
+  return sqrt8(s);
+#endif
+}
+
+/// Squared distance of frame a (ch values in registers or L1) to frame b, summed in channel order.
+template <int C>
+inline v8d dtw_sq8(const v8d* a, const v8d* b, int ch) {
+  const v8d t0 = a[0] - b[0];
+  v8d s = t0 * t0;
+  for (int c = 1; c < (C > 0 ? C : ch); ++c) {
+    const v8d t = a[c] - b[c];
+    s = fma8(t, t, s);
+  }
+  return s;
+}
+
+/// One DP cell: cost + min(up, diag, left).
+inline v8d dtw_cell(v8d cost, v8d up, v8d diag, v8d left) {
+  return cost + min8(min8(up, diag), left);
+}
+
 template <int C>  // C > 0: fixed channel count; C == 0: runtime `channels`
 void dtw_tile(const DtwBatch& b, int first_pair, int prefetch_pair, double* result,
               std::vector<v8d>& buf) {
-  constexpr int G = kDtwGroups;
+  static_assert(kDtwGroups == 1, "the DTW kernel takes one group of 8 pairs a tile");
   const int ch = C > 0 ? C : b.channels;
   const int la = b.length_a, lb = b.length_b;
   const int valid = std::min(kDtwTile, b.pairs - first_pair);
-  // Layout: at[(i*ch + c)*G + g], bt[(j*ch + c)*G + g], row[j*G + g].
-  const size_t na = static_cast<size_t>(la) * ch * G, nb = static_cast<size_t>(lb) * ch * G;
-  buf.resize(na + nb + static_cast<size_t>(lb) * G);
+  // Layout: at[i*ch + c], bt[j*ch + c], row[j]; C == 0 also keeps two a frames (2*ch).
+  const size_t na = static_cast<size_t>(la) * ch, nb = static_cast<size_t>(lb) * ch;
+  buf.resize(na + nb + lb + (C > 0 ? 0 : 2 * static_cast<size_t>(ch)));
   v8d* at = buf.data();
   v8d* bt = at + na;
   v8d* row = bt + nb;
-  transpose_lanes(b.a.data() + static_cast<size_t>(first_pair) * la * ch, la * ch, valid, G, at);
-  transpose_lanes(b.b.data() + static_cast<size_t>(first_pair) * lb * ch, lb * ch, valid, G, bt);
+  transpose_lanes(b.a.data() + static_cast<size_t>(first_pair) * la * ch, la * ch, valid, 1, at);
+  transpose_lanes(b.b.data() + static_cast<size_t>(first_pair) * lb * ch, lb * ch, valid, 1, bt);
   const v8d inf = splat(std::numeric_limits<double>::infinity());
-  for (int j = 0; j < lb * G; ++j) row[j] = inf;  // D(0, j) for j >= 1
+  for (int j = 0; j < lb; ++j) row[j] = inf;  // D(0, j) for j >= 1
 
-  // The next tile's curves (when given) are prefetched a slice per row, so that the gathers of
-  // the next tile find them in cache: the DP hides the memory traffic.
+  // The next tile's curves (when given) are prefetched a slice per row pair, so that the
+  // gathers of the next tile find them in cache: the DP hides the memory traffic.
   const char* pf[2] = {nullptr, nullptr};
   size_t pf_bytes[2] = {0, 0}, pf_step = 0;
   if (prefetch_pair >= 0 && prefetch_pair < b.pairs) {
@@ -522,48 +572,69 @@ void dtw_tile(const DtwBatch& b, int first_pair, int prefetch_pair, double* resu
     pf_bytes[1] = np * lb * ch * sizeof(double);
     pf_step = ((pf_bytes[0] + pf_bytes[1]) / la + 63) / 64 * 64;
   }
+  auto prefetch_row = [&](int i) {
+    if (!pf_step) return;
+    for (size_t off = i * pf_step, end = off + pf_step; off < end; off += 64) {
+      const int which = off < pf_bytes[0] ? 0 : 1;
+      const size_t o = which == 0 ? off : off - pf_bytes[0];
+      if (o < pf_bytes[which]) __builtin_prefetch(pf[which] + o, 0, 3);
+    }
+  };
 
-  for (int i = 0; i < la; ++i) {
-    if (pf_step) {
-      for (size_t off = i * pf_step, end = off + pf_step; off < end; off += 64) {
-        const int which = off < pf_bytes[0] ? 0 : 1;
-        const size_t o = which == 0 ? off : off - pf_bytes[0];
-        if (o < pf_bytes[which]) __builtin_prefetch(pf[which] + o, 0, 3);
-      }
+  // Frames of a: in registers for a fixed channel count, else in the buffer's tail.
+  v8d a_fixed[C > 0 ? 2 * C : 1];
+  v8d* a0 = C > 0 ? a_fixed : row + lb;
+  v8d* a1 = a0 + ch;
+
+  // Rows i and i+1 together, row i+1 one column behind: step j computes D(i+1, j+1) (cell
+  // (i, j) 0-based) and D(i+2, j) (cell (i+1, j-1)), which depend only on the previous steps,
+  // so the two min-add chains run side by side. Every cell is computed with exactly the same
+  // operations as one row at a time: the result does not depend on the interleaving.
+  int i = 0;
+  for (; i + 2 <= la; i += 2) {
+    prefetch_row(i);
+    prefetch_row(i + 1);
+    for (int c = 0; c < ch; ++c) {
+      a0[c] = at[static_cast<size_t>(i) * ch + c];
+      a1[c] = at[static_cast<size_t>(i + 1) * ch + c];
     }
-    v8d ai[C > 0 ? C * G : 64 * G];
-    std::vector<v8d> ai_dyn;
-    v8d* arow = ai;
-    if (C == 0 && ch > 64) {
-      ai_dyn.resize(static_cast<size_t>(ch) * G);
-      arow = ai_dyn.data();
+    // left0 = D(i+1, j), diag0 = D(i, j); left1 = D(i+2, j-1), diag1 = D(i+1, j-2).
+    v8d diag0 = i == 0 ? splat(0.0) : inf, left0 = inf, diag1 = inf, left1 = inf;
+    {  // step 0: row i, column 0 only
+      const v8d up = row[0];
+      left0 = dtw_cell(dtw_cost8(dtw_sq8<C>(a0, bt, ch)), up, diag0, left0);
+      diag0 = up;
     }
-    for (int e = 0; e < ch * G; ++e) arow[e] = at[static_cast<size_t>(i) * ch * G + e];
-    v8d left[G], diag[G];
-    for (int g = 0; g < G; ++g) {
-      left[g] = inf;                             // D(i+1, 0)
-      diag[g] = i == 0 ? splat(0.0) : inf;       // D(i, 0)
+    const v8d* bj = bt + ch;
+    for (int j = 1; j < lb; ++j, bj += ch) {
+      const v8d c0 = dtw_cost8(dtw_sq8<C>(a0, bj, ch));       // cell (i, j)
+      const v8d c1 = dtw_cost8(dtw_sq8<C>(a1, bj - ch, ch));  // cell (i+1, j-1)
+      const v8d up0 = row[j], up1 = left0;
+      const v8d cur0 = dtw_cell(c0, up0, diag0, left0);
+      const v8d cur1 = dtw_cell(c1, up1, diag1, left1);
+      diag0 = up0;
+      left0 = cur0;
+      diag1 = up1;
+      left1 = cur1;
+      row[j - 1] = cur1;
     }
+    // last step: row i+1, column lb-1
+    row[lb - 1] = dtw_cell(dtw_cost8(dtw_sq8<C>(a1, bt + static_cast<size_t>(lb - 1) * ch, ch)),
+                           left0, diag1, left1);
+  }
+  if (i < la) {  // odd length_a: the last row alone
+    prefetch_row(i);
+    for (int c = 0; c < ch; ++c) a0[c] = at[static_cast<size_t>(i) * ch + c];
+    v8d left = inf, diag = i == 0 ? splat(0.0) : inf;
     const v8d* bj = bt;
-    v8d* rj = row;
-    for (int j = 0; j < lb; ++j, bj += ch * G, rj += G) {
-      for (int g = 0; g < G; ++g) {
-        v8d s = splat(0.0);
-        for (int c = 0; c < ch; ++c) {
-          const v8d t = arow[c * G + g] - bj[c * G + g];
-          s = fma8(t, t, s);
-        }
-        const v8d cost = sqrt8(s);
-        const v8d up = rj[g];
-        const v8d cur = cost + min8(min8(up, diag[g]), left[g]);
-        diag[g] = up;
-        left[g] = cur;
-        rj[g] = cur;
-      }
+    for (int j = 0; j < lb; ++j, bj += ch) {
+      const v8d up = row[j];
+      left = dtw_cell(dtw_cost8(dtw_sq8<C>(a0, bj, ch)), up, diag, left);
+      diag = up;
+      row[j] = left;
     }
   }
-  for (int p = 0; p < valid; ++p)
-    result[first_pair + p] = row[static_cast<size_t>(lb - 1) * G + p / kLanes][p % kLanes];
+  for (int p = 0; p < valid; ++p) result[first_pair + p] = row[lb - 1][p];
 }
 
 std::vector<double> dtw_cpu(const DtwBatch& b) {

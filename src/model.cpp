@@ -1,12 +1,19 @@
 #include "model.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "error.hpp"
 #include "fileio.hpp"
+#include "stream.hpp"
 
 namespace anyrig {
 
@@ -71,6 +78,7 @@ void TrainOptions::check() const {
   kmeans.check();
   regression.check();
   if (frames < 0) throw std::invalid_argument("--frames must be positive");
+  if (threads < 0) throw std::invalid_argument("the thread count must be zero (automatic) or positive");
 }
 
 RowMatrix design_matrix(const Model& model, const RowMatrix& raw) {
@@ -81,13 +89,84 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw) {
   return x;
 }
 
-Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,
-                  TrainReport* report, const Progress& progress) {
+namespace {
+
+int worker_count(const TrainOptions& options) {
+  if (options.threads > 0) return options.threads;
+  if (const char* env = std::getenv("ANYRIG_CPU_THREADS")) {
+    const int v = std::atoi(env);
+    if (v >= 1 && v <= 256) return v;
+  }
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+}
+
+/// fn(task, worker) for every task in [0, tasks) on `workers` threads (the caller's among
+/// them), claimed in increasing order. After a task throws no new task starts; those already
+/// claimed finish, so every task below a failed one has run, and the exception of the lowest
+/// failed task is rethrown: the same error on any thread count.
+void for_each_task(int tasks, int workers, const std::function<void(int, int)>& fn) {
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(tasks, 0)));
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  auto body = [&](int worker) {
+    for (int t; !failed.load() && (t = next++) < tasks;) {
+      try {
+        fn(t, worker);
+      } catch (...) {
+        errors[t] = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  workers = std::max(1, std::min(workers, tasks));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(body, w);
+  body(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+/// Unnormalised least-squares sums of some rows of every cluster (sum x x^T, sum x y^T,
+/// sum y^2, row count); clusters with no rows yet stay unallocated.
+struct GramSums {
+  std::vector<ClusterGram> c;
+  GramSums(int k) : c(k) {}
+  ClusterGram& at(int l, Eigen::Index n, Eigen::Index t) {
+    ClusterGram& g = c[l];
+    if (g.gram.G.size() == 0) {
+      g.gram.G = RowMatrix::Zero(n, n);
+      g.gram.B = RowMatrix::Zero(n, t);
+      g.yy = Eigen::RowVectorXd::Zero(t);
+    }
+    return g;
+  }
+  void add(const GramSums& o, Eigen::Index n, Eigen::Index t) {
+    for (std::size_t l = 0; l < c.size(); ++l) {
+      const ClusterGram& g = o.c[l];
+      if (g.rows == 0) continue;
+      ClusterGram& mine = at(static_cast<int>(l), n, t);
+      mine.gram.G += g.gram.G;
+      mine.gram.B += g.gram.B;
+      mine.yy += g.yy;
+      mine.rows += g.rows;
+    }
+  }
+};
+
+constexpr int kGramChunk = 32;  ///< clips per pass-2 task (fixed: sums do not depend on threads)
+
+}  // namespace
+
+Model train_model_streaming(const ClipSource& source, const TrainOptions& options, Compute& compute,
+                            TrainReport* report, const Progress& progress) {
   options.check();
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
-  if (clips.empty()) throw InputError("train: no clips to train on");
+  const int nclips = source.count();
+  if (nclips <= 0) throw InputError("train: no clips to train on");
+  const int workers = worker_count(options);
   TrainReport rep;
   rep.backend = compute.name();
   Model model;
@@ -98,50 +177,151 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
   model.alpha = options.regression.alpha;
   model.iterations = options.regression.iterations;
   model.ridge = options.regression.ridge;
+  const FeatureSet& set = options.features;
+  const int f = set.rig_count();
 
+  // Pass 1: the rigs alone.
   auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> names(nclips);
+  std::vector<int> frames(nclips), joints(nclips);
+  std::vector<RowMatrix> per_clip(nclips);
+  for_each_task(nclips, workers, [&](int i, int) {
+    const ClipRig r = source.rig(i);
+    names[i] = r.source;
+    frames[i] = r.frames;
+    joints[i] = r.skeleton.size();
+    per_clip[i] = rig_features(r.skeleton, r.reference, set);
+  });
   int T = options.frames;
-  if (T == 0) {
-    T = clips[0].frames;
-    for (const Clip& c : clips) T = std::min(T, c.frames);
-  }
+  if (T == 0) T = *std::min_element(frames.begin(), frames.end());
   model.frames = T;
-  const JointTable table = build_joint_table(clips, options.features, T);
-  model.rig_std = Standardiser::fit(table.rig);
-  RowMatrix X = design_matrix(model, table.rig);
-  RowMatrix points = X.leftCols(table.rig.cols());
-  if (options.features.curve) {
-    model.curve_std = Standardiser::fit(table.curve);
-    RowMatrix both(points.rows(), points.cols() + table.curve.cols());
-    both << points, model.curve_std.apply(table.curve);
-    points = std::move(both);
+  std::vector<long long> first_row(nclips + 1, 0);
+  for (int i = 0; i < nclips; ++i) {
+    if (frames[i] < T)  // clip_targets' refusal, before any work is spent on the clips
+      throw InputError(names[i], 0, "the clip has " + std::to_string(frames[i]) + " frames at " +
+                                        std::to_string(static_cast<int>(options.clip.fps)) +
+                                        " fps, fewer than the " + std::to_string(T) + " needed");
+    first_row[i + 1] = first_row[i] + joints[i];
   }
-  rep.seconds["joint_table"] = seconds_since(t0);
-  say("joint table: " + std::to_string(table.rows()) + " joints from " + std::to_string(clips.size()) +
-      " clips, T = " + std::to_string(T) + " frames, " + std::to_string(points.cols()) + " clustering features");
+  const long long rows = first_row[nclips];
+  if (rows > std::numeric_limits<int>::max()) throw InputError("train: more joints than anyrig can count");
+  RowMatrix points(rows, f);
+  std::vector<int> clip_of_row(static_cast<std::size_t>(rows));
+  for (int i = 0; i < nclips; ++i) {
+    points.middleRows(first_row[i], joints[i]) = per_clip[i];
+    std::fill_n(clip_of_row.begin() + first_row[i], joints[i], i);
+    RowMatrix().swap(per_clip[i]);
+  }
+  std::vector<RowMatrix>().swap(per_clip);
+  model.rig_std = Standardiser::fit(points);
+  points = model.rig_std.apply(points);  // the design matrix without its bias column
+  rep.seconds["rigs"] = seconds_since(t0);
+  if (set.curve) {
+    // The clustering sees each joint's translation curve: every clip's, held in memory.
+    t0 = std::chrono::steady_clock::now();
+    RowMatrix curve(rows, 3 * T);
+    for_each_task(nclips, workers, [&](int i, int) {
+      Clip storage;
+      const Clip& c = source.clip(i, storage);
+      if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
+      curve.middleRows(first_row[i], joints[i]) = clip_targets(c, T).leftCols(3 * T);
+    });
+    model.curve_std = Standardiser::fit(curve);
+    RowMatrix both(rows, f + 3 * T);
+    both << points, model.curve_std.apply(curve);
+    points = std::move(both);
+    rep.seconds["curves"] = seconds_since(t0);
+  }
+  say("joint table: " + std::to_string(rows) + " joints from " + std::to_string(nclips) + " clips, T = " +
+      std::to_string(T) + " frames, " + std::to_string(points.cols()) + " clustering features");
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<std::string> names;
-  for (const Clip& c : clips) names.push_back(c.source);
-  const Clustering cl = cluster_joints(points, table.clip, names, options.kmeans, compute);
+  Clustering cl = cluster_joints(points, clip_of_row, names, options.kmeans, compute);
   rep.seconds["kmeans"] = seconds_since(t0);
   model.centroids = cl.centroids;
   model.sizes = cl.sizes;
   say("k-means: k = " + std::to_string(cl.centroids.rows()) + ", " + std::to_string(cl.iterations) +
       " iterations" + (cl.converged ? " (converged)" : " (stopped at the maximum)"));
-
   const int k = static_cast<int>(cl.centroids.rows());
-  const std::vector<ClusterGram> grams = cluster_grams(X, table.targets, cl.labels, k);
+  std::vector<int>().swap(clip_of_row);
+
+  // Pass 2: each clip's targets into its clusters' sums. Tasks of kGramChunk clips; each
+  // task's sums are added into the total in task order, whatever thread ran it.
+  t0 = std::chrono::steady_clock::now();
+  const Eigen::Index n = f + 1, targets = static_cast<Eigen::Index>(kChannels) * T;
+  const int tasks = (nclips + kGramChunk - 1) / kGramChunk;
+  GramSums total(k);
+  std::mutex mu;
+  std::map<int, GramSums> pending;
+  int next_to_add = 0;
+  for_each_task(tasks, workers, [&](int task, int) {
+    const int c0 = task * kGramChunk, c1 = std::min(nclips, c0 + kGramChunk);
+    const long long r0 = first_row[c0], m = first_row[c1] - r0;
+    // rows sorted by cluster (stable), so each cluster's rows are one block
+    std::vector<int> count(k + 1, 0);
+    for (long long r = 0; r < m; ++r) ++count[cl.labels[r0 + r] + 1];
+    for (int l = 0; l < k; ++l) count[l + 1] += count[l];
+    std::vector<int> slot(m);
+    {
+      std::vector<int> fill(count.begin(), count.end() - 1);
+      for (long long r = 0; r < m; ++r) slot[r] = fill[cl.labels[r0 + r]]++;
+    }
+    RowMatrix X(m, n), Y(m, targets);
+    for (long long r = 0; r < m; ++r) {
+      X.row(slot[r]).head(f) = points.row(r0 + r).head(f);
+      X(slot[r], f) = 1.0;
+    }
+    Clip storage;
+    for (int i = c0; i < c1; ++i) {
+      const Clip& c = source.clip(i, storage);
+      if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
+      const RowMatrix y = clip_targets(c, T);
+      for (int j = 0; j < joints[i]; ++j) Y.row(slot[first_row[i] - r0 + j]) = y.row(j);
+    }
+    GramSums sums(k);
+    for (int l = 0; l < k; ++l) {
+      const int b = count[l], e = count[l + 1];
+      if (e == b) continue;
+      ClusterGram& g = sums.at(l, n, targets);
+      const auto Xb = X.middleRows(b, e - b);
+      const auto Yb = Y.middleRows(b, e - b);
+      g.gram.G.noalias() += Xb.transpose() * Xb;
+      g.gram.B.noalias() += Xb.transpose() * Yb;
+      g.yy += Yb.colwise().squaredNorm();
+      g.rows += e - b;
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    pending.emplace(task, std::move(sums));
+    for (auto it = pending.find(next_to_add); it != pending.end(); it = pending.find(next_to_add)) {
+      total.add(it->second, n, targets);
+      pending.erase(it);
+      ++next_to_add;
+    }
+  });
+  std::vector<ClusterGram> grams = std::move(total.c);
+  for (auto& g : grams) {
+    if (g.gram.G.size() == 0) {
+      g.gram.G = RowMatrix::Zero(n, n);
+      g.gram.B = RowMatrix::Zero(n, targets);
+      g.yy = Eigen::RowVectorXd::Zero(targets);
+    }
+    if (g.rows > 0) {
+      g.gram.G /= g.rows;
+      g.gram.B /= g.rows;
+      g.yy /= g.rows;
+    }
+  }
+  RowMatrix().swap(points);
+  rep.seconds["grams"] = seconds_since(t0);
+
   t0 = std::chrono::steady_clock::now();
   std::vector<RowMatrix> gd;
   bool gd_ok = true;
-  std::string gd_error;
   try {
     gd = fit_gradient_descent(grams, options.regression, compute);
   } catch (const UsageError& e) {
     if (options.regression.solver == "gd") throw;
     gd_ok = false;
-    gd_error = e.what();
   }
   rep.seconds["gradient_descent"] = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -154,9 +334,9 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
   model.theta = options.regression.solver == "gd" ? std::move(gd) : std::move(exact);
   fill_empty_clusters(model.theta, grams, model.centroids);
 
-  model.train_clips = static_cast<int>(clips.size());
-  model.train_joints = table.rows();
-  model.train_sources = names;
+  model.train_clips = nclips;
+  model.train_joints = static_cast<int>(rows);
+  model.train_sources = std::move(names);
   rep.clips = model.train_clips;
   rep.joints = model.train_joints;
   rep.k = k;
@@ -165,6 +345,23 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
   rep.kmeans_converged = cl.converged;
   if (report) *report = rep;
   return model;
+}
+
+Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,
+                  TrainReport* report, const Progress& progress) {
+  options.check();
+  if (clips.empty()) throw InputError("train: no clips to train on");
+  // The same stages as streaming, over clips already in memory.
+  const VectorClipSource source(clips);
+  TrainReport rep;
+  Model m = train_model_streaming(source, options, compute, &rep, progress);
+  // the stage names of the in-memory path: the joint table is both passes over the clips
+  double table = 0;
+  for (const char* stage : {"rigs", "curves", "grams"})
+    if (rep.seconds.count(stage)) table += rep.seconds.at(stage);
+  rep.seconds["joint_table"] = table;
+  if (report) *report = rep;
+  return m;
 }
 
 RowMatrix predict_curves(const Model& model, const Skeleton& rig, const Reference& reference,

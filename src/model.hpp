@@ -23,6 +23,9 @@ struct TrainOptions {
   FeatureSet features;           ///< paper default: position, offset, depth, children
   KMeansOptions kmeans;          ///< k = 0: the largest joint count
   RegressionOptions regression;  ///< solver, alpha, iterations, ridge
+  /// Threads that read and prepare clips while training (0: ANYRIG_CPU_THREADS where set,
+  /// else the hardware's). The model does not depend on it.
+  int threads = 0;
   void check() const;            ///< throws std::invalid_argument
 };
 
@@ -60,7 +63,10 @@ struct Model {
   int k() const { return static_cast<int>(theta.size()); }
 };
 
-/// Trains on prepared clips. `report` and `progress` may be null/empty.
+/// Trains on prepared clips. `report` and `progress` may be null/empty. The stages are those
+/// of train_model_streaming() (stream.hpp) over the clips in memory; `report->seconds` has
+/// "joint_table" (both passes over the clips), "kmeans", "gradient_descent", "exact_solve"
+/// and the streaming stage names.
 Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,
                   TrainReport* report = nullptr, const Progress& progress = {});
 

@@ -809,27 +809,10 @@ double quantise(double v) {
   return r == 0.0 ? 0.0 : r;  // no "-0"
 }
 
-}  // namespace
-
-SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
-  if (index < 0) throw std::invalid_argument("synth: clip index must be >= 0");
-  SynthParams check_only;
-  check_only.seconds = seconds;
-  check_only.check();
-
-  Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
-  Design d;
-  draw_rig(rng, d);
-  draw_gait(rng, d);
-
-  SynthClip clip;
-  char name[64];
-  std::snprintf(name, sizeof name, "synth_s%llu_%03d", static_cast<unsigned long long>(seed), index);
-  clip.name = name;
-  clip.bvh.source = clip.name;
-
-  // Hierarchy.
-  Skeleton& sk = clip.bvh.skeleton;
+/// The rig's hierarchy from its design: quantised offsets, channels, End Sites. The design's
+/// offsets become the quantised ones, so the ground contact matches what is written.
+Skeleton build_skeleton(Design& d) {
+  Skeleton sk;
   int channel = 0;
   for (const Part& q : d.parts) {
     Joint jt;
@@ -847,18 +830,72 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
     sk.joints.push_back(jt);
     if (q.parent >= 0) sk.joints[q.parent].children.push_back(static_cast<int>(sk.joints.size()) - 1);
   }
-  // The walk uses the quantised offsets, so the ground contact matches what is written.
   for (std::size_t j = 0; j < d.parts.size(); ++j) {
     d.parts[j].offset = sk.joints[j].offset;
     d.parts[j].end_offset = sk.joints[j].end_site;
   }
+  return sk;
+}
+
+std::string clip_name(std::uint64_t seed, int index) {
+  char name[64];
+  std::snprintf(name, sizeof name, "synth_s%llu_%03d", static_cast<unsigned long long>(seed), index);
+  return name;
+}
+
+void check_draw(int index, double seconds) {
+  if (index < 0) throw std::invalid_argument("synth: clip index must be >= 0");
+  SynthParams check_only;
+  check_only.seconds = seconds;
+  check_only.check();
+}
+
+int frame_count(const Design& d, double seconds) {
+  return std::max(1, static_cast<int>(std::lround(seconds * d.fps)));
+}
+
+}  // namespace
+
+SynthRig synth_rig(std::uint64_t seed, int index, double seconds) {
+  check_draw(index, seconds);
+  // The rig is drawn first from the clip's generator; nothing after it changes the hierarchy.
+  Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
+  Design d;
+  draw_rig(rng, d);
+  SynthRig rig;
+  rig.name = clip_name(seed, index);
+  rig.skeleton = build_skeleton(d);
+  rig.frame_time = 1.0 / d.fps;
+  rig.frames = frame_count(d, seconds);
+  return rig;
+}
+
+SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
+  check_draw(index, seconds);
+
+  Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
+  Design d;
+  draw_rig(rng, d);
+  draw_gait(rng, d);
+
+  SynthClip clip;
+  clip.name = clip_name(seed, index);
+  clip.bvh.source = clip.name;
+
+  // Hierarchy.
+  Skeleton& sk = clip.bvh.skeleton;
+  sk = build_skeleton(d);
+  const int channel = sk.joints.empty() ? 0 : [&] {
+    const Joint& last = sk.joints.back();
+    return last.first_channel + static_cast<int>(last.channels.size());
+  }();
 
   // Motion.
   const Travel travel = calibrate_stride(d);
   const double speed = travel.stride() * d.cadence;  // rig units per second
   Motion& m = clip.bvh.motion;
   m.frame_time = 1.0 / d.fps;
-  m.frames = std::max(1, static_cast<int>(std::lround(seconds * d.fps)));
+  m.frames = frame_count(d, seconds);
   m.channels = channel;
   m.values.assign(static_cast<std::size_t>(m.frames) * channel, 0.0);
   const double h = d.heading_deg * kPi / 180;

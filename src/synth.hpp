@@ -42,6 +42,17 @@ struct SynthClip {
 /// Clip `index` of the set drawn from `seed` (independent of how many others are drawn).
 SynthClip synth_clip(std::uint64_t seed, int index, double seconds = 4.0);
 
+/// The rig of clip `index` alone, without its walk (for streaming training: every random draw
+/// of the rig comes before the walk's, so this is the clip's skeleton bit for bit, at a
+/// fraction of the cost). `frames` and `frame_time` describe the motion synth_clip would give.
+struct SynthRig {
+  std::string name;   ///< as SynthClip::name
+  Skeleton skeleton;  ///< equal to synth_clip(seed, index, seconds).bvh.skeleton
+  int frames = 0;     ///< motion frames at the rig's own rate
+  double frame_time = 1.0 / 30.0;
+};
+SynthRig synth_rig(std::uint64_t seed, int index, double seconds = 4.0);
+
 /// All clips of a set, in index order.
 std::vector<SynthClip> synth_clips(const SynthParams& params);
 

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "anyrig 0.1.0");
   cli::Globals globals;
   std::vector<cli::Command> commands = cli::add_core_commands(app, globals);
+  for (auto& c : cli::add_reproduce_command(app, globals)) commands.push_back(c);
+  for (auto& c : cli::add_bench_commands(app, globals)) commands.push_back(c);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

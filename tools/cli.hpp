@@ -55,5 +55,7 @@ struct TrainArgs {
 
 // The commands, in the order `anyrig --help` lists them.
 std::vector<Command> add_core_commands(CLI::App& app, Globals& g);  // info synth train generate evaluate
+std::vector<Command> add_reproduce_command(CLI::App& app, Globals& g);  // reproduce
+std::vector<Command> add_bench_commands(CLI::App& app, Globals& g);  // devices bench
 
 }  // namespace anyrig::cli

@@ -14,6 +14,7 @@ packages=(
   mesa-vulkan-drivers               # lavapipe: a Vulkan device on machines without a GPU
   vulkan-validationlayers           # the Khronos validation layer, on in the tests
   vulkan-tools                      # vulkaninfo, for diagnosing the device
+  libcairo2-dev pkg-config          # the figures of anyrig reproduce --plots
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,268 @@
+// Streaming training (stream.hpp): the rig-only synth draw, the clip sources, and the model of
+// train_model_streaming() against the in-memory path (joint table -> cluster_grams) on the
+// same clips.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include "bvh.hpp"
+#include "error.hpp"
+#include "model.hpp"
+#include "stream.hpp"
+#include "synth.hpp"
+
+using namespace anyrig;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("anyrig-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::vector<Clip> prepared(const ClipSource& s) {
+  std::vector<Clip> out(s.count());
+  for (int i = 0; i < s.count(); ++i) {
+    Clip storage;
+    out[i] = s.clip(i, storage);
+  }
+  return out;
+}
+
+double rel_diff(const RowMatrix& a, const RowMatrix& b) {
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), 1e-300);
+  return (a - b).cwiseAbs().maxCoeff() / scale;
+}
+
+void expect_same_skeleton(const Skeleton& a, const Skeleton& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (int j = 0; j < a.size(); ++j) {
+    const Joint& x = a.joints[j];
+    const Joint& y = b.joints[j];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.parent, y.parent);
+    EXPECT_EQ(x.children, y.children);
+    EXPECT_EQ(x.channels, y.channels);
+    EXPECT_EQ(x.first_channel, y.first_channel);
+    EXPECT_EQ(x.has_end_site, y.has_end_site);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(x.offset[c], y.offset[c]);
+      EXPECT_EQ(x.end_site[c], y.end_site[c]);
+    }
+  }
+}
+
+/// The in-memory pipeline written out from its public pieces (the joint table, k-means on the
+/// standardised features, cluster_grams, both solvers), independent of the streaming code.
+struct InMemory {
+  Standardiser rig_std;
+  Clustering cl;
+  std::vector<ClusterGram> grams;
+  std::vector<RowMatrix> gd, exact;
+};
+
+InMemory in_memory(const std::vector<Clip>& clips, const TrainOptions& o, Compute& compute) {
+  InMemory r;
+  int T = o.frames;
+  if (T == 0) {
+    T = clips[0].frames;
+    for (const Clip& c : clips) T = std::min(T, c.frames);
+  }
+  const JointTable table = build_joint_table(clips, o.features, T);
+  r.rig_std = Standardiser::fit(table.rig);
+  const RowMatrix s = r.rig_std.apply(table.rig);
+  RowMatrix X(s.rows(), s.cols() + 1);
+  X << s, Eigen::VectorXd::Ones(s.rows());
+  RowMatrix points = s;
+  if (o.features.curve) {
+    const Standardiser cs = Standardiser::fit(table.curve);
+    RowMatrix both(s.rows(), s.cols() + table.curve.cols());
+    both << s, cs.apply(table.curve);
+    points = both;
+  }
+  std::vector<std::string> names;
+  for (const Clip& c : clips) names.push_back(c.source);
+  r.cl = cluster_joints(points, table.clip, names, o.kmeans, compute);
+  r.grams = cluster_grams(X, table.targets, r.cl.labels, static_cast<int>(r.cl.centroids.rows()));
+  r.gd = fit_gradient_descent(r.grams, o.regression, compute);
+  r.exact = fit_exact(r.grams, o.regression.ridge);
+  fill_empty_clusters(r.gd, r.grams, r.cl.centroids);
+  fill_empty_clusters(r.exact, r.grams, r.cl.centroids);
+  return r;
+}
+
+}  // namespace
+
+TEST(SynthRig, EqualsTheFullClipsSkeletonAndFrames) {
+  for (std::uint64_t seed : {1ull, 7ull, 12345ull})
+    for (int i = 0; i < 40; ++i) {
+      const SynthRig r = synth_rig(seed, i);
+      const SynthClip c = synth_clip(seed, i);
+      EXPECT_EQ(r.name, c.name);
+      expect_same_skeleton(r.skeleton, c.bvh.skeleton);
+      EXPECT_EQ(r.frames, c.bvh.motion.frames);
+      EXPECT_EQ(r.frame_time, c.bvh.motion.frame_time);
+    }
+  const SynthRig r = synth_rig(3, 5, 1.5);
+  EXPECT_EQ(r.frames, synth_clip(3, 5, 1.5).bvh.motion.frames);
+  EXPECT_THROW(synth_rig(1, -1), std::invalid_argument);
+  EXPECT_THROW(synth_rig(1, 0, 0.0), std::invalid_argument);
+}
+
+TEST(Stream, ResampledFramesIsResamplesCount) {
+  for (double src : {24.0, 25.0, 30.0, 50.0, 60.0, 100.0, 120.0, 29.97})
+    for (int frames : {1, 2, 3, 7, 120, 481}) {
+      Skeleton s;
+      Motion m;
+      m.frames = frames;
+      m.channels = 1;
+      m.frame_time = 1.0 / src;
+      m.values.assign(frames, 0.0);
+      EXPECT_EQ(resampled_frames(frames, m.frame_time, 30.0), resample(s, m, 30.0).frames) << src << " " << frames;
+    }
+}
+
+TEST(Stream, SourcesGiveWhatPrepareClipGives) {
+  const SynthClipSource synth(12, 4);
+  const fs::path dir = temp_dir("stream-src");
+  SynthParams p;
+  p.rigs = 12;
+  p.seed = 4;
+  std::vector<std::string> paths;
+  for (const auto& f : write_synth(dir, p)) paths.push_back(f.string());
+  const FileClipSource files(paths);
+  ASSERT_EQ(synth.count(), 12);
+  ASSERT_EQ(files.count(), 12);
+  for (int i = 0; i < 12; ++i) {
+    const SynthClip sc = synth_clip(4, i);
+    const Clip want = prepare_clip(sc.bvh, ClipOptions{});
+    for (const ClipSource* src : {static_cast<const ClipSource*>(&synth), static_cast<const ClipSource*>(&files)}) {
+      const ClipRig r = src->rig(i);
+      EXPECT_EQ(r.frames, want.frames);
+      expect_same_skeleton(r.skeleton, want.skeleton);
+      ASSERT_EQ(r.reference.joints.size(), want.reference.joints.size());
+      for (std::size_t j = 0; j < want.reference.joints.size(); ++j)
+        EXPECT_LT((r.reference.joints[j] - want.reference.joints[j]).norm(), 1e-9);
+      Clip storage;
+      const Clip& c = src->clip(i, storage);
+      ASSERT_EQ(c.frames, want.frames);
+      ASSERT_EQ(c.position.size(), want.position.size());
+      for (std::size_t k = 0; k < want.position.size(); ++k) {
+        EXPECT_LT((c.position[k] - want.position[k]).norm(), 1e-9);
+        EXPECT_LT((c.rotation[k] - want.rotation[k]).norm(), 1e-6);
+      }
+    }
+    EXPECT_EQ(synth.rig(i).source, sc.name);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Stream, ModelEqualsTheInMemoryPipeline) {
+  auto cpu = make_cpu_compute();
+  const SynthClipSource source(40, 11);
+  const std::vector<Clip> clips = prepared(source);
+  for (const char* solver : {"gd", "exact"}) {
+    TrainOptions o;
+    o.regression.solver = solver;
+    const InMemory ref = in_memory(clips, o, *cpu);
+    TrainReport rep;
+    const Model m = train_model_streaming(source, o, *cpu, &rep);
+    ASSERT_EQ(m.k(), static_cast<int>(ref.cl.centroids.rows()));
+    EXPECT_EQ(m.sizes, ref.cl.sizes);
+    EXPECT_EQ(rel_diff(m.centroids, ref.cl.centroids), 0.0);
+    EXPECT_EQ(m.rig_std.mean, ref.rig_std.mean);
+    EXPECT_EQ(m.rig_std.sd, ref.rig_std.sd);
+    EXPECT_EQ(m.train_clips, 40);
+    EXPECT_EQ(m.train_joints, rep.joints);
+    const auto& want = std::string(solver) == "gd" ? ref.gd : ref.exact;
+    double worst = 0;
+    for (int c = 0; c < m.k(); ++c) worst = std::max(worst, rel_diff(want[c], m.theta[c]));
+    EXPECT_LT(worst, 1e-12) << solver;
+    // and train_model over the same clips in memory is the same model, bit for bit
+    const Model v = train_model(clips, o, *cpu);
+    for (int c = 0; c < m.k(); ++c) EXPECT_EQ(rel_diff(v.theta[c], m.theta[c]), 0.0);
+    EXPECT_EQ(v.train_sources, m.train_sources);
+    for (const char* stage : {"rigs", "kmeans", "grams", "gradient_descent", "exact_solve"})
+      EXPECT_TRUE(rep.seconds.count(stage)) << stage;
+  }
+}
+
+TEST(Stream, CurveFeaturesMatchTheInMemoryPipeline) {
+  auto cpu = make_cpu_compute();
+  const SynthClipSource source(16, 2);
+  const std::vector<Clip> clips = prepared(source);
+  TrainOptions o;
+  o.features = FeatureSet::parse("position,offset,depth,children,curve");
+  o.frames = 40;
+  const InMemory ref = in_memory(clips, o, *cpu);
+  const Model m = train_model_streaming(source, o, *cpu);
+  EXPECT_EQ(m.sizes, ref.cl.sizes);
+  EXPECT_EQ(m.centroids.cols(), 8 + 3 * 40);
+  double worst = 0;
+  for (int c = 0; c < m.k(); ++c) worst = std::max(worst, rel_diff(ref.gd[c], m.theta[c]));
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(Stream, SameModelOnAnyThreadCount) {
+  auto cpu = make_cpu_compute();
+  const SynthClipSource source(70, 3);  // three pass-2 tasks, the last one short
+  TrainOptions o;
+  o.threads = 1;
+  const Model a = train_model_streaming(source, o, *cpu);
+  for (int threads : {2, 3}) {
+    o.threads = threads;
+    const Model b = train_model_streaming(source, o, *cpu);
+    ASSERT_EQ(a.k(), b.k());
+    for (int c = 0; c < a.k(); ++c) EXPECT_EQ(rel_diff(a.theta[c], b.theta[c]), 0.0) << threads;
+  }
+}
+
+TEST(Stream, FilesTrainAsLoadedClipsDo) {
+  auto cpu = make_cpu_compute();
+  const fs::path dir = temp_dir("stream-files");
+  SynthParams p;
+  p.rigs = 10;
+  p.seed = 9;
+  std::vector<std::string> paths;
+  for (const auto& f : write_synth(dir, p)) paths.push_back(f.string());
+  const Model a = train_model_streaming(FileClipSource(paths), TrainOptions{}, *cpu);
+  const Model b = train_model(load_clips(paths, ClipOptions{}), TrainOptions{}, *cpu);
+  ASSERT_EQ(a.k(), b.k());
+  EXPECT_EQ(a.train_sources, b.train_sources);
+  for (int c = 0; c < a.k(); ++c) EXPECT_EQ(rel_diff(a.theta[c], b.theta[c]), 0.0);
+  fs::remove_all(dir);
+}
+
+TEST(Stream, RefusesWhatTrainModelRefuses) {
+  auto cpu = make_cpu_compute();
+  const SynthClipSource source(4, 1);
+  TrainOptions o;
+  o.frames = 100000;
+  try {
+    train_model_streaming(source, o, *cpu);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("synth_s1_000"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fewer than the 100000"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(train_model(std::vector<Clip>{}, TrainOptions{}, *cpu), InputError);
+  EXPECT_THROW(SynthClipSource(0, 1), std::invalid_argument);
+  o.frames = 0;
+  o.threads = -1;
+  EXPECT_THROW(train_model_streaming(source, o, *cpu), std::invalid_argument);
+  // a file that cannot be read is named, in pass 1
+  const FileClipSource missing({"/nonexistent/walk.bvh"});
+  try {
+    train_model_streaming(missing, TrainOptions{}, *cpu);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("walk.bvh"), std::string::npos) << e.what();
+  }
+}
