@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dtw.hpp"
+#include "gait.hpp"
 #include "error.hpp"
 
 namespace anyrig {
@@ -121,19 +122,31 @@ Scores evaluate_model(const Model& model, const std::vector<Clip>& clips, Comput
   return score_curves(pred, clips, model.frames, compute);
 }
 
-SplitReport evaluate_split(const std::vector<Clip>& clips, const TrainOptions& options,
+SplitReport evaluate_split(const std::vector<Clip>& clips, const TrainOptions& train_options,
                            const EvaluateOptions& eval, Compute& compute, const Progress& progress) {
   std::vector<int> tr, te;
   split_clips(static_cast<int>(clips.size()), eval, tr, te);
   std::vector<Clip> train, test;
   for (int i : tr) train.push_back(clips[i]);
   for (int i : te) test.push_back(clips[i]);
+  TrainOptions options = train_options;
+  if (eval.cycle_frames > 0) {
+    train = walking_cycles(train, eval.cycle_frames, GaitOptions{});
+    test = walking_cycles(test, eval.cycle_frames, GaitOptions{});
+    if (train.empty() || test.empty())
+      throw InputError("evaluate: no straight walking cycle found on one side of the split");
+    options.frames = eval.cycle_frames;
+  }
   SplitReport rep;
-  rep.train_clips = static_cast<int>(train.size());
-  rep.test_clips = static_cast<int>(test.size());
-  for (const Clip& c : test) rep.test_sources.push_back(c.source);
-  if (progress) progress("split: " + std::to_string(rep.train_clips) + " clips to train, " +
-                         std::to_string(rep.test_clips) + " held out (seed " + std::to_string(eval.seed) + ")");
+  rep.train_clips = static_cast<int>(tr.size());
+  rep.test_clips = static_cast<int>(te.size());
+  for (int i : te) rep.test_sources.push_back(clips[i].source);
+  if (progress)
+    progress("split: " + std::to_string(rep.train_clips) + " clips to train, " + std::to_string(rep.test_clips) +
+             " held out (seed " + std::to_string(eval.seed) + ")" +
+             (eval.cycle_frames > 0 ? "; as gait cycles: " + std::to_string(train.size()) + " to train, " +
+                                          std::to_string(test.size()) + " held out"
+                                    : std::string()));
   const Model model = train_model(train, options, compute, &rep.train, progress);
   rep.method = evaluate_model(model, test, compute);
   TrainOptions one = options;

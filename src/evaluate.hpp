@@ -31,6 +31,10 @@ Scores score_curves(const std::vector<RowMatrix>& predicted, const std::vector<C
 struct EvaluateOptions {
   double split = 0.8;      ///< share of clips for training
   std::uint64_t seed = 1;  ///< the shuffle before the split
+  /// > 0: after the split, both sides become their straight walking cycles, time-normalised
+  /// to this many frames (gait.hpp), so training averages aligned steps. 0: the paper's first
+  /// T frames of each clip.
+  int cycle_frames = 0;
   void check() const;      ///< throws std::invalid_argument
 };
 

@@ -167,3 +167,18 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
 }
 
 }  // namespace anyrig
+
+namespace anyrig {
+
+std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                 std::vector<std::string>* skipped) {
+  std::vector<Clip> out;
+  for (const Clip& c : clips) {
+    const auto cycles = find_cycles(c, options);
+    if (cycles.empty() && skipped) skipped->push_back(c.source);
+    for (std::size_t i = 0; i < cycles.size(); ++i) out.push_back(cycle_clip(c, cycles[i], frames, static_cast<int>(i)));
+  }
+  return out;
+}
+
+}  // namespace anyrig

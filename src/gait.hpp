@@ -46,3 +46,12 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& options)
 Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int frames, int index);
 
 }  // namespace anyrig
+
+namespace anyrig {
+
+/// Every straight walking cycle of every clip as a clip of `frames` frames (see cycle_clip),
+/// in clip order; clips without one are left out and named in `skipped` when given.
+std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                 std::vector<std::string>* skipped = nullptr);
+
+}  // namespace anyrig

@@ -288,7 +288,30 @@ json summary_json(const Summary& s) {
 json quality_json(const ClusterQuality& q) {
   return {{"ratio", q.ratio}, {"within", q.within}, {"between", q.between}, {"clusters", q.clusters},
           {"singletons", q.singletons}, {"empty", q.empty}, {"dims", q.dims}, {"kmeans_iterations", q.iterations},
-          {"kmeans_converged", q.converged}};
+          {"kmeans_converged", q.converged}, {"name_purity", q.name_purity}, {"clip_purity", q.clip_purity}};
+}
+
+void add_purity(ClusterQuality& q, const Prepared& p, const std::vector<int>& labels) {
+  std::map<int, std::map<std::string, int>> names;
+  std::map<int, std::map<int, int>> clips;
+  for (int r = 0; r < p.table.rows(); ++r) {
+    const Clip& c = (*p.clips)[p.table.clip[r]];
+    ++names[labels[r]][c.skeleton.joints[p.table.joint[r]].name];
+    ++clips[labels[r]][p.table.clip[r]];
+  }
+  int nm = 0, cm = 0;
+  for (const auto& [c, m] : names) {
+    int best = 0;
+    for (const auto& [n, k] : m) best = std::max(best, k);
+    nm += best;
+  }
+  for (const auto& [c, m] : clips) {
+    int best = 0;
+    for (const auto& [n, k] : m) best = std::max(best, k);
+    cm += best;
+  }
+  q.name_purity = static_cast<double>(nm) / std::max(1, p.table.rows());
+  q.clip_purity = static_cast<double>(cm) / std::max(1, p.table.rows());
 }
 
 Scores diverged_scores(int joints) {
@@ -462,12 +485,14 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
   r.cost_exact = f_none.exact_cost;
   r.q_all = cluster_quality(f_none.points, f_none.cl.labels, f_none.cl.centroids);
   r.q_all.iterations = f_none.cl.iterations, r.q_all.converged = f_none.cl.converged;
+  add_purity(r.q_all, all, f_none.cl.labels);
 
   say("fit on every clip: clusters on rig features + curve (both readings)");
   const Fit f_rc = fit_variant(all, rig_curve, o, compute);
   r.fit_curve_clustering = score_curves(predict_in_sample(f_rc, all), clips, T, compute);
   r.q_all_curve = cluster_quality(f_rc.points, f_rc.cl.labels, f_rc.cl.centroids);
   r.q_all_curve.iterations = f_rc.cl.iterations, r.q_all_curve.converged = f_rc.cl.converged;
+  add_purity(r.q_all_curve, all, f_rc.cl.labels);
   const Fit f_rci = fit_variant(all, rig_curve_in, o, compute, true);
   r.curve_inputs_diverged = f_rci.diverged;
   r.fit_curve_inputs = f_rci.diverged ? diverged_scores(r.joints)
@@ -489,9 +514,11 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
     const Fit fp = fit_variant(all, position, o, compute);
     r.q_position = cluster_quality(fp.points, fp.cl.labels, fp.cl.centroids);
     r.q_position.iterations = fp.cl.iterations, r.q_position.converged = fp.cl.converged;
+    add_purity(r.q_position, all, fp.cl.labels);
     const Fit fc = fit_variant(all, curve, o, compute);
     r.q_curve = cluster_quality(fc.points, fc.cl.labels, fc.cl.centroids);
     r.q_curve.iterations = fc.cl.iterations, r.q_curve.converged = fc.cl.converged;
+    add_purity(r.q_curve, all, fc.cl.labels);
   }
   say("clustering: the same four feature sets unstandardised");
   {
@@ -504,6 +531,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
       const Clustering cl = cluster_joints(pts, all.table.clip, all.names, ko, compute);
       *out[i] = cluster_quality(pts, cl.labels, cl.centroids);
       out[i]->iterations = cl.iterations, out[i]->converged = cl.converged;
+      add_purity(*out[i], all, cl.labels);
     }
   }
   // the same fits, each training joint assigned as a new rig would be (rig features only)

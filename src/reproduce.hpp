@@ -53,6 +53,9 @@ struct ClusterQuality {
   int dims = 0;        ///< dimensions of the clustering space
   int iterations = 0;
   bool converged = false;
+  /// Share of joints whose cluster's most common joint name (clip) is their own: near 1 when
+  /// clusters gather one joint across skeletons (name), or the joints of one clip (clip).
+  double name_purity = 0, clip_purity = 0;
 };
 ClusterQuality cluster_quality(const RowMatrix& points, const std::vector<int>& labels, const RowMatrix& centroids);
 

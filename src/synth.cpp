@@ -567,16 +567,23 @@ Mat3 partial(const Mat3& r, double t) {
 struct PoseOut {
   std::vector<Mat3> local;   // local rotation of each joint
   std::vector<Vec3> points;  // world positions of joints, End Sites and heels (root at the origin)
+  std::vector<Mat3> world;   // scratch: world rotation of each joint
+  std::vector<Vec3> pos;     // scratch: world position of each joint
 };
 
 /// Local rotations of every joint at cycle phase p (0: left heel strike) and the world points
-/// with the root translation at the origin.
-void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
+/// with the root translation at the origin. With `only`, the joints j where only[j] is false are
+/// skipped (identity rotation, points at the origin); the others come out exactly as without
+/// it, provided every one of them has its parent among them.
+void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
+               const std::vector<char>* only = nullptr) {
   const auto& parts = d.parts;
   const std::size_t n = parts.size();
   out.local.assign(n, Mat3::Identity());
-  std::vector<Mat3> world(n);
-  std::vector<Vec3> pos(n);
+  out.world.resize(n);
+  out.pos.resize(n);
+  std::vector<Mat3>& world = out.world;
+  std::vector<Vec3>& pos = out.pos;
   out.points.clear();
   const double w = kTwoPi;
   // Pelvis.
@@ -596,6 +603,12 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out) {
 
   for (std::size_t j = 0; j < n; ++j) {
     const Part& q = parts[j];
+    if (only && !(*only)[j]) {
+      if (q.role == Role::Neck || q.role == Role::Head) ++steady_seen;
+      const int count = 1 + q.end + (q.role == Role::Foot);
+      for (int c = 0; c < count; ++c) out.points.push_back(Vec3::Zero());
+      continue;
+    }
     const int s = q.side;
     const double leg_p = s > 0 ? p : (p < 0.5 ? p + 0.5 : p - 0.5);  // 0 = this side's heel strike
     const double lc = hip_curve(leg_p);
@@ -757,25 +770,59 @@ double root_height(const Design& d, const Feet& feet, const PoseOut& pose, doubl
   return std::max(-sum / weight, -all - slack);
 }
 
+/// The joints the feet's points depend on: the legs (root to toes), when every joint on the
+/// way is one of them; else every joint.
+std::vector<char> leg_joints(const Design& d) {
+  const std::size_t n = d.parts.size();
+  std::vector<char> on(n, 0);
+  for (std::size_t j = 0; j < n; ++j) {
+    const Part& q = d.parts[j];
+    const bool leg = q.role == Role::Root || q.role == Role::HipJoint || q.role == Role::UpLeg ||
+                     q.role == Role::Leg || q.role == Role::Foot || q.role == Role::Toe;
+    on[j] = leg && (q.parent < 0 || on[q.parent]);
+  }
+  // every point of a foot must be computed: the foot's subtree entirely among the legs
+  std::vector<int> owner(n, -1);
+  for (std::size_t j = 0; j < n; ++j) {
+    const Part& q = d.parts[j];
+    if (q.role == Role::Foot) owner[j] = static_cast<int>(j);
+    else if (q.parent >= 0) owner[j] = owner[q.parent];
+    if (owner[j] >= 0 && !on[j]) return std::vector<char>(n, 1);
+  }
+  return on;
+}
+
 Travel travel_table(const Design& d) {
   constexpr int N = 256;
   const Feet fp = foot_points(d);
   const auto& feet = fp.points;
   const auto& foot_side = fp.side;
-  std::vector<PoseOut> poses(N);
-  for (int i = 0; i < N; ++i) gait_pose(d, static_cast<double>(i) / N, 0.0, poses[i]);
+  // Only the feet's points are used: the legs' joints alone are computed, and the points of
+  // each foot kept, foot after foot, for every phase.
+  const std::vector<char> legs = leg_joints(d);
+  std::vector<std::size_t> first(feet.size() + 1, 0);
+  for (std::size_t f = 0; f < feet.size(); ++f) first[f + 1] = first[f] + feet[f].size();
+  const std::size_t per = first.back();
+  std::vector<Vec3> pts(per * N);
+  PoseOut pose;
+  for (int i = 0; i < N; ++i) {
+    gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
+    for (std::size_t f = 0; f < feet.size(); ++f)
+      for (std::size_t e = 0; e < feet[f].size(); ++e) pts[per * i + first[f] + e] = pose.points[feet[f][e]];
+  }
   std::vector<double> v(N, 0.0);  // forward velocity per unit phase
   for (int i = 0; i < N; ++i) {
-    const PoseOut& prev = poses[(i + N - 1) % N];
-    const PoseOut& next = poses[(i + 1) % N];
+    const Vec3* prev = &pts[per * ((i + N - 1) % N)];
+    const Vec3* next = &pts[per * ((i + 1) % N)];
+    const Vec3* here = &pts[per * i];
     double sum = 0, weight = 0;
     for (std::size_t f = 0; f < feet.size(); ++f) {
-      int c = feet[f][0];
-      for (int k : feet[f])
-        if (poses[i].points[k].y() < poses[i].points[c].y()) c = k;
+      std::size_t c = first[f];
+      for (std::size_t e = first[f]; e < first[f + 1]; ++e)
+        if (here[e].y() < here[c].y()) c = e;
       const double leg_p = foot_side[f] > 0 ? static_cast<double>(i) / N : static_cast<double>(i) / N + 0.5;
       const double w = stance_weight(leg_p - std::floor(leg_p)) + 1e-6;
-      sum += w * -(next.points[c].z() - prev.points[c].z()) * N / 2.0;
+      sum += w * -(next[c].z() - prev[c].z()) * N / 2.0;
       weight += w;
     }
     v[i] = weight > 0 ? sum / weight : 0.0;

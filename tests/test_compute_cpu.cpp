@@ -155,6 +155,63 @@ TEST(CpuDtw, MatchesBruteForceRecursion) {
   }
 }
 
+TEST(CpuDtw, MatchesBruteForceOnBenchmarkSizedPairs) {
+  // 120 x 120 (the benchmark's shape) and odd / unequal lengths, at scales far from 1: the
+  // square root (an estimate refined in double where the CPU has AVX-512) must hold everywhere.
+  auto cpu = make_cpu_compute();
+  struct Shape {
+    int la, lb;
+    double scale;
+  };
+  const Shape shapes[] = {{120, 120, 1.0}, {119, 121, 1e-3}, {77, 120, 1e5}, {120, 33, 1e-120},
+                          {31, 64, 1e120}};
+  unsigned seed = 500;
+  for (const auto& s : shapes) {
+    DtwBatch b = random_batch(11, s.la, s.lb, 3, seed++);
+    for (auto& v : b.a) v *= s.scale;
+    for (auto& v : b.b) v *= s.scale;
+    const auto got = cpu->dtw(b);
+    for (int p = 0; p < b.pairs; ++p) {
+      const double want = dtw_reference(b.a.data() + static_cast<size_t>(p) * s.la * 3, s.la,
+                                        b.b.data() + static_cast<size_t>(p) * s.lb * 3, s.lb, 3);
+      EXPECT_NEAR(got[p], want, 1e-9 * want) << "la=" << s.la << " lb=" << s.lb << " pair " << p;
+      EXPECT_NEAR(got[p], want, 1e-13 * want) << "la=" << s.la << " lb=" << s.lb << " pair " << p;
+    }
+  }
+}
+
+TEST(CpuDtw, FrameDistanceIsTheDoubleSquareRoot) {
+  // One-frame pairs: the result is the local cost alone, compared with std::sqrt over 950
+  // binary orders of magnitude, squares kept normal (and exact zeros): within 4 ulps.
+  auto cpu = make_cpu_compute();
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> mant(-1.0, 1.0);
+  std::uniform_int_distribution<int> expo(-450, 500);
+  DtwBatch b;
+  b.pairs = 2000;
+  b.length_a = b.length_b = 1;
+  b.channels = 3;
+  b.a.resize(3 * b.pairs);
+  b.b.resize(3 * b.pairs);
+  for (int p = 0; p < b.pairs; ++p) {
+    const double scale = std::ldexp(1.0, expo(rng));
+    for (int c = 0; c < 3; ++c) {
+      b.a[p * 3 + c] = mant(rng) * scale;
+      b.b[p * 3 + c] = p % 10 == 0 ? b.a[p * 3 + c] : mant(rng) * scale;  // every 10th: zero
+    }
+  }
+  const auto got = cpu->dtw(b);
+  for (int p = 0; p < b.pairs; ++p) {
+    const double want = dtw_reference(&b.a[p * 3], 1, &b.b[p * 3], 1, 3);
+    if (p % 10 == 0) {
+      EXPECT_EQ(got[p], 0.0) << "pair " << p;
+    } else {
+      EXPECT_NEAR(got[p], want, 4 * std::numeric_limits<double>::epsilon() * want)
+          << "pair " << p << " want " << want;
+    }
+  }
+}
+
 TEST(CpuDtw, LengthOneIsTheFrameDistance) {
   auto cpu = make_cpu_compute();
   DtwBatch b;

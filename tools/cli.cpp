@@ -39,6 +39,8 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
   app->add_option("--iters", iters, "gradient descent iterations");
   app->add_option("--ridge", ridge, "ridge term of the exact solve");
   app->add_flag("--no-heading", no_heading, "keep each clip's own walking direction");
+  app->add_option("--gait-cycles", gait_cycles,
+                  "train on every straight walking cycle, time-normalised to this many frames (beyond the paper)");
 }
 
 TrainOptions TrainArgs::options() const {
@@ -52,6 +54,8 @@ TrainOptions TrainArgs::options() const {
   o.regression.alpha = alpha;
   o.regression.iterations = iters;
   o.regression.ridge = ridge;
+  if (gait_cycles < 0 || gait_cycles == 1) throw std::invalid_argument("--gait-cycles needs at least 2 frames");
+  if (gait_cycles > 0) o.frames = gait_cycles;
   o.check();
   return o;
 }

@@ -48,6 +48,7 @@ struct TrainArgs {
   int iters = 1000;
   double ridge = 0.0;
   bool no_heading = false;
+  int gait_cycles = 0;  ///< > 0: train on straight walking cycles time-normalised to this many frames
 
   void add(CLI::App* app, bool data_required = true);
   TrainOptions options() const;  ///< throws std::invalid_argument

@@ -11,6 +11,7 @@
 #include "error.hpp"
 #include "evaluate.hpp"
 #include "fileio.hpp"
+#include "gait.hpp"
 #include "generate.hpp"
 #include "synth.hpp"
 
@@ -98,7 +99,15 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   auto compute = make_compute(backend, device, &chosen);
   progress(chosen);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Clip> clips = load(a.data, opt.clip);
+  std::vector<Clip> clips = load(a.data, opt.clip);
+  if (a.gait_cycles > 0) {
+    std::vector<std::string> skipped;
+    const std::size_t files = clips.size();
+    clips = walking_cycles(clips, a.gait_cycles, GaitOptions{}, &skipped);
+    progress(std::to_string(clips.size()) + " straight walking cycles from " + std::to_string(files - skipped.size()) +
+             " of " + std::to_string(files) + " clips, " + std::to_string(a.gait_cycles) + " frames each");
+    if (clips.empty()) throw InputError("train: no straight walking cycle found in any clip");
+  }
   const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   TrainReport rep;
   const Model model = train_model(clips, opt, *compute, &rep, progress);
@@ -173,6 +182,7 @@ int cmd_evaluate(const TrainArgs& a, const std::string& model_path, double split
   EvaluateOptions e;
   e.split = split;
   e.seed = seed;
+  e.cycle_frames = a.gait_cycles;
   e.check();
   const std::vector<Clip> clips = load(a.data, opt.clip);
   const SplitReport r = evaluate_split(clips, opt, e, *compute, progress);

@@ -109,6 +109,10 @@ int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& 
   std::printf("  (clusters non-empty / of one joint: all %d/%d, position %d/%d, all+curve %d/%d, curve %d/%d)\n",
               r.q_all.clusters, r.q_all.singletons, r.q_position.clusters, r.q_position.singletons,
               r.q_all_curve.clusters, r.q_all_curve.singletons, r.q_curve.clusters, r.q_curve.singletons);
+  std::printf("  (purity, share of joints whose cluster's commonest joint name / clip is theirs: all %.2f / %.2f, "
+              "position %.2f / %.2f, all+curve %.2f / %.2f, curve %.2f / %.2f)\n",
+              r.q_all.name_purity, r.q_all.clip_purity, r.q_position.name_purity, r.q_position.clip_purity,
+              r.q_all_curve.name_purity, r.q_all_curve.clip_purity, r.q_curve.name_purity, r.q_curve.clip_purity);
   print_table("2b. The same on unstandardised features (not in the paper's text; a reading of it)", "ours",
               {{"All features", P.clustering_all_features, r.q_raw_all.ratio, kNone, kNone, kNone},
                {"Absolute position", P.clustering_position, r.q_raw_position.ratio, kNone, kNone, kNone},
