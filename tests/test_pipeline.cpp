@@ -274,3 +274,21 @@ TEST(EndToEnd, RealCmuWalks) {
   EXPECT_GT(b.position[0].z() - a.position[0].z(), 0.5 * ref.height);  // about a metre in two seconds
   fs::remove_all(dir);
 }
+
+TEST(EndToEnd, GaitCyclesAlignTheWalksAndBeatAllPoints) {
+  const auto clips = synth_set(21, 40);
+  auto cpu = make_cpu_compute();
+  EvaluateOptions e;
+  e.cycle_frames = 32;
+  const SplitReport r = evaluate_split(clips, TrainOptions{}, e, *cpu);
+  EXPECT_EQ(r.train.frames, 32);
+  EXPECT_GT(r.train.clips, r.train_clips);  // several cycles per training clip
+  ASSERT_TRUE(std::isfinite(r.method.dtw_translation));
+  EXPECT_LT(r.method.dtw_translation, r.all_points.dtw_translation);
+  // aligned cycles fit much better per frame than the paper's unaligned first T frames
+  EvaluateOptions plain;
+  TrainOptions sixty;
+  sixty.frames = 60;
+  const SplitReport p = evaluate_split(clips, sixty, plain, *cpu);
+  EXPECT_LT(r.method.dtw_translation / 32, 0.75 * p.method.dtw_translation / 60);
+}
