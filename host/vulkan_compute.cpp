@@ -24,7 +24,7 @@ using vkc::Context;
 using vkc::Kernel;
 
 constexpr uint32_t kGroup = 64;  // local_size_x of every kernel
-constexpr uint64_t kGdColumns = 2;  // targets per gd.comp invocation
+constexpr uint64_t kGdColumns = 3;  // targets per gd.comp invocation
 
 uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
 
@@ -277,8 +277,9 @@ class VulkanComputeImpl final : public VulkanCompute {
     const uint64_t la = b.length_a, lb = b.length_b, C = b.channels;
     // Frames as vec4s (channels padded with zeros: one load a frame for C <= 4).
     const uint64_t C4 = ceil_div(C, 4), F = C4 * 4;
-    // Column block: at most dtw_block columns, and at most ~384 b values in registers.
-    const int wmax = std::max(1, std::min<int>(opt_.dtw_block, std::max<int>(4, static_cast<int>(384 / F))));
+    // Column block: at most dtw_block columns, and at most ~512 values (W frames of b and W
+    // DP cells) in registers.
+    const int wmax = std::max(1, std::min<int>(opt_.dtw_block, std::max<int>(4, static_cast<int>(512 / (C + 1)))));
     const uint64_t blocks = ceil_div(lb, wmax);
     const int W = static_cast<int>(ceil_div(lb, blocks));
     // Rows a wavefront: more rows, more overlapping dependency chains (and longer code).

@@ -20,7 +20,7 @@ struct VulkanOptions {
   /// Most workgroups one dispatch may use in x (0: the device's maxComputeWorkGroupCount[0]).
   uint32_t max_groups = 0;
   /// Widest DTW column block held in registers (the DP splits longer curves into blocks).
-  int dtw_block = env_int("ANYRIG_VK_DTW_BLOCK", 32);
+  int dtw_block = env_int("ANYRIG_VK_DTW_BLOCK", 128);
   /// DTW rows computed together as a skewed wavefront (overlapping dependency chains).
   int dtw_rows = env_int("ANYRIG_VK_DTW_ROWS", 4);
   /// k-means: fused register kernel when k*(d+1) (d rounded up to a multiple of 4) is at most this.

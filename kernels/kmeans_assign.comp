@@ -54,9 +54,10 @@ void main() {
         const float t = x[j] - cv[c * D + j];
         s = fma(t, t, s);
       }
-      const bool closer = s < best;  // strict: ties keep the lower index
-      best = closer ? s : best;
-      label = closer ? c : label;
+      if (s < best) {  // strict: ties keep the lower index
+        best = s;
+        label = c;
+      }
     }
     if (labels[p] != label) {
       labels[p] = label;

@@ -127,8 +127,8 @@ void for_each_task(int tasks, int workers, const std::function<void(int, int)>& 
     if (e) std::rethrow_exception(e);
 }
 
-/// Unnormalised least-squares sums of some rows of every cluster (sum x x^T, sum x y^T,
-/// sum y^2, row count); clusters with no rows yet stay unallocated.
+/// Unnormalised least-squares sums of every cluster (sum x x^T, sum x y^T, sum y^2, row
+/// count); clusters with no rows yet stay unallocated.
 struct GramSums {
   std::vector<ClusterGram> c;
   GramSums(int k) : c(k) {}
@@ -140,17 +140,6 @@ struct GramSums {
       g.yy = Eigen::RowVectorXd::Zero(t);
     }
     return g;
-  }
-  void add(const GramSums& o, Eigen::Index n, Eigen::Index t) {
-    for (std::size_t l = 0; l < c.size(); ++l) {
-      const ClusterGram& g = o.c[l];
-      if (g.rows == 0) continue;
-      ClusterGram& mine = at(static_cast<int>(l), n, t);
-      mine.gram.G += g.gram.G;
-      mine.gram.B += g.gram.B;
-      mine.yy += g.yy;
-      mine.rows += g.rows;
-    }
   }
 };
 
@@ -245,55 +234,49 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   const int k = static_cast<int>(cl.centroids.rows());
   std::vector<int>().swap(clip_of_row);
 
-  // Pass 2: each clip's targets into its clusters' sums. Tasks of kGramChunk clips; each
-  // task's sums are added into the total in task order, whatever thread ran it.
+  // Pass 2: each clip's targets into its clusters' sums. Tasks of kGramChunk clips prepare
+  // their clips in parallel (the costly part); their rows are then added into the sums in row
+  // order, one task after the other whatever thread ran it, exactly as cluster_grams() adds
+  // the rows of a joint table: the same sums to the last bit, on any thread count.
   t0 = std::chrono::steady_clock::now();
   const Eigen::Index n = f + 1, targets = static_cast<Eigen::Index>(kChannels) * T;
   const int tasks = (nclips + kGramChunk - 1) / kGramChunk;
   GramSums total(k);
+  struct Rows {
+    RowMatrix X, Y;
+    long long r0 = 0;
+  };
   std::mutex mu;
-  std::map<int, GramSums> pending;
+  std::map<int, Rows> pending;
   int next_to_add = 0;
+  auto add_rows = [&](const Rows& rw) {  // cluster_grams' loop
+    for (Eigen::Index r = 0; r < rw.X.rows(); ++r) {
+      ClusterGram& g = total.at(cl.labels[rw.r0 + r], n, targets);
+      g.gram.G.noalias() += rw.X.row(r).transpose() * rw.X.row(r);
+      g.gram.B.noalias() += rw.X.row(r).transpose() * rw.Y.row(r);
+      g.yy += rw.Y.row(r).array().square().matrix();
+      ++g.rows;
+    }
+  };
   for_each_task(tasks, workers, [&](int task, int) {
     const int c0 = task * kGramChunk, c1 = std::min(nclips, c0 + kGramChunk);
-    const long long r0 = first_row[c0], m = first_row[c1] - r0;
-    // rows sorted by cluster (stable), so each cluster's rows are one block
-    std::vector<int> count(k + 1, 0);
-    for (long long r = 0; r < m; ++r) ++count[cl.labels[r0 + r] + 1];
-    for (int l = 0; l < k; ++l) count[l + 1] += count[l];
-    std::vector<int> slot(m);
-    {
-      std::vector<int> fill(count.begin(), count.end() - 1);
-      for (long long r = 0; r < m; ++r) slot[r] = fill[cl.labels[r0 + r]]++;
-    }
-    RowMatrix X(m, n), Y(m, targets);
-    for (long long r = 0; r < m; ++r) {
-      X.row(slot[r]).head(f) = points.row(r0 + r).head(f);
-      X(slot[r], f) = 1.0;
-    }
+    Rows rw;
+    rw.r0 = first_row[c0];
+    const long long m = first_row[c1] - rw.r0;
+    rw.X.resize(m, n);
+    rw.Y.resize(m, targets);
+    rw.X.leftCols(f) = points.middleRows(rw.r0, m).leftCols(f);
+    rw.X.col(f).setOnes();
     Clip storage;
     for (int i = c0; i < c1; ++i) {
       const Clip& c = source.clip(i, storage);
       if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
-      const RowMatrix y = clip_targets(c, T);
-      for (int j = 0; j < joints[i]; ++j) Y.row(slot[first_row[i] - r0 + j]) = y.row(j);
-    }
-    GramSums sums(k);
-    for (int l = 0; l < k; ++l) {
-      const int b = count[l], e = count[l + 1];
-      if (e == b) continue;
-      ClusterGram& g = sums.at(l, n, targets);
-      const auto Xb = X.middleRows(b, e - b);
-      const auto Yb = Y.middleRows(b, e - b);
-      g.gram.G.noalias() += Xb.transpose() * Xb;
-      g.gram.B.noalias() += Xb.transpose() * Yb;
-      g.yy += Yb.colwise().squaredNorm();
-      g.rows += e - b;
+      rw.Y.middleRows(first_row[i] - rw.r0, joints[i]) = clip_targets(c, T);
     }
     std::lock_guard<std::mutex> lock(mu);
-    pending.emplace(task, std::move(sums));
+    pending.emplace(task, std::move(rw));
     for (auto it = pending.find(next_to_add); it != pending.end(); it = pending.find(next_to_add)) {
-      total.add(it->second, n, targets);
+      add_rows(it->second);
       pending.erase(it);
       ++next_to_add;
     }

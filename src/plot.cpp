@@ -326,7 +326,7 @@ void write_pose_figure(const std::string& path, const PoseFigure& f) {
       for (int j = 0; j < n; ++j) ymin = std::min(ymin, at(*m, j, t).y()), ymax = std::max(ymax, at(*m, j, t).y());
   ymin -= 0.05, ymax += 0.05;
   const double half = 0.5;  // half width of each panel in height units
-  const double ph = 400, pw = ph * (2 * half) / (ymax - ymin), left = 130, gap = 55, top = 190, vgap = 120;
+  const double ph = 400, pw = ph * (2 * half) / (ymax - ymin), left = 130, gap = 55, top = 215, vgap = 120;
   const int cols = static_cast<int>(show.size());
   const int W = static_cast<int>(left + cols * (pw + gap) + 20);
   const int H = static_cast<int>(top + 2 * (ph + vgap) + 40);

@@ -588,6 +588,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
   const double w = kTwoPi;
   // Pelvis.
   const double hipc = hip_curve(p);                          // +1: left hip most flexed
+  const double hipc_other = hip_curve(p < 0.5 ? p + 0.5 : p - 0.5);  // the right side's
   const double pyaw = -d.pelvis_yaw * hipc;                  // left side forward with left leg
   const double plist = d.pelvis_list * std::sin(w * (p - 0.05));  // raise left in left stance
   const double ptilt = d.pelvis_tilt + d.pelvis_tilt_osc * std::cos(2 * w * p);
@@ -611,7 +612,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
     }
     const int s = q.side;
     const double leg_p = s > 0 ? p : (p < 0.5 ? p + 0.5 : p - 0.5);  // 0 = this side's heel strike
-    const double lc = hip_curve(leg_p);
+    const double lc = s > 0 ? hipc : hipc_other;  // hip_curve(leg_p), once a pose a side
     Mat3 R = Mat3::Identity();
     switch (q.role) {
       case Role::Root: R = ry(heading_deg + pyaw) * rx(ptilt) * rz(plist); break;

@@ -42,6 +42,10 @@ namespace {
 
 /// Coefficients: for every cluster, max |theta_vk - theta_cpu| over that cluster's coefficient
 /// matrix ((features + bias) x 6T), divided by max |theta_cpu| over the same matrix.
+/// Measured on CMU (lavapipe): 3.1e-5. Where it comes from (measured with the same Gram problems
+/// on the CPU): rounding G and B to float and iterating in double gives 3.8e-6; a plain float32
+/// loop of theta -= alpha G theta - alpha B gives 1.8e-5: the error is float32 accumulation over
+/// the 1000 iterations, not the Gram products (those are formed in double on the host).
 constexpr double kThetaRel = 1e-4;
 /// DTW distances: |d_vk - d_cpu| <= kDtwRel * max(|d_cpu|, floor) per joint and channel group
 /// (and |dmean| / |mean| for the means), where floor = (la + lb) * 2^-24 * max|input| of the pair

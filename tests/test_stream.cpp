@@ -181,10 +181,13 @@ TEST(Stream, ModelEqualsTheInMemoryPipeline) {
     EXPECT_EQ(m.rig_std.sd, ref.rig_std.sd);
     EXPECT_EQ(m.train_clips, 40);
     EXPECT_EQ(m.train_joints, rep.joints);
+    // The rows are added into the Gram sums in the order cluster_grams() adds them, so both
+    // solvers give the in-memory coefficients (to the last bit, checked to 1e-12 relative).
     const auto& want = std::string(solver) == "gd" ? ref.gd : ref.exact;
     double worst = 0;
     for (int c = 0; c < m.k(); ++c) worst = std::max(worst, rel_diff(want[c], m.theta[c]));
     EXPECT_LT(worst, 1e-12) << solver;
+    EXPECT_EQ(rep.exact_cost, regression_cost(ref.grams, ref.exact));
     // and train_model over the same clips in memory is the same model, bit for bit
     const Model v = train_model(clips, o, *cpu);
     for (int c = 0; c < m.k(); ++c) EXPECT_EQ(rel_diff(v.theta[c], m.theta[c]), 0.0);
