@@ -329,8 +329,10 @@ class VulkanComputeImpl final : public VulkanCompute {
     const uint64_t n = points.rows(), d_in = points.cols(), k = init.rows();
     // The fused kernel loads points as vec4s: it sees d padded with zero columns to a multiple
     // of 4 (zeros change no distance and no mean), stripped again on the way back.
+    // It reads the centroids from a uniform buffer: they must fit maxUniformBufferRange.
     const bool fused = allow_fused && !opt_.kmeans_force_generic &&
-                       k * (ceil_div(d_in, 4) * 4 + 1) <= static_cast<uint64_t>(opt_.kmeans_fused_max_slots);
+                       k * (ceil_div(d_in, 4) * 4 + 1) <= static_cast<uint64_t>(opt_.kmeans_fused_max_slots) &&
+                       k * ceil_div(d_in, 4) * 16 <= ctx_.properties().limits.maxUniformBufferRange;
     const uint64_t d = fused ? ceil_div(d_in, 4) * 4 : d_in;
     const uint64_t S = k * (d + 1);
     if (k * d * 4 > max_bytes_ || S * 4 > max_bytes_)
@@ -365,8 +367,8 @@ class VulkanComputeImpl final : public VulkanCompute {
     Kernel& update = ctx_.kernel("kmeans_update", 2, 4, {K, D});
     // The last assignment of a run (iteration max_iterations, or max_iterations = 0) needs
     // labels only: no sums (fused: the ACC = 0 variant; generic: no reduction).
-    Kernel& assign = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 1}) : ctx_.kernel("kmeans_assign_generic", 4, 4, {K, D});
-    Kernel& assign_labels = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 0}) : assign;
+    Kernel& assign = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 1, kmeans_points()}, 1u << 2) : ctx_.kernel("kmeans_assign_generic", 4, 4, {K, D});
+    Kernel& assign_labels = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 0, kmeans_points()}, 1u << 2) : assign;
     Kernel* reduce = fused ? nullptr : &ctx_.kernel("kmeans_reduce", 3, 12, {K, D});
 
     Buffer& cent = buffer(slot(0, 10), k * d * 4);
@@ -485,6 +487,15 @@ class VulkanComputeImpl final : public VulkanCompute {
       return static_cast<uint64_t>(v >= 1 && v <= 8 ? v : kGdColumns);
     }();
     return r;
+  }
+
+  // Points per kmeans_assign.comp loop trip ($ANYRIG_VK_KM_P overrides, for tuning).
+  static int32_t kmeans_points() {
+    static const int32_t p = [] {
+      const int v = env_int("ANYRIG_VK_KM_P", 4);
+      return v >= 1 && v <= 8 ? v : 4;
+    }();
+    return p;
   }
 
   static int slot(uint64_t chunk, int role) { return static_cast<int>(chunk * 16 + role); }

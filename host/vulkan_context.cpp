@@ -2,6 +2,7 @@
 #include "vulkan_context.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -313,9 +314,10 @@ double Context::take_device_ms() {
 // Kernels
 
 Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t push_bytes,
-                        const std::vector<int32_t>& spec) {
+                        const std::vector<int32_t>& spec, uint32_t uniform_mask) {
   std::string key = name;
   for (int32_t v : spec) key += ":" + std::to_string(v);
+  if (uniform_mask) key += ":u" + std::to_string(uniform_mask);
   if (auto it = kernels_.find(key); it != kernels_.end()) return *it->second;
 
   auto mod = modules_.find(name);
@@ -329,7 +331,8 @@ Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t pus
   }
   std::vector<vk::DescriptorSetLayoutBinding> b;
   for (uint32_t i = 0; i < bindings; ++i)
-    b.emplace_back(i, vk::DescriptorType::eStorageBuffer, 1, vk::ShaderStageFlagBits::eCompute);
+    b.emplace_back(i, (uniform_mask >> i) & 1u ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
+                   1, vk::ShaderStageFlagBits::eCompute);
   vk::raii::DescriptorSetLayout dsl(device_, vk::DescriptorSetLayoutCreateInfo({}, b));
   vk::PushConstantRange range(vk::ShaderStageFlagBits::eCompute, 0, push_bytes);
   vk::DescriptorSetLayout raw = *dsl;
@@ -345,7 +348,8 @@ Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t pus
                                           spec.empty() ? nullptr : &si);
   vk::ComputePipelineCreateInfo cpci({}, stage, *layout);
   vk::raii::Pipeline pipeline(device_, pipeline_cache_, cpci);
-  auto k = std::make_unique<Kernel>(Kernel{std::move(dsl), std::move(layout), std::move(pipeline), bindings, push_bytes});
+  auto k = std::make_unique<Kernel>(Kernel{std::move(dsl), std::move(layout), std::move(pipeline), bindings, push_bytes,
+                                           uniform_mask});
   check_messages("vulkan: building kernel " + key);
   return *kernels_.emplace(key, std::move(k)).first->second;
 }
@@ -360,6 +364,7 @@ Buffer::Buffer(Context& ctx, vk::DeviceSize bytes, bool host_access)
   buffer_ = vk::raii::Buffer(
       ctx.device(), vk::BufferCreateInfo({}, size_,
                                          vk::BufferUsageFlagBits::eStorageBuffer |
+                                             vk::BufferUsageFlagBits::eUniformBuffer |
                                              vk::BufferUsageFlagBits::eTransferSrc |
                                              vk::BufferUsageFlagBits::eTransferDst));
   const auto req = buffer_.getMemoryRequirements();
@@ -432,9 +437,11 @@ void Batch::dispatch(Kernel& k, const std::vector<const Buffer*>& buffers, const
   if (groups_x == 0 || groups_y == 0) return;
   constexpr uint32_t kSetsPerPool = 64, kBindingsPerSet = 8;
   if (pools_.empty() || sets_in_pool_ == kSetsPerPool) {
-    vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer, kSetsPerPool * kBindingsPerSet);
+    const std::array<vk::DescriptorPoolSize, 2> sizes{
+        vk::DescriptorPoolSize(vk::DescriptorType::eStorageBuffer, kSetsPerPool * kBindingsPerSet),
+        vk::DescriptorPoolSize(vk::DescriptorType::eUniformBuffer, kSetsPerPool * kBindingsPerSet)};
     pools_.emplace_back(ctx_.device(), vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet,
-                                                                    kSetsPerPool, size));
+                                                                    kSetsPerPool, sizes));
     sets_in_pool_ = 0;
   }
   if (k.bindings > kBindingsPerSet) throw BackendError("vulkan: too many bindings in a kernel");
@@ -447,7 +454,9 @@ void Batch::dispatch(Kernel& k, const std::vector<const Buffer*>& buffers, const
   for (const Buffer* b : buffers) infos.emplace_back(b->handle(), 0, VK_WHOLE_SIZE);
   std::vector<vk::WriteDescriptorSet> writes;
   for (uint32_t i = 0; i < infos.size(); ++i)
-    writes.emplace_back(set, i, 0, 1, vk::DescriptorType::eStorageBuffer, nullptr, &infos[i]);
+    writes.emplace_back(set, i, 0, 1,
+                        (k.uniform_mask >> i) & 1u ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
+                        nullptr, &infos[i]);
   ctx_.device().updateDescriptorSets(writes, {});
   cmd_.bindPipeline(vk::PipelineBindPoint::eCompute, *k.pipeline);
   cmd_.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *k.layout, 0, set, {});
@@ -460,7 +469,7 @@ void Batch::barrier() {
   using A = vk::AccessFlagBits;
   using S = vk::PipelineStageFlagBits;
   vk::MemoryBarrier mb(A::eShaderWrite | A::eTransferWrite,
-                       A::eShaderRead | A::eShaderWrite | A::eTransferRead | A::eTransferWrite);
+                       A::eShaderRead | A::eUniformRead | A::eShaderWrite | A::eTransferRead | A::eTransferWrite);
   cmd_.pipelineBarrier(S::eComputeShader | S::eTransfer, S::eComputeShader | S::eTransfer, {}, mb, {}, {});
 }
 

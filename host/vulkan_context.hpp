@@ -62,6 +62,7 @@ struct Kernel {
   vk::raii::Pipeline pipeline;
   uint32_t bindings;
   uint32_t push_bytes;
+  uint32_t uniform_mask;  // bit i: binding i is a uniform buffer (else a storage buffer)
 };
 
 class Batch;
@@ -90,9 +91,10 @@ class Context {
   /// Pending validation messages (taken, i.e. cleared).
   std::vector<std::string> take_messages();
 
-  /// Kernel by name (the .comp stem) and specialization constants (constant_id 0, 1, ...).
+  /// Kernel by name (the .comp stem) and specialization constants (constant_id 0, 1, ...);
+  /// bit i of uniform_mask makes binding i a uniform buffer (every other one is a storage buffer).
   Kernel& kernel(const std::string& name, uint32_t bindings, uint32_t push_bytes,
-                 const std::vector<int32_t>& spec);
+                 const std::vector<int32_t>& spec, uint32_t uniform_mask = 0);
 
   /// Writes `bytes` into the buffer: fill(dst) writes them into host memory (the mapped buffer
   /// itself, or a staging buffer copied over afterwards).

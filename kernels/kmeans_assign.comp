@@ -1,25 +1,32 @@
 #version 450
 // k-means, fused assignment + accumulation, for small k*(d+1) (the host picks it when
-// k*(d+1) <= 512). Grid-stride over the points of one chunk: each invocation finds the nearest
-// centroid of its points (squared Euclidean, ties to the lowest index), rewrites their labels,
-// counts changed labels, and accumulates the one-hot cluster sums and counts of its points in
-// registers (K*(D+1) floats: unrolled loops, no dynamic indexing, centroids held in registers).
-// It then writes them as one partial: partial[part_base + invocation][c*(D+1) + j], j == D
-// being the count. No barriers and no shared memory (on lavapipe a barrier turns the shader
-// into coroutines, 3-4x slower here). kmeans_update.comp adds the partials in a fixed order:
-// deterministic centroids.
+// k*(d+1) <= 512 and the k*d centroids fit a uniform buffer). Grid-stride over groups of P
+// consecutive points of one chunk: each invocation finds the nearest centroid of each point
+// (squared Euclidean, ties to the lowest index), rewrites the labels, counts changed labels,
+// and accumulates the one-hot cluster sums and counts of its points in registers (K*(D+1)
+// floats: unrolled loops, no dynamic indexing). It then writes them as one *partial*:
+// partial[part_base + invocation][c*(D+1) + j], j == D being the count. kmeans_update.comp adds
+// the partials in a fixed order: deterministic centroids.
+//
+// Why it looks like this (lavapipe, docs/VULKAN.md): the centroids come from a uniform buffer
+// at constant offsets, which llvmpipe loads as scalars and broadcasts (no per-lane gather, no
+// K*D values held per lane); P points a trip share each centroid load and, in the one-hot
+// pass, each accumulator's load/blend/store (the K*(D+1) accumulators do not fit in registers,
+// so each update is a spill round trip: P FMAs per round trip instead of one). No barriers, no
+// shared memory, no subgroups.
 #extension GL_EXT_control_flow_attributes : require
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;  // a multiple of 4: the host pads with zeros
 // 0: labels only (the last assignment of a run, whose sums nobody reads: no partials written).
 layout(constant_id = 2) const int ACC = 1;
+layout(constant_id = 3) const int P = 4;  // points per loop trip
 const int S = K * (D + 1);
 const int D4 = D / 4;
 
 layout(std430, set = 0, binding = 0) readonly buffer PBuf { vec4 pts[]; };        // n x D/4
 layout(std430, set = 0, binding = 1) buffer LBuf { int labels[]; };               // n
-layout(std430, set = 0, binding = 2) readonly buffer CBuf { float cent[]; };      // K x D
+layout(std140, set = 0, binding = 2) uniform CBuf { vec4 cent[K * D4]; };         // K x D
 layout(std430, set = 0, binding = 3) writeonly buffer SBuf { float partial[]; };  // parts x S
 layout(std430, set = 0, binding = 4) buffer FBuf { uint changed; };
 
@@ -29,44 +36,72 @@ layout(push_constant) uniform Push {
 } pc;
 
 void main() {
-  float cv[K * D];
-  [[unroll]] for (int e = 0; e < K * D; ++e) cv[e] = cent[e];
   float acc[S];
-  [[unroll]] for (int e = 0; e < S; ++e) acc[e] = 0.0;
+  if (ACC != 0) [[unroll]] for (int e = 0; e < S; ++e) acc[e] = 0.0;
   uint my_changed = 0u;
+  const float INF = uintBitsToFloat(0x7f800000u);
 
   const uint stride = gl_NumWorkGroups.x * 64u;
-  for (uint p = gl_GlobalInvocationID.x; p < pc.n; p += stride) {
-    float x[D];
-    [[unroll]] for (int q = 0; q < D4; ++q) {
-      const vec4 v = pts[p * uint(D4) + uint(q)];
-      x[4 * q] = v.x;
-      x[4 * q + 1] = v.y;
-      x[4 * q + 2] = v.z;
-      x[4 * q + 3] = v.w;
+  const uint groups = (pc.n + uint(P) - 1u) / uint(P);
+  for (uint g = gl_GlobalInvocationID.x; g < groups; g += stride) {
+    float x[P * D];
+    [[unroll]] for (int i = 0; i < P; ++i) {
+      const uint p = min(g * uint(P) + uint(i), pc.n - 1u);  // in bounds; a duplicate is masked below
+      [[unroll]] for (int q = 0; q < D4; ++q) {
+        const vec4 v = pts[p * uint(D4) + uint(q)];
+        x[i * D + 4 * q] = v.x;
+        x[i * D + 4 * q + 1] = v.y;
+        x[i * D + 4 * q + 2] = v.z;
+        x[i * D + 4 * q + 3] = v.w;
+      }
     }
-    const float INF = uintBitsToFloat(0x7f800000u);
-    float best = INF;
-    int label = 0;
+    float best[P];
+    int label[P];
+    [[unroll]] for (int i = 0; i < P; ++i) {
+      best[i] = INF;
+      label[i] = 0;
+    }
     [[unroll]] for (int c = 0; c < K; ++c) {
-      float s = 0.0;
-      [[unroll]] for (int j = 0; j < D; ++j) {
-        const float t = x[j] - cv[c * D + j];
-        s = fma(t, t, s);
+      float s[P];
+      [[unroll]] for (int i = 0; i < P; ++i) s[i] = 0.0;
+      [[unroll]] for (int q = 0; q < D4; ++q) {
+        const vec4 cq = cent[c * D4 + q];
+        [[unroll]] for (int r = 0; r < 4; ++r) {
+          [[unroll]] for (int i = 0; i < P; ++i) {
+            const float t = x[i * D + 4 * q + r] - cq[r];
+            s[i] = fma(t, t, s[i]);
+          }
+        }
       }
-      if (s < best) {  // strict: ties keep the lower index
-        best = s;
-        label = c;
+      [[unroll]] for (int i = 0; i < P; ++i) {
+        if (s[i] < best[i]) {  // strict: ties keep the lower index
+          best[i] = s[i];
+          label[i] = c;
+        }
       }
     }
-    if (labels[p] != label) {
-      labels[p] = label;
-      ++my_changed;
+    [[unroll]] for (int i = 0; i < P; ++i) {
+      const uint p = g * uint(P) + uint(i);
+      if (p < pc.n) {
+        if (labels[p] != label[i]) {
+          labels[p] = label[i];
+          ++my_changed;
+        }
+      } else {
+        label[i] = -1;  // past the end: no cluster gets it
+      }
     }
     if (ACC != 0) [[unroll]] for (int c = 0; c < K; ++c) {
-      const float m = label == c ? 1.0 : 0.0;
-      [[unroll]] for (int j = 0; j < D; ++j) acc[c * (D + 1) + j] = fma(m, x[j], acc[c * (D + 1) + j]);
-      acc[c * (D + 1) + D] += m;
+      float m[P];
+      [[unroll]] for (int i = 0; i < P; ++i) m[i] = label[i] == c ? 1.0 : 0.0;
+      [[unroll]] for (int j = 0; j < D; ++j) {
+        float a = acc[c * (D + 1) + j];
+        [[unroll]] for (int i = 0; i < P; ++i) a = fma(m[i], x[i * D + j], a);
+        acc[c * (D + 1) + j] = a;
+      }
+      float cnt = acc[c * (D + 1) + D];
+      [[unroll]] for (int i = 0; i < P; ++i) cnt += m[i];
+      acc[c * (D + 1) + D] = cnt;
     }
   }
   if (my_changed > 0u) atomicAdd(changed, my_changed);
