@@ -117,17 +117,22 @@ std::vector<RowMatrix> fit_exact(const std::vector<ClusterGram>& grams, double r
   return out;
 }
 
+int nearest_nonempty_cluster(const std::vector<ClusterGram>& grams, const RowMatrix& centroids, int c) {
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t o = 0; o < grams.size(); ++o) {
+    if (grams[o].rows == 0) continue;
+    const double d = (centroids.row(c) - centroids.row(o)).squaredNorm();
+    if (d < best_d) best_d = d, best = static_cast<int>(o);
+  }
+  return best;
+}
+
 void fill_empty_clusters(std::vector<RowMatrix>& theta, const std::vector<ClusterGram>& grams,
                          const RowMatrix& centroids) {
   for (std::size_t c = 0; c < grams.size(); ++c) {
     if (grams[c].rows > 0) continue;
-    int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (std::size_t o = 0; o < grams.size(); ++o) {
-      if (grams[o].rows == 0) continue;
-      const double d = (centroids.row(c) - centroids.row(o)).squaredNorm();
-      if (d < best_d) best_d = d, best = static_cast<int>(o);
-    }
+    const int best = nearest_nonempty_cluster(grams, centroids, static_cast<int>(c));
     if (best >= 0) theta[c] = theta[best];
   }
 }

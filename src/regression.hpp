@@ -41,6 +41,9 @@ std::vector<RowMatrix> fit_gradient_descent(const std::vector<ClusterGram>& gram
 /// The exact solve of every cluster (minimum-norm when ridge = 0).
 std::vector<RowMatrix> fit_exact(const std::vector<ClusterGram>& grams, double ridge);
 
+/// The non-empty cluster whose centroid is nearest to cluster c's (-1 when all are empty).
+int nearest_nonempty_cluster(const std::vector<ClusterGram>& grams, const RowMatrix& centroids, int c);
+
 /// An empty cluster has no data: it takes the coefficients of the nearest non-empty centroid.
 void fill_empty_clusters(std::vector<RowMatrix>& theta, const std::vector<ClusterGram>& grams,
                          const RowMatrix& centroids);

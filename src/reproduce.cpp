@@ -110,16 +110,6 @@ struct Fit {
   bool diverged = false;
 };
 
-int nearest_nonempty(const std::vector<ClusterGram>& grams, const RowMatrix& centroids, int c) {
-  int best = -1;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t o = 0; o < grams.size(); ++o) {
-    if (grams[o].rows == 0) continue;
-    const double d = (centroids.row(c) - centroids.row(o)).squaredNorm();
-    if (d < best_d) best_d = d, best = static_cast<int>(o);
-  }
-  return best;
-}
 
 Fit fit_variant(const Prepared& p, const Variant& v, const ReproduceOptions& o, Compute& compute,
                 bool tolerate_divergence = false) {
@@ -188,7 +178,7 @@ Fit fit_variant(const Prepared& p, const Variant& v, const ReproduceOptions& o, 
     }
   for (int c = 0; c < f.k; ++c)
     if (count[c] == 0) {
-      const int b = nearest_nonempty(grams, f.cl.centroids, c);
+      const int b = nearest_nonempty_cluster(grams, f.cl.centroids, c);
       if (b >= 0) f.curve_means.row(c) = f.curve_means.row(b);
     }
   if (v.rig && !v.position_only) {

@@ -18,6 +18,7 @@
 
 #include "cli.hpp"
 #include "compute.hpp"
+#include "workloads.hpp"
 #include "error.hpp"
 
 #ifdef ANYRIG_HAVE_VULKAN
@@ -112,48 +113,6 @@ Timing measure(int reps, const std::function<void()>& f) {
   return t;
 }
 
-/// 31 clusters x 720 targets (6 channels x 120 frames), n = 9 coefficients (8 features + bias),
-/// G and B from normal X and Y of 60 rows: the gradient descent of one CMU-scale training run.
-std::vector<GramProblem> gd_inputs(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<GramProblem> ps(31);
-  for (auto& p : ps) {
-    RowMatrix X(60, 9), Y(60, 720);
-    for (int i = 0; i < X.size(); ++i) X.data()[i] = g(rng);
-    for (int i = 0; i < Y.size(); ++i) Y.data()[i] = g(rng);
-    p.G = X.transpose() * X / 60.0;
-    p.B = X.transpose() * Y / 60.0;
-  }
-  return ps;
-}
-
-DtwBatch dtw_inputs(int pairs, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  DtwBatch b;
-  b.pairs = pairs;
-  b.length_a = b.length_b = 120;
-  b.channels = 3;
-  b.a.resize(static_cast<std::size_t>(pairs) * 120 * 3);
-  b.b.resize(b.a.size());
-  for (auto& v : b.a) v = u(rng);
-  for (auto& v : b.b) v = u(rng);
-  return b;
-}
-
-/// n points in d = 8 around 7 offsets, k = 31 centroids picked from the points.
-void kmeans_inputs(int n, std::uint64_t seed, RowMatrix& x, RowMatrix& init) {
-  const int d = 8, k = 31;
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  x.resize(n, d);
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < d; ++c) x(i, c) = g(rng) + 3.0 * (i % 7);
-  init.resize(k, d);
-  for (int j = 0; j < k; ++j) init.row(j) = x.row(static_cast<int>((static_cast<long long>(j) * 104729) % n));
-}
-
 struct BenchArgs {
   int reps = 5;
   int dtw_pairs = 2048;
@@ -241,7 +200,7 @@ int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const 
 
   // Gradient descent at CMU scale.
   {
-    const auto ps = gd_inputs(a.seed);
+    const auto ps = gd_workload(a.seed);
     const GdParams params;  // alpha 0.01, 1000 iterations
     Row r;
     r.label = "gradient descent 31 x 720 x 1000, n = 9";
@@ -253,7 +212,7 @@ int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const 
   }
   // DTW 120 x 120, 3 channels.
   {
-    const DtwBatch b = dtw_inputs(a.dtw_pairs, a.seed + 1);
+    const DtwBatch b = dtw_workload(a.dtw_pairs, a.seed + 1);
     const double cells = static_cast<double>(a.dtw_pairs) * 120.0 * 120.0;
     Row r;
     r.label = "DTW 120 x 120, 3 ch, " + std::to_string(a.dtw_pairs) + " pairs";
@@ -268,7 +227,7 @@ int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const 
   std::vector<std::size_t> kmeans_rows;
   for (int n : a.points) {
     RowMatrix x, init;
-    kmeans_inputs(n, a.seed + 2, x, init);
+    kmeans_workload(n, a.seed + 2, x, init);
     Row r;
     r.label = "k-means iteration " + std::to_string(n) + " x 8, k = 31";
     r.unit = "ms";
