@@ -307,6 +307,13 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
     std::copy(pose.position.begin(), pose.position.end(), clip.position.begin() + static_cast<std::size_t>(f) * n);
     std::copy(pose.end_site.begin(), pose.end_site.end(), ends.begin() + static_cast<std::size_t>(f) * n);
     root_rot[f] = pose.rotation[0];
+    // every joint's rotation relative to its parent is a target as it stands (the root's
+    // waits for the normalisation below)
+    for (int j = 1; j < n; ++j) {
+      Vec3& out = clip.rotation[static_cast<std::size_t>(f) * n + j];
+      const Vec3* prev = f > 0 ? &clip.rotation[static_cast<std::size_t>(f - 1) * n + j] : nullptr;
+      matrix_to_euler(pose.local[j], canonical_order(), out.data(), prev ? prev->data() : nullptr);
+    }
     Vec3 up, fw;
     if (f % 10 == 0 && body_axes(s, L, {pose.position, pose.end_site}, up, fw)) up_sum += up;
   }
@@ -340,18 +347,15 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   for (const auto& p : ends) lo = std::min(lo, p.y());
   const Vec3 shift(-clip.position[0].x(), -lo, -clip.position[0].z());
   for (auto& p : clip.position) p += shift;
-  // Rotation targets in the canonical order, unwrapped over time.
+  // The root's rotation target, in the canonical order, unwrapped over time: relative to the
+  // upright reference, the body in normalised space is (H M R_root orient^T) applied to the
+  // reference pose (orient * rest).
   const Mat3 HM = H * M;
   for (int f = 0; f < m.frames; ++f) {
-    for (int j = 0; j < n; ++j) {
-      // The root's rotation relative to the upright reference: the body in normalised space is
-      // (H M R_root orient^T) applied to the reference pose (orient * rest).
-      const Mat3 r = j == 0 ? Mat3(HM * root_rot[f] * clip.reference.orient.transpose())
-                            : local_rotation(s.joints[j], m.frame(f));
-      Vec3& out = clip.rotation[static_cast<std::size_t>(f) * n + j];
-      const Vec3* prev = f > 0 ? &clip.rotation[static_cast<std::size_t>(f - 1) * n + j] : nullptr;
-      matrix_to_euler(r, canonical_order(), out.data(), prev ? prev->data() : nullptr);
-    }
+    const Mat3 r = HM * root_rot[f] * clip.reference.orient.transpose();
+    Vec3& out = clip.rotation[static_cast<std::size_t>(f) * n];
+    const Vec3* prev = f > 0 ? &clip.rotation[static_cast<std::size_t>(f - 1) * n] : nullptr;
+    matrix_to_euler(r, canonical_order(), out.data(), prev ? prev->data() : nullptr);
   }
   return clip;
 }

@@ -112,9 +112,10 @@ void forward_kinematics(const Skeleton& skeleton, const double* frame, Pose& out
   out.rotation.resize(n);
   out.position.resize(n);
   out.end_site.resize(n);
+  out.local.resize(n);
   for (int j = 0; j < n; ++j) {  // depth-first order: a parent comes before its children
     const Joint& joint = skeleton.joints[j];
-    const Mat3 local = local_rotation(joint, frame);
+    const Mat3& local = out.local[j] = local_rotation(joint, frame);
     const Vec3 t = local_translation(joint, frame);
     if (joint.parent < 0) {
       out.rotation[j] = local;

@@ -39,6 +39,7 @@ struct Pose {
   std::vector<Mat3> rotation;     ///< world rotation of each joint
   std::vector<Vec3> position;     ///< world position of each joint
   std::vector<Vec3> end_site;     ///< world position of each joint's End Site (its position if none)
+  std::vector<Mat3> local;        ///< each joint's rotation relative to its parent (its channels)
 };
 
 /// Forward kinematics of one frame (nullptr: the rest pose, every rotation zero).
