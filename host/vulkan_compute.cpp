@@ -349,9 +349,9 @@ class VulkanComputeImpl final : public VulkanCompute {
       for (uint64_t c = 0; c < nchunks; ++c) {
         first[c] = c * max_pts;
         count[c] = std::min(max_pts, n - first[c]);
-        // Fused: groups of 64 invocations, each partial one invocation's points (>= 256 of
+        // Fused: groups of 64 invocations, each partial one invocation's points (>= 1024 of
         // them where there are enough: few partials to add); generic: chunk_points a partial.
-        groups[c] = fused ? std::min<uint64_t>({ceil_div(count[c], 256 * kGroup), 4096, max_groups_}) : 0;
+        groups[c] = fused ? std::min<uint64_t>({ceil_div(count[c], kmeans_per_invocation() * kGroup), 4096, max_groups_}) : 0;
         parts[c] = fused ? groups[c] * kGroup : ceil_div(count[c], chunk_points);
         part_base[c] = total_parts;
         total_parts += parts[c];
@@ -492,10 +492,16 @@ class VulkanComputeImpl final : public VulkanCompute {
   // Points per kmeans_assign.comp loop trip ($ANYRIG_VK_KM_P overrides, for tuning).
   static int32_t kmeans_points() {
     static const int32_t p = [] {
-      const int v = env_int("ANYRIG_VK_KM_P", 4);
-      return v >= 1 && v <= 8 ? v : 4;
+      const int v = env_int("ANYRIG_VK_KM_P", 2);
+      return v >= 1 && v <= 8 ? v : 2;
     }();
     return p;
+  }
+
+  // Points per fused-kernel invocation, i.e. per partial ($ANYRIG_VK_KM_PER overrides).
+  static uint64_t kmeans_per_invocation() {
+    static const uint64_t v = static_cast<uint64_t>(std::max(1, env_int("ANYRIG_VK_KM_PER", 1024)));
+    return v;
   }
 
   static int slot(uint64_t chunk, int role) { return static_cast<int>(chunk * 16 + role); }

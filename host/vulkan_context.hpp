@@ -54,7 +54,8 @@ class Buffer {
   void* mapped_ = nullptr;
 };
 
-/// A compute pipeline: kernel name + specialization constants, all bindings storage buffers
+/// A compute pipeline: kernel name + specialization constants, bindings storage buffers (or
+/// uniform buffers, uniform_mask)
 /// in set 0, one push-constant block.
 struct Kernel {
   vk::raii::DescriptorSetLayout set_layout;

@@ -8,19 +8,19 @@
 // partial[part_base + invocation][c*(D+1) + j], j == D being the count. kmeans_update.comp adds
 // the partials in a fixed order: deterministic centroids.
 //
-// Why it looks like this (lavapipe, docs/VULKAN.md): the centroids come from a uniform buffer
-// at constant offsets, which llvmpipe loads as scalars and broadcasts (no per-lane gather, no
-// K*D values held per lane); P points a trip share each centroid load and, in the one-hot
-// pass, each accumulator's load/blend/store (the K*(D+1) accumulators do not fit in registers,
-// so each update is a spill round trip: P FMAs per round trip instead of one). No barriers, no
-// shared memory, no subgroups.
+// Why it looks like this (lavapipe, docs/VULKAN.md "k-means pass 2"): the centroids come
+// from a uniform buffer, copied into registers once (reading them inside the loop, even at
+// constant offsets, was 5x slower on llvmpipe); P points a trip share each centroid register
+// and, in the one-hot pass, each accumulator's load/blend/store (the K*(D+1) accumulators do
+// not fit in registers). P = 2 measured best (4 and 8 spill more than they save). No barriers,
+// no shared memory, no subgroups.
 #extension GL_EXT_control_flow_attributes : require
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;  // a multiple of 4: the host pads with zeros
 // 0: labels only (the last assignment of a run, whose sums nobody reads: no partials written).
 layout(constant_id = 2) const int ACC = 1;
-layout(constant_id = 3) const int P = 4;  // points per loop trip
+layout(constant_id = 3) const int P = 2;  // points per loop trip
 const int S = K * (D + 1);
 const int D4 = D / 4;
 
@@ -36,6 +36,8 @@ layout(push_constant) uniform Push {
 } pc;
 
 void main() {
+  vec4 cv[K * D4];  // read once: loads inside the loop cost far more, even at constant offsets
+  [[unroll]] for (int e = 0; e < K * D4; ++e) cv[e] = cent[e];
   float acc[S];
   if (ACC != 0) [[unroll]] for (int e = 0; e < S; ++e) acc[e] = 0.0;
   uint my_changed = 0u;
@@ -65,7 +67,7 @@ void main() {
       float s[P];
       [[unroll]] for (int i = 0; i < P; ++i) s[i] = 0.0;
       [[unroll]] for (int q = 0; q < D4; ++q) {
-        const vec4 cq = cent[c * D4 + q];
+        const vec4 cq = cv[c * D4 + q];
         [[unroll]] for (int r = 0; r < 4; ++r) {
           [[unroll]] for (int i = 0; i < P; ++i) {
             const float t = x[i * D + 4 * q + r] - cq[r];
