@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "compute.hpp"
+#include "workloads.hpp"
 #include "vulkan_compute.hpp"
 
 namespace {
@@ -32,16 +33,7 @@ std::unique_ptr<anyrig::VulkanCompute> vulkan_or_skip(benchmark::State& state) {
 void BM_Vulkan_Gd_CmuScale(benchmark::State& state) {
   auto gpu = vulkan_or_skip(state);
   if (!gpu) return;
-  std::mt19937 rng(1);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<anyrig::GramProblem> ps(31);
-  for (auto& p : ps) {
-    RowMatrix X(60, 9), Y(60, 720);
-    for (int i = 0; i < X.size(); ++i) X.data()[i] = g(rng);
-    for (int i = 0; i < Y.size(); ++i) Y.data()[i] = g(rng);
-    p.G = X.transpose() * X / 60.0;
-    p.B = X.transpose() * Y / 60.0;
-  }
+  const std::vector<anyrig::GramProblem> ps = anyrig::gd_workload(1);
   anyrig::GdParams params;  // alpha 0.01, 1000 iterations
   benchmark::DoNotOptimize(gpu->gradient_descent(ps, params));  // warm-up: pipeline build
   for (auto _ : state) benchmark::DoNotOptimize(gpu->gradient_descent(ps, params));
@@ -55,16 +47,7 @@ void BM_Vulkan_Dtw_120x120(benchmark::State& state) {
   auto gpu = vulkan_or_skip(state);
   if (!gpu) return;
   const int pairs = static_cast<int>(state.range(0)), T = 120;
-  std::mt19937 rng(2);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  anyrig::DtwBatch b;
-  b.pairs = pairs;
-  b.length_a = b.length_b = T;
-  b.channels = 3;
-  b.a.resize(static_cast<size_t>(pairs) * T * 3);
-  b.b.resize(b.a.size());
-  for (auto& v : b.a) v = u(rng);
-  for (auto& v : b.b) v = u(rng);
+  const anyrig::DtwBatch b = anyrig::dtw_workload(pairs, 2);
   benchmark::DoNotOptimize(gpu->dtw(b));
   for (auto _ : state) benchmark::DoNotOptimize(gpu->dtw(b));
   const double cells = static_cast<double>(pairs) * T * T;
@@ -76,14 +59,9 @@ BENCHMARK(BM_Vulkan_Dtw_120x120)->Arg(1024)->Unit(benchmark::kMillisecond)->UseR
 void BM_Vulkan_KMeansIteration(benchmark::State& state) {
   auto gpu = vulkan_or_skip(state);
   if (!gpu) return;
-  const int n = static_cast<int>(state.range(0)), d = 8, k = 31;
-  std::mt19937 rng(3);
-  std::normal_distribution<double> g(0.0, 1.0);
-  RowMatrix x(n, d);
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < d; ++c) x(i, c) = g(rng) + 3.0 * (i % 7);
-  RowMatrix init(k, d);
-  for (int j = 0; j < k; ++j) init.row(j) = x.row((j * 104729) % n);
+  const int n = static_cast<int>(state.range(0));
+  RowMatrix x, init;
+  anyrig::kmeans_workload(n, 3, x, init);
   benchmark::DoNotOptimize(gpu->kmeans(x, init, 1));
   for (auto _ : state) benchmark::DoNotOptimize(gpu->kmeans(x, init, 1));
   state.counters["points_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
