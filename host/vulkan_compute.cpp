@@ -50,18 +50,18 @@ class VulkanComputeImpl final : public VulkanCompute {
   }
 
   KMeansResult kmeans(const RowMatrix& points, const RowMatrix& init, int max_iterations) override {
-    check_kmeans(points, init, max_iterations);
+    check_kmeans_arguments(points, init, max_iterations);
     return guarded("kmeans", [&] { return kmeans_impl(points, init, max_iterations); });
   }
 
   std::vector<RowMatrix> gradient_descent(const std::vector<GramProblem>& problems,
                                           const GdParams& params) override {
-    check_gd(problems, params);
+    check_gd_arguments(problems, params);
     return guarded("gradient_descent", [&] { return gd_impl(problems, params); });
   }
 
   std::vector<double> dtw(const DtwBatch& batch) override {
-    check_dtw(batch);
+    check_dtw_arguments(batch);
     return guarded("dtw", [&] { return dtw_impl(batch); });
   }
 
@@ -94,49 +94,6 @@ class VulkanComputeImpl final : public VulkanCompute {
       b = std::make_unique<Buffer>(ctx_, bytes, host);
     }
     return *b;
-  }
-
-  // ---------------------------------------------------------------------------------------------
-  // Argument checks: the same as the CPU reference, with the same messages.
-
-  static void check_kmeans(const RowMatrix& points, const RowMatrix& init, int max_iterations) {
-    if (init.rows() <= 0) throw std::invalid_argument("kmeans: k must be at least 1 (init has no rows)");
-    if (init.cols() <= 0) throw std::invalid_argument("kmeans: centroids have no columns (d = 0)");
-    if (points.cols() != init.cols())
-      throw std::invalid_argument("kmeans: points have " + std::to_string(points.cols()) +
-                                  " columns but centroids have " + std::to_string(init.cols()));
-    if (max_iterations < 0) throw std::invalid_argument("kmeans: max_iterations must be >= 0");
-    if (init.rows() > std::numeric_limits<int>::max() / 2) throw std::invalid_argument("kmeans: too many clusters");
-  }
-
-  static void check_gd(const std::vector<GramProblem>& problems, const GdParams& params) {
-    if (params.iterations < 0) throw std::invalid_argument("gradient_descent: iterations must be >= 0");
-    if (!std::isfinite(params.alpha)) throw std::invalid_argument("gradient_descent: alpha is not finite");
-    if (problems.empty()) return;
-    const Eigen::Index n = problems[0].G.rows();
-    for (size_t p = 0; p < problems.size(); ++p) {
-      const auto& pr = problems[p];
-      if (pr.G.rows() != n || pr.G.cols() != n || pr.B.rows() != n)
-        throw std::invalid_argument("gradient_descent: problem " + std::to_string(p) + " has G " +
-                                    std::to_string(pr.G.rows()) + "x" + std::to_string(pr.G.cols()) +
-                                    " and B with " + std::to_string(pr.B.rows()) +
-                                    " rows; all problems must share n = " + std::to_string(n));
-    }
-  }
-
-  static void check_dtw(const DtwBatch& b) {
-    if (b.pairs < 0) throw std::invalid_argument("dtw: pairs must be >= 0");
-    if (b.pairs == 0) return;
-    if (b.length_a < 1 || b.length_b < 1)
-      throw std::invalid_argument("dtw: curve lengths must be at least 1 (got " + std::to_string(b.length_a) +
-                                  " and " + std::to_string(b.length_b) + ")");
-    if (b.channels < 1) throw std::invalid_argument("dtw: channels must be at least 1");
-    const size_t want_a = static_cast<size_t>(b.pairs) * b.length_a * b.channels;
-    const size_t want_b = static_cast<size_t>(b.pairs) * b.length_b * b.channels;
-    if (b.a.size() != want_a || b.b.size() != want_b)
-      throw std::invalid_argument("dtw: expected " + std::to_string(want_a) + " values in a and " +
-                                  std::to_string(want_b) + " in b, got " + std::to_string(b.a.size()) +
-                                  " and " + std::to_string(b.b.size()));
   }
 
   // ---------------------------------------------------------------------------------------------

@@ -68,6 +68,13 @@ class Compute {
   virtual std::vector<double> dtw(const DtwBatch& batch) = 0;
 };
 
+/// The argument checks every backend makes, with the same messages: std::invalid_argument for
+/// mismatched shapes (d differs, k = 0, problems of different n, curve arrays of the wrong size)
+/// and negative counts.
+void check_kmeans_arguments(const RowMatrix& points, const RowMatrix& init, int max_iterations);
+void check_gd_arguments(const std::vector<GramProblem>& problems, const GdParams& params);
+void check_dtw_arguments(const DtwBatch& batch);
+
 /// The Eigen reference backend.
 std::unique_ptr<Compute> make_cpu_compute();
 

@@ -278,14 +278,7 @@ bool assign_pass(const KMeansPass& ps, std::vector<int>& labels, std::vector<dou
 }
 
 KMeansResult kmeans_cpu(const RowMatrix& points, const RowMatrix& init, int max_iterations) {
-  if (init.rows() <= 0) throw std::invalid_argument("kmeans: k must be at least 1 (init has no rows)");
-  if (init.cols() <= 0) throw std::invalid_argument("kmeans: centroids have no columns (d = 0)");
-  if (points.cols() != init.cols())
-    throw std::invalid_argument("kmeans: points have " + std::to_string(points.cols()) +
-                                " columns but centroids have " + std::to_string(init.cols()));
-  if (max_iterations < 0) throw std::invalid_argument("kmeans: max_iterations must be >= 0");
-  if (init.rows() > std::numeric_limits<int>::max() / 2)
-    throw std::invalid_argument("kmeans: too many clusters");
+  check_kmeans_arguments(points, init, max_iterations);
 
   KMeansPass ps;
   ps.points = points.data();
@@ -396,18 +389,12 @@ FixedStrip fixed_strip_for(int n) {
 }
 
 std::vector<RowMatrix> gd_cpu(const std::vector<GramProblem>& problems, const GdParams& params) {
+  check_gd_arguments(problems, params);
   std::vector<RowMatrix> out(problems.size());
-  if (params.iterations < 0) throw std::invalid_argument("gradient_descent: iterations must be >= 0");
-  if (!std::isfinite(params.alpha)) throw std::invalid_argument("gradient_descent: alpha is not finite");
   if (problems.empty()) return out;
   const Eigen::Index n = problems[0].G.rows();
   for (size_t p = 0; p < problems.size(); ++p) {
     const auto& pr = problems[p];
-    if (pr.G.rows() != n || pr.G.cols() != n || pr.B.rows() != n)
-      throw std::invalid_argument(
-          "gradient_descent: problem " + std::to_string(p) + " has G " + std::to_string(pr.G.rows()) +
-          "x" + std::to_string(pr.G.cols()) + " and B with " + std::to_string(pr.B.rows()) +
-          " rows; all problems must share n = " + std::to_string(n));
     out[p].setZero(n, pr.B.cols());
   }
   if (n == 0) return out;
@@ -665,19 +652,9 @@ void dtw_tile(const DtwBatch& b, int first_pair, int prefetch_pair, double* resu
 }
 
 std::vector<double> dtw_cpu(const DtwBatch& b) {
-  if (b.pairs < 0) throw std::invalid_argument("dtw: pairs must be >= 0");
+  check_dtw_arguments(b);
   std::vector<double> result(static_cast<size_t>(b.pairs), 0.0);
   if (b.pairs == 0) return result;
-  if (b.length_a < 1 || b.length_b < 1)
-    throw std::invalid_argument("dtw: curve lengths must be at least 1 (got " +
-                                std::to_string(b.length_a) + " and " + std::to_string(b.length_b) + ")");
-  if (b.channels < 1) throw std::invalid_argument("dtw: channels must be at least 1");
-  const size_t want_a = static_cast<size_t>(b.pairs) * b.length_a * b.channels;
-  const size_t want_b = static_cast<size_t>(b.pairs) * b.length_b * b.channels;
-  if (b.a.size() != want_a || b.b.size() != want_b)
-    throw std::invalid_argument("dtw: expected " + std::to_string(want_a) + " values in a and " +
-                                std::to_string(want_b) + " in b, got " + std::to_string(b.a.size()) +
-                                " and " + std::to_string(b.b.size()));
   const int tiles = (b.pairs + kDtwTile - 1) / kDtwTile;
   const double cells = static_cast<double>(b.pairs) * b.length_a * b.length_b * b.channels;
   const int workers = cells < 2e5 ? 1 : thread_count();
