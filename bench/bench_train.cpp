@@ -23,19 +23,24 @@ std::vector<std::string> cmu_paths() {
   return out;
 }
 
+// The backend, or nullptr with the case skipped saying why (no Vulkan device, say).
+std::unique_ptr<Compute> compute_or_skip(benchmark::State& state, const char* backend) {
+  try {
+    return make_compute(backend);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return nullptr;
+  }
+}
+
 void train_cmu(benchmark::State& state, const char* backend) {
   const auto paths = cmu_paths();
   if (paths.empty()) {
     state.SkipWithError("../shared/data/cmu-walk not found (set ANYRIG_DATA)");
     return;
   }
-  std::unique_ptr<Compute> compute;
-  try {
-    compute = make_compute(backend);
-  } catch (const std::exception& e) {
-    state.SkipWithError(e.what());
-    return;
-  }
+  const std::unique_ptr<Compute> compute = compute_or_skip(state, backend);
+  if (!compute) return;
   for (auto _ : state) {
     const auto clips = load_clips(paths, ClipOptions{});
     const Model m = train_model(clips, TrainOptions{}, *compute);
@@ -50,13 +55,8 @@ void train_synth(benchmark::State& state, const char* backend) {
   p.seed = 5;
   std::vector<Clip> clips;
   for (const SynthClip& s : synth_clips(p)) clips.push_back(prepare_clip(s.bvh, ClipOptions{}));
-  std::unique_ptr<Compute> compute;
-  try {
-    compute = make_compute(backend);
-  } catch (const std::exception& e) {
-    state.SkipWithError(e.what());
-    return;
-  }
+  const std::unique_ptr<Compute> compute = compute_or_skip(state, backend);
+  if (!compute) return;
   for (auto _ : state) {
     const Model m = train_model(clips, TrainOptions{}, *compute);
     benchmark::DoNotOptimize(m.theta.data());
