@@ -66,6 +66,16 @@ if(ANYRIG_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "ANYRIG_VALIDATION=1")
   endforeach()
+  # The generated BVH imports in Blender (tools/setup.sh installs Debian's blender).
+  find_program(BLENDER_EXECUTABLE blender)
+  if(BLENDER_EXECUTABLE)
+    add_test(NAME BlenderImport
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/blender_import.sh $<TARGET_FILE:anyrig>
+                     ${BLENDER_EXECUTABLE} ${ANYRIG_DEFAULT_DATA})
+    set_tests_properties(BlenderImport PROPERTIES TIMEOUT 600)
+  else()
+    message(WARNING "blender not found: the Blender import test is left out (tools/setup.sh installs it)")
+  endif()
 endif()
 
 if(ANYRIG_BENCH)

@@ -14,6 +14,7 @@ packages=(
   mesa-vulkan-drivers               # lavapipe: a Vulkan device on machines without a GPU
   vulkan-validationlayers           # the Khronos validation layer, on in the tests
   vulkan-tools                      # vulkaninfo, for diagnosing the device
+  blender python3                   # the test that the generated BVH imports in Blender
   libcairo2-dev pkg-config          # the figures of anyrig reproduce --plots
 )
 missing=()
