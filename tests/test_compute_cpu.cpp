@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "test_support.hpp"
 #include "compute.hpp"
 
 namespace anyrig {
@@ -36,21 +37,6 @@ double dtw_reference(const double* a, int la, const double* b, int lb, int ch) {
     return m;
   };
   return D(la, lb);
-}
-
-DtwBatch random_batch(int pairs, int la, int lb, int ch, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  DtwBatch b;
-  b.pairs = pairs;
-  b.length_a = la;
-  b.length_b = lb;
-  b.channels = ch;
-  b.a.resize(static_cast<size_t>(pairs) * la * ch);
-  b.b.resize(static_cast<size_t>(pairs) * lb * ch);
-  for (auto& v : b.a) v = u(rng);
-  for (auto& v : b.b) v = u(rng);
-  return b;
 }
 
 /// Plain Lloyd with the backend's documented semantics (see compute_cpu.cpp / docs/COMPUTE.md):
@@ -143,7 +129,7 @@ TEST(CpuDtw, MatchesBruteForceRecursion) {
   unsigned seed = 1;
   for (const auto& s : shapes) {
     const int pairs = 21;  // not a multiple of the lane width
-    DtwBatch b = random_batch(pairs, s.la, s.lb, s.ch, seed++);
+    DtwBatch b = anyrig::testing::random_dtw_batch(pairs, s.la, s.lb, s.ch, seed++);
     const auto got = cpu->dtw(b);
     ASSERT_EQ(got.size(), static_cast<size_t>(pairs));
     for (int p = 0; p < pairs; ++p) {
@@ -167,7 +153,7 @@ TEST(CpuDtw, MatchesBruteForceOnBenchmarkSizedPairs) {
                           {31, 64, 1e120}};
   unsigned seed = 500;
   for (const auto& s : shapes) {
-    DtwBatch b = random_batch(11, s.la, s.lb, 3, seed++);
+    DtwBatch b = anyrig::testing::random_dtw_batch(11, s.la, s.lb, 3, seed++);
     for (auto& v : b.a) v *= s.scale;
     for (auto& v : b.b) v *= s.scale;
     const auto got = cpu->dtw(b);
@@ -226,14 +212,14 @@ TEST(CpuDtw, LengthOneIsTheFrameDistance) {
 
 TEST(CpuDtw, ZeroOnIdenticalCurves) {
   auto cpu = make_cpu_compute();
-  DtwBatch b = random_batch(19, 40, 40, 3, 7);
+  DtwBatch b = anyrig::testing::random_dtw_batch(19, 40, 40, 3, 7);
   b.b = b.a;
   for (double v : cpu->dtw(b)) EXPECT_EQ(v, 0.0);
 }
 
 TEST(CpuDtw, Symmetric) {
   auto cpu = make_cpu_compute();
-  DtwBatch ab = random_batch(37, 23, 31, 3, 11);
+  DtwBatch ab = anyrig::testing::random_dtw_batch(37, 23, 31, 3, 11);
   DtwBatch ba = ab;
   std::swap(ba.a, ba.b);
   std::swap(ba.length_a, ba.length_b);
@@ -269,7 +255,7 @@ TEST(CpuDtw, SmallForATimeShiftedPeriodicCurve) {
 TEST(CpuDtw, BatchedEqualsSinglePairs) {
   auto cpu = make_cpu_compute();
   for (int pairs : {1, 7, 15, 17, 33, 100}) {
-    DtwBatch b = random_batch(pairs, 26, 19, 3, 100 + pairs);
+    DtwBatch b = anyrig::testing::random_dtw_batch(pairs, 26, 19, 3, 100 + pairs);
     const auto all = cpu->dtw(b);
     ASSERT_EQ(all.size(), static_cast<size_t>(pairs));
     for (int p = 0; p < pairs; ++p) {
@@ -287,7 +273,7 @@ TEST(CpuDtw, BatchedEqualsSinglePairs) {
 
 TEST(CpuDtw, LargeBatchUsesThreadsAndStillMatches) {
   auto cpu = make_cpu_compute();
-  DtwBatch b = random_batch(203, 60, 50, 3, 99);
+  DtwBatch b = anyrig::testing::random_dtw_batch(203, 60, 50, 3, 99);
   const auto got = cpu->dtw(b);
   for (int p = 0; p < b.pairs; p += 17) {
     const double want =
@@ -300,10 +286,10 @@ TEST(CpuDtw, ZeroPairsAndBadShapes) {
   auto cpu = make_cpu_compute();
   DtwBatch empty;
   EXPECT_TRUE(cpu->dtw(empty).empty());
-  DtwBatch b = random_batch(3, 5, 5, 3, 1);
+  DtwBatch b = anyrig::testing::random_dtw_batch(3, 5, 5, 3, 1);
   b.a.pop_back();
   EXPECT_THROW(cpu->dtw(b), std::invalid_argument);
-  DtwBatch z = random_batch(3, 5, 5, 3, 1);
+  DtwBatch z = anyrig::testing::random_dtw_batch(3, 5, 5, 3, 1);
   z.length_a = 0;
   EXPECT_THROW(cpu->dtw(z), std::invalid_argument);
 }

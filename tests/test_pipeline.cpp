@@ -15,18 +15,13 @@
 #include "generate.hpp"
 #include "model.hpp"
 #include "synth.hpp"
+#include "test_support.hpp"
 
 using namespace anyrig;
+using anyrig::testing::temp_dir;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("anyrig-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 fs::path data_dir() {
   if (const char* env = std::getenv("ANYRIG_DATA")) return env;

@@ -12,11 +12,13 @@
 #include <sstream>
 #include <string>
 
+#include "test_support.hpp"
 #include "fileio.hpp"
 #include "regression.hpp"
 #include "reproduce.hpp"
 
 using namespace anyrig;
+using anyrig::testing::temp_dir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -24,13 +26,6 @@ namespace {
 fs::path cmu_dir() {
   if (const char* env = std::getenv("ANYRIG_DATA")) return fs::path(env) / "cmu-walk";
   return fs::path(ANYRIG_DEFAULT_DATA) / "cmu-walk";
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("anyrig-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
 }
 
 bool is_png(const fs::path& p) {

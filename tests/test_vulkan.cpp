@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
 #include "compute.hpp"
 #include "error.hpp"
 #include "vulkan_compute.hpp"
@@ -85,21 +86,6 @@ std::vector<anyrig::GramProblem> gd_problems(int count, int n, const std::vector
     ps[p].B = X.transpose() * Y / m;
   }
   return ps;
-}
-
-anyrig::DtwBatch dtw_batch(int pairs, int la, int lb, int ch, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  anyrig::DtwBatch b;
-  b.pairs = pairs;
-  b.length_a = la;
-  b.length_b = lb;
-  b.channels = ch;
-  b.a.resize(static_cast<size_t>(pairs) * la * ch);
-  b.b.resize(static_cast<size_t>(pairs) * lb * ch);
-  for (auto& v : b.a) v = u(rng);
-  for (auto& v : b.b) v = u(rng);
-  return b;
 }
 
 /// Gaussian blobs, well apart (no near-ties), plus the init: the first point of k blobs.
@@ -194,7 +180,7 @@ TEST(Vulkan, ValidationLayerIsOnAndCatchesABadCall) {
     EXPECT_NE(what.find("VUID-VkBufferCreateInfo-usage"), std::string::npos) << what;
   }
   // The message was consumed: the next operation runs clean.
-  EXPECT_NO_THROW(gpu->dtw(dtw_batch(2, 3, 4, 3, 1)));
+  EXPECT_NO_THROW(gpu->dtw(anyrig::testing::random_dtw_batch(2, 3, 4, 3, 1)));
 }
 
 TEST(Vulkan, ReportsKernelTimeAndKeepsAPipelineCache) {
@@ -202,7 +188,7 @@ TEST(Vulkan, ReportsKernelTimeAndKeepsAPipelineCache) {
   std::string path;
   {
     auto gpu = make_gpu();
-    gpu->dtw(dtw_batch(64, 20, 20, 3, 2));
+    gpu->dtw(anyrig::testing::random_dtw_batch(64, 20, 20, 3, 2));
     EXPECT_GT(gpu->last_kernel_ms(), 0.0);
     path = gpu->pipeline_cache_path();
   }
@@ -284,7 +270,7 @@ TEST(VulkanDtw, MatchesCpuAndBruteForceAcrossSizes) {
   for (const auto& c : cases) {
     SCOPED_TRACE(std::to_string(c.pairs) + " pairs " + std::to_string(c.la) + "x" + std::to_string(c.lb) +
                  " ch " + std::to_string(c.ch));
-    const auto b = dtw_batch(c.pairs, c.la, c.lb, c.ch, seed++);
+    const auto b = anyrig::testing::random_dtw_batch(c.pairs, c.la, c.lb, c.ch, seed++);
     const auto got = gpu->dtw(b);
     expect_dtw_close(got, cpu->dtw(b), 1e-5);
     const size_t p = got.size() - 1;
@@ -300,7 +286,7 @@ TEST(VulkanDtw, ZeroPairsNarrowBlocksAndChunks) {
   {
     auto gpu = make_gpu();
     EXPECT_TRUE(gpu->dtw(anyrig::DtwBatch{}).empty());
-    anyrig::DtwBatch bad = dtw_batch(2, 3, 3, 3, 1);
+    anyrig::DtwBatch bad = anyrig::testing::random_dtw_batch(2, 3, 3, 3, 1);
     bad.a.pop_back();
     EXPECT_THROW(gpu->dtw(bad), std::invalid_argument);
   }
@@ -308,7 +294,7 @@ TEST(VulkanDtw, ZeroPairsNarrowBlocksAndChunks) {
   o.dtw_block = 8;    // many column blocks: the edge column path
   o.max_groups = 1;   // 64 pairs a dispatch
   auto gpu = make_gpu(o);
-  const auto b = dtw_batch(150, 50, 61, 3, 7);
+  const auto b = anyrig::testing::random_dtw_batch(150, 50, 61, 3, 7);
   expect_dtw_close(gpu->dtw(b), cpu->dtw(b), 1e-5);
 }
 

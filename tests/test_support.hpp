@@ -1,0 +1,38 @@
+// Small helpers shared by the test files (not part of the library).
+#pragma once
+#include <unistd.h>
+
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "compute.hpp"
+
+namespace anyrig::testing {
+
+/// A fresh, empty folder under the system temp dir, unique to this process and `name`.
+inline std::filesystem::path temp_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("anyrig-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// `pairs` pairs of random curves (uniform in [-1, 1]) of la and lb frames, `ch` channels.
+inline DtwBatch random_dtw_batch(int pairs, int la, int lb, int ch, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  DtwBatch b;
+  b.pairs = pairs;
+  b.length_a = la;
+  b.length_b = lb;
+  b.channels = ch;
+  b.a.resize(static_cast<std::size_t>(pairs) * la * ch);
+  b.b.resize(static_cast<std::size_t>(pairs) * lb * ch);
+  for (auto& v : b.a) v = u(rng);
+  for (auto& v : b.b) v = u(rng);
+  return b;
+}
+
+}  // namespace anyrig::testing
