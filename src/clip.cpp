@@ -166,56 +166,265 @@ Motion resample(const Skeleton& skeleton, const Motion& motion, double fps) {
   return out;
 }
 
+namespace {
+
+// Bone lengths down the main chain of the subtree at `top` (its deepest path).
+std::vector<double> chain_lengths(const Skeleton& s, int top) {
+  std::vector<double> out;
+  for (int j = deepest_in_subtree(s, top); j != top && j > 0; j = s.joints[j].parent)
+    out.push_back(s.joints[j].offset.norm());
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+// How far two sibling branches are from mirror images: 0 for equal chains, 1 or more for
+// unlike ones (chain length, subtree size and bone lengths compared).
+double mirror_mismatch(const Skeleton& s, const std::vector<int>& size, int a, int b) {
+  const std::vector<double> la = chain_lengths(s, a), lb = chain_lengths(s, b);
+  if (la.size() != lb.size() || la.size() < 2) return 1e9;
+  if (std::min(size[a], size[b]) < 0.6 * std::max(size[a], size[b])) return 1e9;
+  double diff = 0, total = 0;
+  for (std::size_t k = 0; k < la.size(); ++k) diff += std::abs(la[k] - lb[k]), total += la[k] + lb[k];
+  const double oa = s.joints[a].offset.norm(), ob = s.joints[b].offset.norm();
+  diff += std::abs(oa - ob), total += oa + ob;
+  return total > 0 ? diff / total : 0.0;
+}
+
+// Side of a joint from its name: +1 left, -1 right, 0 unknown. Tokens split at
+// non-letters and lower-to-upper case changes: "LeftUpLeg", "l_thigh", "CC_Base_L_Thigh",
+// "UpperLeg_L", "LHipJoint" (a leading capital L or R before another capital).
+int name_side(const std::string& raw) {
+  std::vector<std::string> tokens;
+  std::string cur;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const unsigned char c = raw[i];
+    const bool boundary = !std::isalpha(c) ||
+                          (i > 0 && std::isupper(c) && std::islower(static_cast<unsigned char>(raw[i - 1])));
+    if (boundary && !cur.empty()) tokens.push_back(cur), cur.clear();
+    if (std::isalpha(c)) cur += static_cast<char>(std::tolower(c));
+  }
+  if (!cur.empty()) tokens.push_back(cur);
+  for (const std::string& t : tokens) {
+    if (t == "left" || t == "l") return 1;
+    if (t == "right" || t == "r") return -1;
+  }
+  if (raw.size() > 1 && std::isupper(static_cast<unsigned char>(raw[1]))) {
+    if (raw[0] == 'L') return 1;
+    if (raw[0] == 'R') return -1;
+  }
+  return 0;
+}
+
+// The mirror pair of sibling branches at the shallowest joint of the subtree of `top` that
+// has one (see find_layout); false if none.
+bool mirror_pair(const Skeleton& s, const std::vector<int>& size, int top, int& parent, int& a, int& b) {
+  double best = 0.25;  // mismatch above this is no pair
+  int best_depth = 1 << 30;
+  parent = -1;
+  const int base = s.depth(top);
+  for (int p = top; p < s.size(); ++p) {
+    if (p != top && s.depth(p) <= base) break;
+    const auto& ch = s.joints[p].children;
+    if (s.depth(p) > best_depth) continue;
+    for (std::size_t i = 0; i < ch.size(); ++i)
+      for (std::size_t k = i + 1; k < ch.size(); ++k) {
+        const double m = mirror_mismatch(s, size, ch[i], ch[k]);
+        if (m > 0.25) continue;
+        if (s.depth(p) < best_depth || m < best) {
+          best_depth = s.depth(p), best = m;
+          parent = p, a = ch[i], b = ch[k];
+        }
+      }
+  }
+  return parent >= 0;
+}
+
+bool in_subtree(const Skeleton& s, int top, int j) {
+  for (; j >= 0; j = s.joints[j].parent)
+    if (j == top) return true;
+  return false;
+}
+
+}  // namespace
+
 RigLayout find_layout(const Skeleton& s) {
   RigLayout L;
   if (s.size() == 0) return L;
   const std::vector<int> size = subtree_sizes(s);
-  // Walk down single-child chains (a "Reference" node above the hips, say) to the hub.
-  int hub = 0;
-  int best = 0;
-  for (int j = 0;;) {
-    const auto& ch = s.joints[j].children;
-    if (ch.size() > s.joints[best].children.size()) best = j;
-    if (ch.size() >= 3) { hub = j; break; }
-    if (ch.empty()) { hub = best; break; }
-    j = *std::max_element(ch.begin(), ch.end(), [&](int a, int b) { return size[a] < size[b]; });
-  }
-  L.hub = hub;
-  std::vector<int> ch = s.joints[hub].children;
-  if (ch.empty()) return L;
-  std::stable_sort(ch.begin(), ch.end(), [&](int a, int b) { return size[a] > size[b]; });
-  L.spine = ch[0];
-  std::vector<int> rest(ch.begin() + 1, ch.end());
-  if (rest.size() == 1 && s.joints[rest[0]].children.size() >= 2) {
-    // a pelvis joint between the hub and the legs
-    rest = s.joints[rest[0]].children;
-  }
-  // legs: the two remaining branches with the deepest chains
-  std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) {
-    return s.depth(deepest_in_subtree(s, a)) > s.depth(deepest_in_subtree(s, b));
-  });
-  for (std::size_t i = 0; i < rest.size() && i < 2; ++i) {
-    L.legs.push_back(rest[i]);
-    L.leg_tips.push_back(deepest_in_subtree(s, rest[i]));
-  }
-  // keep the left leg first where names tell, else the one at +X in the rest pose
-  if (L.legs.size() == 2) {
-    auto lefty = [&](int j) {
-      std::string n = s.joints[j].name;
-      std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
-      const std::string& raw = s.joints[j].name;
-      return n.find("left") != std::string::npos || n.rfind("l_", 0) == 0 ||
-             (raw.size() > 1 && raw[0] == 'L' && std::isupper(static_cast<unsigned char>(raw[1])));
-    };
-    if (!lefty(L.legs[0]) && lefty(L.legs[1])) {
-      std::swap(L.legs[0], L.legs[1]);
-      std::swap(L.leg_tips[0], L.leg_tips[1]);
+  // The legs: the pair of sibling branches, each a chain of three joints or more, that are
+  // most nearly mirror images, at the shallowest joint that has such a pair (arms branch
+  // off further up the spine; a tail or a twist bone is no mirror image of a leg).
+  int leg_parent = -1, leg_a = -1, leg_b = -1;
+  mirror_pair(s, size, 0, leg_parent, leg_a, leg_b);
+  if (leg_parent >= 0) {
+    // The hub: where the legs and the spine meet: the legs' parent if it has another
+    // branch (the spine: the largest), else the nearest ancestor with one (a pelvis joint
+    // between the hips and the legs, as on Reallusion's CC rig).
+    int hub = leg_parent, from = -1;
+    for (int j = leg_parent; j >= 0; from = j, j = s.joints[j].parent) {
+      int spine = -1;
+      for (int c : s.joints[j].children)
+        if (c != leg_a && c != leg_b && c != from && (spine < 0 || size[c] > size[spine])) spine = c;
+      if (spine >= 0 && size[spine] >= 3) {
+        hub = j;
+        L.spine = spine;
+        break;
+      }
+    }
+    L.hub = L.spine >= 0 ? hub : leg_parent;
+    L.legs = {leg_a, leg_b};
+    L.leg_tips = {deepest_in_subtree(s, leg_a), deepest_in_subtree(s, leg_b)};
+  } else {
+    // No mirror pair: the first joint from the root with three or more children, its
+    // largest branch the spine and the two deepest others the legs.
+    int hub = 0;
+    int most = 0;
+    for (int j = 0;;) {
+      const auto& ch = s.joints[j].children;
+      if (ch.size() > s.joints[most].children.size()) most = j;
+      if (ch.size() >= 3) { hub = j; break; }
+      if (ch.empty()) { hub = most; break; }
+      j = *std::max_element(ch.begin(), ch.end(), [&](int a, int b) { return size[a] < size[b]; });
+    }
+    L.hub = hub;
+    std::vector<int> ch = s.joints[hub].children;
+    if (ch.empty()) return L;
+    std::stable_sort(ch.begin(), ch.end(), [&](int a, int b) { return size[a] > size[b]; });
+    L.spine = ch[0];
+    std::vector<int> rest(ch.begin() + 1, ch.end());
+    if (rest.size() == 1 && s.joints[rest[0]].children.size() >= 2) rest = s.joints[rest[0]].children;
+    std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) {
+      return s.depth(deepest_in_subtree(s, a)) > s.depth(deepest_in_subtree(s, b));
+    });
+    for (std::size_t i = 0; i < rest.size() && i < 2; ++i) {
+      L.legs.push_back(rest[i]);
+      L.leg_tips.push_back(deepest_in_subtree(s, rest[i]));
     }
   }
+  // the arms: the mirror pair inside the spine branch; the head: the deepest joint of the
+  // spine branch outside them
+  int arm_parent = -1, arm_a = -1, arm_b = -1;
+  if (L.spine >= 0 && mirror_pair(s, size, L.spine, arm_parent, arm_a, arm_b)) {
+    L.arms = {arm_a, arm_b};
+    L.arm_tips = {deepest_in_subtree(s, arm_a), deepest_in_subtree(s, arm_b)};
+  }
+  if (L.spine >= 0) {
+    int best_depth = -1;
+    const int base = s.depth(L.spine);
+    for (int j = L.spine; j < s.size(); ++j) {
+      if (j != L.spine && s.depth(j) <= base) break;
+      if (!L.arms.empty() && (in_subtree(s, L.arms[0], j) || in_subtree(s, L.arms[1], j))) continue;
+      if (s.depth(j) > best_depth) best_depth = s.depth(j), L.head = j;
+    }
+  }
+  // the left limb first where the names tell (sibling order otherwise)
+  auto left_first = [&](std::vector<int>& first, std::vector<int>& tips) {
+    if (first.size() == 2 && name_side(s.joints[first[0]].name) < name_side(s.joints[first[1]].name)) {
+      std::swap(first[0], first[1]);
+      std::swap(tips[0], tips[1]);
+    }
+  };
+  left_first(L.legs, L.leg_tips);
+  left_first(L.arms, L.arm_tips);
   return L;
 }
 
-Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const std::string& source) {
+const char* reference_mode_name(ReferenceMode mode) {
+  return mode == ReferenceMode::paper ? "paper" : "canonical";
+}
+
+ReferenceMode parse_reference_mode(const std::string& name) {
+  if (name == "paper") return ReferenceMode::paper;
+  if (name == "canonical") return ReferenceMode::canonical;
+  throw std::invalid_argument("unknown reference pose mode '" + name + "' (paper or canonical)");
+}
+
+namespace {
+
+// +1 where the leg (or arm) `first` of the layout is on the body's left in `pose` (left =
+// up x forward for a body facing forward), -1 where on the right, 0 if the pose cannot tell.
+int pose_side(const Skeleton& s, const RigLayout& L, const Pose& pose, int a, int b) {
+  Vec3 up, forward;
+  if (!body_axes(s, L, {pose.position, pose.end_site}, up, forward)) return 0;
+  const Vec3 left = up.cross(forward);
+  const double d = (pose.position[a] - pose.position[b]).dot(left);
+  if (std::abs(d) < 1e-9) return 0;
+  return d > 0 ? 1 : -1;
+}
+
+// The canonical T-pose (ReferenceMode::canonical) in rig units: joint and End Site positions,
+// hub at the origin. `left` is +1 where legs[0]/arms[0] are the left limbs, -1 where right.
+void canonical_pose(const Skeleton& s, const RigLayout& L, int leg_left, int arm_left,
+                    std::vector<Vec3>& joints, std::vector<Vec3>& ends) {
+  const int n = s.size();
+  std::vector<Vec3> dir(n, Vec3::UnitY());   // direction of the bone from the parent to j
+  std::vector<Vec3> out(n, Vec3::UnitY());   // direction of the main bone leaving j
+  std::vector<char> main(n, 0);
+  // a limb: its main chain (first joint to tip, then the tip's End Site) and the direction of
+  // each of its bones; side branches follow the main bone leaving their chain
+  auto limb = [&](int first, int tip, auto&& direction_of_bone) {
+    std::vector<int> chain;
+    for (int j = tip; j >= 0; j = s.joints[j].parent) {
+      chain.push_back(j);
+      if (j == first) break;
+    }
+    std::reverse(chain.begin(), chain.end());
+    std::vector<double> len;
+    for (int j : chain) len.push_back(s.joints[j].offset.norm());
+    len.push_back(s.joints[tip].has_end_site ? s.joints[tip].end_site.norm() : 0.0);
+    for (std::size_t k = 0; k < chain.size(); ++k) {
+      main[chain[k]] = 1;
+      dir[chain[k]] = direction_of_bone(k, len);
+      out[chain[k]] = direction_of_bone(k + 1, len);
+    }
+    const int base = s.depth(first);
+    for (int j = first + 1; j < n && s.depth(j) > base; ++j) {
+      if (main[j]) continue;
+      int a = s.joints[j].parent;
+      while (!main[a]) a = s.joints[a].parent;
+      dir[j] = out[j] = out[a];
+    }
+  };
+  for (std::size_t l = 0; l < L.legs.size(); ++l) {
+    const double side = (l == 0 ? 1.0 : -1.0) * leg_left;
+    limb(L.legs[l], L.leg_tips[l], [&](std::size_t k, const std::vector<double>& len) -> Vec3 {
+      // the two longest consecutive bones are thigh and shin: straight down; the bones before
+      // them (hip offsets) go out to the side, the first after them (the foot) forward and
+      // down, the rest (toes) forward
+      std::size_t thigh = 0;
+      double most = -1;
+      for (std::size_t i = 0; i + 1 < len.size(); ++i)
+        if (len[i] + len[i + 1] > most) most = len[i] + len[i + 1], thigh = i;
+      if (k < thigh) return Vec3(side, 0, 0);
+      if (k <= thigh + 1) return -Vec3::UnitY();
+      if (k == thigh + 2) return Vec3(0, -0.5, std::sqrt(0.75));
+      return Vec3::UnitZ();
+    });
+  }
+  for (std::size_t a = 0; a < L.arms.size(); ++a) {
+    const double side = (a == 0 ? 1.0 : -1.0) * arm_left;
+    limb(L.arms[a], L.arm_tips[a], [&](std::size_t, const std::vector<double>&) { return Vec3(side, 0, 0); });
+  }
+  joints.assign(n, Vec3::Zero());
+  ends.assign(n, Vec3::Zero());
+  const int hub = L.hub;
+  const int base = s.depth(hub);
+  for (int j = hub + 1; j < n && s.depth(j) > base; ++j)
+    joints[j] = joints[s.joints[j].parent] + s.joints[j].offset.norm() * dir[j];
+  for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j)
+    ends[j] = joints[j] + (s.joints[j].has_end_site ? s.joints[j].end_site.norm() : 0.0) * out[j];
+  // joints above the hub (a ground-projected root, a scene node): under the hub, on the
+  // ground; found once the ground is known
+  double lo = 1e300;
+  for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j) lo = std::min({lo, joints[j].y(), ends[j].y()});
+  for (int j = 0; j < n; ++j)
+    if (!in_subtree(s, hub, j)) joints[j] = ends[j] = Vec3(0, lo, 0);
+}
+
+}  // namespace
+
+Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const std::string& source,
+                         ReferenceMode mode) {
   if (skeleton.size() < 2)
     throw InputError(source, 0, "the rig has " + std::to_string(skeleton.size()) +
                                     " joint(s); anyrig needs a skeleton of at least two");
@@ -224,11 +433,47 @@ Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const s
   Reference ref;
   Vec3 up, forward;
   const bool found = body_axes(skeleton, L, {rest.position, rest.end_site}, up, forward);
+  if (mode == ReferenceMode::canonical && L.legs.size() == 2) {
+    // left and right: the names (find_layout put a named left limb first), else the rest
+    // pose, else the first frame of motion
+    auto side = [&](const std::vector<int>& limbs) {
+      if (limbs.size() < 2) return 1;
+      if (name_side(skeleton.joints[limbs[0]].name) != 0 || name_side(skeleton.joints[limbs[1]].name) != 0) return 1;
+      int sd = pose_side(skeleton, L, rest, limbs[0], limbs[1]);
+      if (sd == 0) ref.wants_motion = true;
+      if (sd == 0 && motion && motion->frames > 0)
+        sd = pose_side(skeleton, L, forward_kinematics(skeleton, motion->frame(0)), limbs[0], limbs[1]);
+      return sd == 0 ? 1 : sd;
+    };
+    ref.source = "canonical";
+    ref.orient = found ? frame_to_canonical(up, forward) : Mat3::Identity();
+    std::vector<Vec3> j, e;
+    canonical_pose(skeleton, L, side(L.legs), side(L.arms), j, e);
+    double lo = 1e300, hi = -1e300;
+    for (int k = 0; k < skeleton.size(); ++k) {
+      lo = std::min({lo, j[k].y(), e[k].y()});
+      hi = std::max({hi, j[k].y(), e[k].y()});
+    }
+    ref.height = hi - lo;
+    if (!(ref.height > 1e-9) || !std::isfinite(ref.height))
+      throw InputError(source, 0, "the rig's reference pose has zero height");
+    ref.scale = 1.0 / ref.height;
+    ref.shift = Vec3(0, -ref.scale * lo, 0);
+    ref.joints.resize(skeleton.size());
+    ref.end_sites.resize(skeleton.size());
+    for (int k = 0; k < skeleton.size(); ++k) {
+      ref.joints[k] = ref.scale * j[k] + ref.shift;
+      ref.end_sites[k] = ref.scale * e[k] + ref.shift;
+    }
+    return ref;
+  }
   Pose chosen = rest;
   if (!found || up.dot(Vec3::UnitY()) >= kUprightCos) {
+    ref.wants_motion = false;
     ref.source = "rest";
     ref.orient = found ? yaw_to_forward(forward, true) : Mat3::Identity();
   } else {
+    ref.wants_motion = true;
     Vec3 up1, forward1;
     Pose first;
     bool first_ok = false;
@@ -287,7 +532,7 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   clip.subject = subject_of(file.source);
   clip.skeleton = file.skeleton;
   clip.fps = options.fps;
-  clip.reference = reference_pose(file.skeleton, &file.motion, file.source);
+  clip.reference = reference_pose(file.skeleton, &file.motion, file.source, options.reference);
   if (file.motion.frames < 2)
     throw InputError(file.source, 0, "the clip has " + std::to_string(file.motion.frames) +
                                          " frame(s) of motion; training needs a walk");

@@ -23,7 +23,16 @@ struct RigLayout {
   int spine = -1;              ///< first joint of the spine branch (the largest subtree)
   std::vector<int> legs;       ///< first joint of each leg branch (two, when found)
   std::vector<int> leg_tips;   ///< deepest joint of each leg branch (its End Site is the tip)
+  std::vector<int> arms;       ///< first joint of each arm branch (two, when found)
+  std::vector<int> arm_tips;   ///< deepest joint of each arm branch
+  int head = -1;               ///< deepest joint of the spine branch outside the arms
 };
+/// Legs: the pair of sibling branches (chains of three joints or more) nearest to mirror
+/// images (subtree size, chain length, bone lengths), at the shallowest joint that has one;
+/// the hub is where they and the spine (the largest other branch) meet, walking up past a
+/// pelvis joint that carries only the legs. Arms: the same search inside the spine branch.
+/// Left first where the joint names tell ("Left", "L_", "_L", "LHip"), else sibling order.
+/// Rigs with no mirror pair fall back to the first joint with three or more children.
 RigLayout find_layout(const Skeleton& skeleton);
 
 /// The upright reference pose of a rig and the map from rig units to normalised units.
@@ -37,16 +46,37 @@ struct Reference {
   double scale = 1.0;              ///< 1 / height of the oriented pose, in rig units
   Vec3 shift = Vec3::Zero();       ///< normalised = scale * orient * x + shift
   double height = 0.0;             ///< height in rig units
+  /// Whether the first frame of motion decides (or, called without one, would decide) part
+  /// of this pose: the paper's mode where the rest pose is not upright; the canonical mode
+  /// where neither the names nor the rest pose tell left from right.
+  bool wants_motion = false;
 };
 
-/// Finds the upright reference pose (SPEC step 4). `motion` may be null or empty.
+/// How the reference pose is found.
+enum class ReferenceMode {
+  /// The paper's (SPEC step 4): the rest pose if it stands upright, else the first frame of
+  /// motion if that does, else the rest pose turned upright as a whole.
+  paper,
+  /// A canonical T-pose built from the rig's topology and bone lengths (docs/PIPELINE.md
+  /// §12): legs straight down with the feet forward, spine and head up, arms out to the
+  /// sides, every bone its own length; the same pose for every rig whatever its rest pose
+  /// or joint-orient convention, so that matching joints of different rigs land together.
+  /// Left and right from the names, else from the rest pose or the first frame of motion.
+  canonical,
+};
+const char* reference_mode_name(ReferenceMode mode);
+ReferenceMode parse_reference_mode(const std::string& name);  ///< throws std::invalid_argument
+
+/// Finds the reference pose. `motion` may be null or empty.
 /// Throws InputError (naming `source`) for a rig of one joint or of zero height.
-Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const std::string& source);
+Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const std::string& source,
+                         ReferenceMode mode = ReferenceMode::paper);
 
 struct ClipOptions {
   double fps = 30.0;          ///< the common rate (the paper's 30 fps)
   bool heading = true;        ///< rotate each clip so its walk heads +Z (ours; --no-heading)
   double heading_seconds = 1.2;  ///< window for the walk's average ground direction (~one cycle)
+  ReferenceMode reference = ReferenceMode::paper;  ///< the reference pose (features, scale)
   /// Throws std::invalid_argument when fps <= 0 or heading_seconds <= 0.
   void check() const;
 };

@@ -46,12 +46,12 @@ ClipRig SynthClipSource::rig(int i) const {
   ClipRig out;
   out.source = r.name;
   out.skeleton = std::move(r.skeleton);
-  // prepare_clip looks at the motion's first frame only where the rest pose does not stand
-  // upright; procedural rigs always stand, but where one did not, take the clip's own.
-  out.reference = reference_pose(out.skeleton, nullptr, out.source);
-  if (out.reference.source != "rest") {
+  // prepare_clip looks at the motion's first frame only where the reference wants it;
+  // procedural rigs never need it, but where one did, take the clip's own.
+  out.reference = reference_pose(out.skeleton, nullptr, out.source, options_.reference);
+  if (out.reference.wants_motion) {
     const SynthClip c = synth_clip(seed_, i, seconds_);
-    out.reference = reference_pose(c.bvh.skeleton, &c.bvh.motion, out.source);
+    out.reference = reference_pose(c.bvh.skeleton, &c.bvh.motion, out.source, options_.reference);
   }
   check_frames(out.source, r.frames);
   out.frames = resampled_frames(r.frames, r.frame_time, options_.fps);
@@ -73,7 +73,7 @@ ClipRig FileClipSource::rig(int i) const {
   ClipRig out;
   out.source = f.source;
   out.skeleton = f.skeleton;
-  out.reference = reference_pose(f.skeleton, &f.motion, f.source);
+  out.reference = reference_pose(f.skeleton, &f.motion, f.source, options_.reference);
   check_frames(f.source, f.motion.frames);
   out.frames = resampled_frames(f.motion.frames, f.motion.frame_time, options_.fps);
   return out;
