@@ -218,7 +218,7 @@ int name_side(const std::string& raw) {
 // The mirror pair of sibling branches at the shallowest joint of the subtree of `top` that
 // has one (see find_layout); false if none.
 bool mirror_pair(const Skeleton& s, const std::vector<int>& size, int top, int& parent, int& a, int& b) {
-  double best = 0.25;  // mismatch above this is no pair
+  double best = 1e300;
   int best_depth = 1 << 30;
   parent = -1;
   const int base = s.depth(top);
@@ -228,8 +228,10 @@ bool mirror_pair(const Skeleton& s, const std::vector<int>& size, int top, int& 
     if (s.depth(p) > best_depth) continue;
     for (std::size_t i = 0; i < ch.size(); ++i)
       for (std::size_t k = i + 1; k < ch.size(); ++k) {
-        const double m = mirror_mismatch(s, size, ch[i], ch[k]);
+        double m = mirror_mismatch(s, size, ch[i], ch[k]);
         if (m > 0.25) continue;
+        // a pair named left and right beats any unnamed pair at the same depth
+        if (name_side(s.joints[ch[i]].name) * name_side(s.joints[ch[k]].name) < 0) m -= 1;
         if (s.depth(p) < best_depth || m < best) {
           best_depth = s.depth(p), best = m;
           parent = p, a = ch[i], b = ch[k];
@@ -573,7 +575,7 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   Mat3 H = Mat3::Identity();
   if (options.heading) {
     const int fh = std::min(m.frames - 1, std::max(1, static_cast<int>(std::lround(options.heading_seconds * options.fps))));
-    Vec3 d = clip.position[static_cast<std::size_t>(fh) * n] - clip.position[0];
+    Vec3 d = clip.position[static_cast<std::size_t>(fh) * n + L.hub] - clip.position[L.hub];
     d.y() = 0;
     if (d.norm() < 0.05) {  // barely moving: face the body's own forward instead
       Vec3 up, fw;
@@ -590,7 +592,7 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   double lo = 1e300;
   for (const auto& p : clip.position) lo = std::min(lo, p.y());
   for (const auto& p : ends) lo = std::min(lo, p.y());
-  const Vec3 shift(-clip.position[0].x(), -lo, -clip.position[0].z());
+  const Vec3 shift(-clip.position[L.hub].x(), -lo, -clip.position[L.hub].z());
   for (auto& p : clip.position) p += shift;
   // The root's rotation target, in the canonical order, unwrapped over time: relative to the
   // upright reference, the body in normalised space is (H M R_root orient^T) applied to the

@@ -89,7 +89,7 @@ struct Clip {
   Reference reference;
   double fps = 30.0;
   int frames = 0;
-  /// frames x joints, normalised world positions (height 1, root starting at x = z = 0,
+  /// frames x joints, normalised world positions (height 1, hub starting at x = z = 0,
   /// lowest point of the clip at y = 0, heading +Z).
   std::vector<Vec3> position;
   /// frames x joints, Euler angles in canonical_order() (degrees, unwrapped over time): the

@@ -50,6 +50,9 @@ int FeatureSet::rig_count() const {
 
 RowMatrix rig_features(const Skeleton& s, const Reference& ref, const FeatureSet& set) {
   RowMatrix x(s.size(), set.rig_count());
+  // With the canonical reference, depth counts from the hub (a ground helper or scene node
+  // above the hips, as on Bandai Namco, LaFAN1 and Reallusion rigs, does not shift it).
+  const int base = ref.source == "canonical" ? s.depth(find_layout(s).hub) : 0;
   for (int j = 0; j < s.size(); ++j) {
     int c = 0;
     const Vec3& p = ref.joints[j];
@@ -59,7 +62,7 @@ RowMatrix rig_features(const Skeleton& s, const Reference& ref, const FeatureSet
       const Vec3 o = parent < 0 ? Vec3::Zero() : Vec3(p - ref.joints[parent]);
       x(j, c++) = o.x(), x(j, c++) = o.y(), x(j, c++) = o.z();
     }
-    if (set.depth) x(j, c++) = s.depth(j);
+    if (set.depth) x(j, c++) = std::max(0, s.depth(j) - base);
     if (set.children) x(j, c++) = static_cast<double>(s.joints[j].children.size());
   }
   return x;

@@ -104,6 +104,7 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& o) {
   const FootContacts fc = foot_contacts(clip, o);
   std::vector<GaitCycle> out;
   if (fc.strikes.size() < 2) return out;
+  const int hub = find_layout(clip.skeleton).hub;  // not joint 0: a ground helper may stay put
   const auto& left = fc.strikes[0];
   const auto& right = fc.strikes[1];
   for (std::size_t k = 0; k + 1 < left.size(); ++k) {
@@ -113,12 +114,12 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& o) {
     c.seconds = (c.end - c.start) / clip.fps;
     if (c.seconds < o.min_cycle_seconds || c.seconds > o.max_cycle_seconds) continue;
     if (std::none_of(right.begin(), right.end(), [&](int s) { return s > c.start && s < c.end; })) continue;
-    Vec3 d = clip.pos(c.end, 0) - clip.pos(c.start, 0);
+    Vec3 d = clip.pos(c.end, hub) - clip.pos(c.start, hub);
     d.y() = 0;
     c.stride = d.norm();
     if (c.stride < o.min_stride) continue;
     const int mid = (c.start + c.end) / 2;
-    Vec3 d1 = clip.pos(mid, 0) - clip.pos(c.start, 0), d2 = clip.pos(c.end, 0) - clip.pos(mid, 0);
+    Vec3 d1 = clip.pos(mid, hub) - clip.pos(c.start, hub), d2 = clip.pos(c.end, hub) - clip.pos(mid, hub);
     d1.y() = d2.y() = 0;
     double turn = std::abs(ground_angle(d2) - ground_angle(d1));
     if (turn > 180) turn = 360 - turn;
@@ -141,8 +142,9 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
   const int n = clip.skeleton.size();
   c.position.resize(static_cast<std::size_t>(T) * n);
   c.rotation.resize(static_cast<std::size_t>(T) * n);
-  const Vec3 start = clip.pos(cycle.start, 0);
-  Vec3 travel = clip.pos(cycle.end, 0) - start;
+  const int hub = find_layout(clip.skeleton).hub;
+  const Vec3 start = clip.pos(cycle.start, hub);
+  Vec3 travel = clip.pos(cycle.end, hub) - start;
   travel.y() = 0;
   const double yaw = -ground_angle(travel);
   c.heading_degrees = clip.heading_degrees + yaw;
@@ -171,12 +173,15 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
 namespace anyrig {
 
 std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
-                                 std::vector<std::string>* skipped) {
+                                 std::vector<std::string>* skipped, std::vector<double>* seconds) {
   std::vector<Clip> out;
   for (const Clip& c : clips) {
     const auto cycles = find_cycles(c, options);
     if (cycles.empty() && skipped) skipped->push_back(c.source);
-    for (std::size_t i = 0; i < cycles.size(); ++i) out.push_back(cycle_clip(c, cycles[i], frames, static_cast<int>(i)));
+    for (std::size_t i = 0; i < cycles.size(); ++i) {
+      out.push_back(cycle_clip(c, cycles[i], frames, static_cast<int>(i)));
+      if (seconds) seconds->push_back(cycles[i].seconds);
+    }
   }
   return out;
 }

@@ -41,7 +41,7 @@ struct GaitCycle {
 std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& options);
 
 /// A cycle as a clip of exactly `frames` frames: time-normalised (frame t at phase t/frames),
-/// root starting at x = z = 0 and the cycle's travel pointing +Z. Its source reads
+/// hub (find_layout) starting at x = z = 0 and the cycle's travel pointing +Z. Its source reads
 /// "FILE#cycleN".
 Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int frames, int index);
 
@@ -50,8 +50,9 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int frames, int index)
 namespace anyrig {
 
 /// Every straight walking cycle of every clip as a clip of `frames` frames (see cycle_clip),
-/// in clip order; clips without one are left out and named in `skipped` when given.
+/// in clip order; clips without one are left out and named in `skipped` when given;
+/// `seconds` (when given) receives each cycle's duration.
 std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
-                                 std::vector<std::string>* skipped = nullptr);
+                                 std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr);
 
 }  // namespace anyrig

@@ -61,6 +61,26 @@ Motion curves_to_motion(const Skeleton& rig, const Reference& ref, const RowMatr
   return m;
 }
 
+std::vector<Vec3> predicted_positions(const RowMatrix& curves, int T) {
+  const int n = static_cast<int>(curves.rows());
+  if (curves.cols() != kChannels * T) throw std::invalid_argument("predicted_positions: curves do not match T");
+  std::vector<Vec3> p(static_cast<std::size_t>(T) * n);
+  for (int t = 0; t < T; ++t)
+    for (int j = 0; j < n; ++j)
+      for (int a = 0; a < 3; ++a) p[static_cast<std::size_t>(t) * n + j][a] = curves(j, target_index(a, t, T));
+  return p;
+}
+
+Motion generate_walk(const Model& model, const Skeleton& rig, const Reference& reference, WalkOptions options) {
+  if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
+  options.fps = model.fps;
+  options.cycle_seconds = model.cycle_seconds;
+  const RowMatrix curves = predict_curves(model, rig, reference);
+  std::vector<Vec3> positions = predicted_positions(curves, model.frames);
+  from_parent_relative(rig, positions, model.frames);
+  return solve_walk(rig, reference, positions, model.frames, options);
+}
+
 Motion generate_motion(const Model& model, const Skeleton& rig, const Reference& reference,
                        const GenerateOptions& options) {
   const RowMatrix curves = predict_curves(model, rig, reference);

@@ -3,6 +3,7 @@
 #pragma once
 #include "clip.hpp"
 #include "model.hpp"
+#include "retarget.hpp"
 
 namespace anyrig {
 
@@ -20,7 +21,17 @@ struct GenerateOptions {
 Motion curves_to_motion(const Skeleton& rig, const Reference& reference, const RowMatrix& curves,
                         int model_frames, double fps, const GenerateOptions& options);
 
-/// Predict and convert in one step.
+/// The predicted joint positions of a rig (T frames x joints, normalised): the translation
+/// channels of predict_curves().
+std::vector<Vec3> predicted_positions(const RowMatrix& curves, int frames);
+
+/// A walk for `rig` from a Method::walk model: predicted positions solved on the rig
+/// (solve_walk) at the model's rate and cycle duration. `options.fps` and
+/// `options.cycle_seconds` are taken from the model. Throws std::invalid_argument for a
+/// paper model.
+Motion generate_walk(const Model& model, const Skeleton& rig, const Reference& reference, WalkOptions options);
+
+/// Predict and convert in one step (the paper's method).
 Motion generate_motion(const Model& model, const Skeleton& rig, const Reference& reference,
                        const GenerateOptions& options);
 

@@ -1,5 +1,7 @@
 #include "model.hpp"
 
+#include "retarget.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -73,8 +75,17 @@ Eigen::RowVectorXd vector_from(const json& a, Eigen::Index n, const std::string&
 
 }  // namespace
 
+const char* method_name(Method m) { return m == Method::paper ? "paper" : "walk"; }
+
+Method parse_method(const std::string& name) {
+  if (name == "paper") return Method::paper;
+  if (name == "walk") return Method::walk;
+  throw std::invalid_argument("unknown method '" + name + "' (paper or walk)");
+}
+
 void TrainOptions::check() const {
   clip.check();
+  gait.check();
   kmeans.check();
   regression.check();
   if (frames < 0) throw std::invalid_argument("--frames must be positive");
@@ -161,6 +172,9 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   Model model;
   model.fps = options.clip.fps;
   model.heading = options.clip.heading;
+  model.reference = options.clip.reference;
+  if (options.method != Method::paper)
+    throw std::invalid_argument("train_model_streaming: the walk method cuts clips into cycles in memory; use train_model");
   model.features = options.features;
   model.solver = options.regression.solver;
   model.alpha = options.regression.alpha;
@@ -330,10 +344,41 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   return model;
 }
 
+std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                              std::vector<std::string>* skipped, std::vector<double>* seconds) {
+  std::vector<Clip> cycles = walking_cycles(clips, frames, options, skipped, seconds);
+  for (Clip& c : cycles) to_parent_relative(c.skeleton, c.position, c.frames);
+  return cycles;
+}
+
 Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,
                   TrainReport* report, const Progress& progress) {
   options.check();
   if (clips.empty()) throw InputError("train: no clips to train on");
+  if (options.method == Method::walk) {
+    // Cut the clips into time-normalised gait cycles and train the paper's stages on those.
+    const int T = options.frames > 0 ? options.frames : kWalkFrames;
+    std::vector<std::string> skipped;
+    std::vector<double> seconds;
+    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds);
+    if (cycles.empty())
+      throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
+                       " clip(s) (try --paper)");
+    if (progress)
+      progress(std::to_string(cycles.size()) + " straight walking cycles from " +
+               std::to_string(clips.size() - skipped.size()) + " of " + std::to_string(clips.size()) + " clips, " +
+               std::to_string(T) + " frames each");
+    TrainOptions inner = options;
+    inner.method = Method::paper;
+    inner.frames = T;
+    Model m = train_model(cycles, inner, compute, report, progress);
+    m.method = Method::walk;
+    double sum = 0;
+    for (double x : seconds) sum += x;
+    m.cycle_seconds = sum / static_cast<double>(seconds.size());
+    m.train_cycles = static_cast<int>(cycles.size());
+    return m;
+  }
   // The same stages as streaming, over clips already in memory.
   const VectorClipSource source(clips);
   TrainReport rep;
@@ -378,6 +423,10 @@ void save_model(const std::filesystem::path& path, const Model& m) {
                  {"ridge", m.ridge},
                  {"heading", m.heading},
                  {"rotation_order", m.rotation_order},
+                 {"method", method_name(m.method)},
+                 {"reference", reference_mode_name(m.reference)},
+                 {"cycle_seconds", m.cycle_seconds},
+                 {"cycles", m.train_cycles},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
   j["feature_mean"] = vector_json(m.rig_std.mean);
   j["feature_sd"] = vector_json(m.rig_std.sd);
@@ -424,6 +473,12 @@ Model load_model(const std::filesystem::path& path) {
     m.heading = rc.at("heading").get<bool>();
     m.rotation_order = rc.at("rotation_order").get<std::string>();
     if (m.rotation_order != "ZYX") throw std::runtime_error("unknown rotation order " + m.rotation_order);
+    // keys added for the walk method; a model written before them is the paper's
+    if (c.contains("method")) m.method = parse_method(c.at("method").get<std::string>());
+    if (c.contains("reference")) m.reference = parse_reference_mode(c.at("reference").get<std::string>());
+    if (c.contains("cycle_seconds")) m.cycle_seconds = c.at("cycle_seconds").get<double>();
+    if (c.contains("cycles")) m.train_cycles = c.at("cycles").get<int>();
+    if (m.method == Method::walk && !(m.cycle_seconds > 0)) throw std::runtime_error("a walk model needs cycle_seconds > 0");
     if (!(m.fps > 0) || m.frames < 1 || k < 1) throw std::runtime_error("fps, frames and k must be positive");
     const int f = m.features.rig_count();
     const int dims = f + (m.features.curve ? 3 * m.frames : 0);

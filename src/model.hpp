@@ -10,6 +10,7 @@
 
 #include "clip.hpp"
 #include "features.hpp"
+#include "gait.hpp"
 #include "kmeans.hpp"
 #include "regression.hpp"
 
@@ -17,8 +18,28 @@ namespace anyrig {
 
 using Progress = std::function<void(const std::string&)>;
 
+/// What a model learns and how it makes a walk.
+enum class Method {
+  /// The paper's: the first T frames of each clip, rotations regressed and written as they
+  /// come out (SPEC). `reproduce` and `--paper` use it.
+  paper,
+  /// Ours (issue 5, docs/PIPELINE.md §12-13): every straight walking cycle time-normalised to
+  /// T frames, the canonical reference pose, and at generation the predicted joint positions
+  /// solved into rotations on the target rig with the feet planted (retarget.hpp).
+  walk,
+};
+const char* method_name(Method m);
+Method parse_method(const std::string& name);  ///< throws std::invalid_argument
+
+/// T of the walk method when --frames is not given: frames per time-normalised cycle.
+constexpr int kWalkFrames = 60;
+/// Ridge term of the walk method's exact solve when none is given (docs/PIPELINE.md §14).
+constexpr double kWalkRidge = 1e-3;
+
 struct TrainOptions {
-  ClipOptions clip;              ///< resampling rate and heading
+  Method method = Method::paper;  ///< walk: train_model() cuts the clips into gait cycles first
+  GaitOptions gait;              ///< cycle detection (walk)
+  ClipOptions clip;              ///< resampling rate, heading, reference pose
   int frames = 0;                ///< T; 0: the shortest training clip after resampling
   FeatureSet features;           ///< paper default: position, offset, depth, children
   KMeansOptions kmeans;          ///< k = 0: the largest joint count
@@ -51,6 +72,10 @@ struct Model {
   double ridge = 0.0;
   bool heading = true;
   std::string rotation_order = "ZYX";  ///< order of the rotation targets (canonical_order())
+  Method method = Method::paper;
+  ReferenceMode reference = ReferenceMode::paper;  ///< how reference poses were found
+  double cycle_seconds = 0;        ///< walk: mean duration of the training cycles
+  int train_cycles = 0;            ///< walk: cycles trained on
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve
@@ -63,7 +88,15 @@ struct Model {
   int k() const { return static_cast<int>(theta.size()); }
 };
 
-/// Trains on prepared clips. `report` and `progress` may be null/empty. The stages are those
+/// The walk method's training clips: every straight walking cycle (walking_cycles) with its
+/// positions made parent-relative (to_parent_relative in retarget.hpp). Arguments as
+/// walking_cycles'.
+std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                              std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr);
+
+/// Trains on prepared clips (for Method::walk, prepared with the reference mode the options
+/// name: their walking cycles are cut here; InputError when there are none). `report` and
+/// `progress` may be null/empty. The stages are those
 /// of train_model_streaming() (stream.hpp) over the clips in memory; `report->seconds` has
 /// "joint_table" (both passes over the clips), "kmeans", "gradient_descent", "exact_solve"
 /// and the streaming stage names.

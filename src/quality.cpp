@@ -99,10 +99,20 @@ double pose_error_cm(const Clip& pred, const Clip& truth, const QualityOptions& 
   check_pair(pred, truth, "pose_error_cm");
   const std::vector<Vec3> a = hub_relative(pred), b = hub_relative(truth);
   const int n = pred.skeleton.size(), la = pred.frames, lb = truth.frames;
+  // the body: the hub and every joint below it (a ground-projected root or scene node above
+  // the hips, as on Bandai Namco and LaFAN1 rigs, is no part of the pose)
+  const Skeleton& sk = pred.skeleton;
+  const int hub = find_layout(sk).hub;
+  std::vector<int> body;
+  for (int k = 0; k < n; ++k) {
+    int j = k;
+    while (j >= 0 && j != hub) j = sk.joints[j].parent;
+    if (j == hub) body.push_back(k);
+  }
   auto cost = [&](int i, int j) {
     double s = 0;
-    for (int k = 0; k < n; ++k) s += (a[static_cast<std::size_t>(i) * n + k] - b[static_cast<std::size_t>(j) * n + k]).norm();
-    return s / n;
+    for (int k : body) s += (a[static_cast<std::size_t>(i) * n + k] - b[static_cast<std::size_t>(j) * n + k]).norm();
+    return s / static_cast<double>(body.size());
   };
   // D(i,j): least total cost of a path from (0,0) to (i,j); len: that path's cell count.
   // Ties go to the diagonal, then to the shorter path.

@@ -41,7 +41,8 @@ double penetration_cm(const Clip& walk, const QualityOptions& options);
 double foot_swing(const Clip& walk, int foot);
 
 /// Mean joint position error in cm after time alignment: each joint's position relative to the
-/// hub (find_layout's, not joint 0), DTW over frames (steps (1,0), (0,1), (1,1)) with local
+/// hub (find_layout's, not joint 0), over the hub and the joints below it (a ground helper above
+/// the hips is no part of the pose), DTW over frames (steps (1,0), (0,1), (1,1)) with local
 /// cost the mean over joints of the Euclidean distance, then total cost / path length, times
 /// body_cm. Frame counts may differ. Throws std::invalid_argument when the joint counts differ
 /// or either clip has no frames.

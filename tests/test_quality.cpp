@@ -147,7 +147,7 @@ TEST(Quality, PoseErrorIsTheMeanCostAlongTheWarpingPath) {
     return c;
   };
   const Clip pred = clip_of({0, 0.3, 0.3}), truth = clip_of({0, 0, 0.33});
-  EXPECT_NEAR(pose_error_cm(pred, truth, QualityOptions{}), 0.03 / kJoints / 2 * 170, 1e-9);
+  EXPECT_NEAR(pose_error_cm(pred, truth, QualityOptions{}), 0.03 / (kJoints - 1) / 2 * 170, 1e-9);
 }
 
 TEST(Quality, PoseErrorOfOneDisplacedJointIsItsShareOfTheJoints) {
@@ -155,11 +155,13 @@ TEST(Quality, PoseErrorOfOneDisplacedJointIsItsShareOfTheJoints) {
   Clip pred = truth;
   const double d = 0.02;
   for (int f = 0; f < pred.frames; ++f) pos(pred, f, kLeftAnkle).x() += d;
-  const double expected = d * 170 / kJoints;
+  // the body is the hub and the joints below it: every joint but the ground helper
+  const int body = kJoints - 1;
+  const double expected = d * 170 / body;
   EXPECT_NEAR(pose_error_cm(pred, truth, QualityOptions{}), expected, 1e-9);
   QualityOptions tall;
   tall.body_cm = 200;
-  EXPECT_NEAR(pose_error_cm(pred, truth, tall), d * 200 / kJoints, 1e-9);
+  EXPECT_NEAR(pose_error_cm(pred, truth, tall), d * 200 / body, 1e-9);
 
   // moving the whole body (root, hub and all) about does not change it
   Clip moved = pred;
@@ -167,10 +169,11 @@ TEST(Quality, PoseErrorOfOneDisplacedJointIsItsShareOfTheJoints) {
     for (int j = 0; j < kJoints; ++j) pos(moved, f, j) += Vec3(0.3 * std::sin(0.2 * f), 0.1, 0.05 * f);
   EXPECT_NEAR(pose_error_cm(moved, truth, QualityOptions{}), expected, 1e-9);
 
-  // nor does moving the ground helper joint alone: only its own hub-relative offset counts
+  // and the ground helper above the hub is no part of the pose (Bandai Namco's joint_Root
+  // stays at the origin while the body walks away from it)
   Clip helper = truth;
-  for (int f = 0; f < helper.frames; ++f) pos(helper, f, 0).y() -= d;
-  EXPECT_NEAR(pose_error_cm(helper, truth, QualityOptions{}), expected, 1e-9);
+  for (int f = 0; f < helper.frames; ++f) pos(helper, f, 0) += Vec3(0.5, -d, 3.0);
+  EXPECT_NEAR(pose_error_cm(helper, truth, QualityOptions{}), 0.0, 1e-12);
 }
 
 TEST(Quality, StrideRatioOfAHalvedSwingIsAHalf) {

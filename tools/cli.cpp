@@ -34,13 +34,16 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
   app->add_option("--frames", frames, "common length T (default: the shortest training clip)");
   app->add_option("--features", features, "position,offset,depth,children[,curve]");
   app->add_option("--k", k, "clusters (default: the largest joint count)");
-  app->add_option("--solver", solver, "gd (gradient descent, the paper's) or exact");
+  app->add_option("--solver", solver, "gd (gradient descent, the paper's), exact, or auto (gd with --paper, else exact)");
   app->add_option("--alpha", alpha, "gradient descent learning rate");
   app->add_option("--iters", iters, "gradient descent iterations");
-  app->add_option("--ridge", ridge, "ridge term of the exact solve");
+  app->add_option("--ridge", ridge, "ridge term of the exact solve (default: 0 with --paper, else chosen by cross-validation)");
+  app->add_flag("--paper", paper,
+                "the paper's method: the first T frames of each clip, rotations regressed (default: gait cycles, "
+                "canonical reference, positions solved on the rig)");
   app->add_flag("--no-heading", no_heading, "keep each clip's own walking direction");
   app->add_option("--gait-cycles", gait_cycles,
-                  "train on every straight walking cycle, time-normalised to this many frames (beyond the paper)");
+                  "frames per time-normalised walking cycle (default 60); with --paper, train the paper's method on cycles");
 }
 
 TrainOptions TrainArgs::options() const {
@@ -50,12 +53,16 @@ TrainOptions TrainArgs::options() const {
   o.frames = frames;
   o.features = FeatureSet::parse(features);
   o.kmeans.k = k;
-  o.regression.solver = solver;
+  o.regression.solver = solver == "auto" ? (paper ? "gd" : "exact") : solver;
   o.regression.alpha = alpha;
   o.regression.iterations = iters;
-  o.regression.ridge = ridge;
+  o.regression.ridge = ridge >= 0 ? ridge : (paper ? 0.0 : kWalkRidge);
   if (gait_cycles < 0 || gait_cycles == 1) throw std::invalid_argument("--gait-cycles needs at least 2 frames");
   if (gait_cycles > 0) o.frames = gait_cycles;
+  if (!paper) {
+    o.method = Method::walk;
+    o.clip.reference = ReferenceMode::canonical;
+  }
   o.check();
   return o;
 }

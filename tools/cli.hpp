@@ -43,11 +43,12 @@ struct TrainArgs {
   int frames = 0;
   std::string features = "position,offset,depth,children";
   int k = 0;
-  std::string solver = "gd";
+  std::string solver = "auto";  ///< auto: gd for --paper, exact for the walk method
   double alpha = 0.01;
   int iters = 1000;
-  double ridge = 0.0;
+  double ridge = -1;            ///< < 0: 0 for --paper, chosen by cross-validation for the walk method
   bool no_heading = false;
+  bool paper = false;           ///< the paper's method (first T frames, rotations regressed)
   int gait_cycles = 0;  ///< > 0: train on straight walking cycles time-normalised to this many frames
 
   void add(CLI::App* app, bool data_required = true);

@@ -10,6 +10,7 @@
 #include "dtw.hpp"
 #include "error.hpp"
 #include "evaluate.hpp"
+#include "evaluate_walk.hpp"
 #include "fileio.hpp"
 #include "gait.hpp"
 #include "generate.hpp"
@@ -100,7 +101,7 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   progress(chosen);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Clip> clips = load(a.data, opt.clip);
-  if (a.gait_cycles > 0) {
+  if (a.paper && a.gait_cycles > 0) {
     std::vector<std::string> skipped;
     const std::size_t files = clips.size();
     clips = walking_cycles(clips, a.gait_cycles, GaitOptions{}, &skipped);
@@ -118,30 +119,97 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   std::printf("cost (mean squared residual / 2): gradient descent %s, exact solve %s%s\n",
               std::isnan(rep.gd_cost) ? "diverged" : fixed(rep.gd_cost, 6).c_str(), fixed(rep.exact_cost, 6).c_str(),
               a.ridge > 0 ? (" (ridge " + fixed(a.ridge, 6) + ")").c_str() : "");
-  std::printf("solver: %s; backend: %s\n", opt.regression.solver.c_str(), rep.backend.c_str());
+  std::printf("method: %s; solver: %s; backend: %s\n", method_name(model.method), opt.regression.solver.c_str(),
+              rep.backend.c_str());
+  if (model.method == Method::walk)
+    std::printf("walk: %d gait cycles, mean cycle %.3f s\n", model.train_cycles, model.cycle_seconds);
   std::printf("model written to %s\n", out.c_str());
   json sec = rep.seconds;
   write_json(json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
                          {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
                          {"backend", rep.backend}, {"solver", opt.regression.solver},
+                         {"method", method_name(model.method)}, {"cycles", model.train_cycles},
+                         {"cycle_seconds", model.cycle_seconds},
                          {"gd_cost", std::isnan(rep.gd_cost) ? json(nullptr) : json(rep.gd_cost)},
                          {"exact_cost", rep.exact_cost}, {"seconds", sec}, {"model", out}});
   return 0;
 }
 
-int cmd_generate(const std::string& model_path, const std::string& rig_path, const std::string& out, int frames,
-                 const std::string& backend, int device, const std::string& json_path) {
-  const Model model = load_model(model_path);
-  const BvhFile rig = read_bvh(rig_path);
-  const Reference ref = reference_pose(rig.skeleton, &rig.motion, rig.source);
+struct GenerateArgs {
+  std::string model, rig, out;
+  int frames = 0, cycles = 1;
+  bool in_place = false, no_plant = false;
+};
+
+void print_quality(const char* label, const WalkQuality& q) {
+  std::printf("  %-14s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
+              q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm);
+}
+
+json quality_json(const WalkQuality& q) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"pose_error_cm", num(q.pose_error_cm)}, {"stride_ratio", num(q.stride_ratio)},
+          {"foot_skate_cm_per_s", num(q.foot_skate_cm_per_s)}, {"penetration_cm", num(q.penetration_cm)}};
+}
+
+int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, const std::string& json_path) {
+  const Model model = load_model(a.model);
+  const BvhFile rig = read_bvh(a.rig);
+  const Reference ref = reference_pose(rig.skeleton, &rig.motion, rig.source, model.reference);
+  if (model.method == Method::walk) {
+    WalkOptions w;
+    w.cycles = a.cycles;
+    w.in_place = a.in_place;
+    w.plant_feet = !a.no_plant;
+    w.fps = model.fps;
+    w.cycle_seconds = model.cycle_seconds;
+    w.check();
+    Motion motion = generate_walk(model, rig.skeleton, ref, w);
+    if (a.frames > 0) {  // exactly this many frames: more cycles, then cut
+      const int per = motion.frames / w.cycles;
+      w.cycles = (a.frames + per - 1) / per;
+      motion = generate_walk(model, rig.skeleton, ref, w);
+      motion.frames = a.frames;
+      motion.values.resize(static_cast<std::size_t>(a.frames) * motion.channels);
+    }
+    write_bvh(a.out, rig.skeleton, motion);
+    std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(),
+                rig.skeleton.size(), motion.frames, model.fps, w.cycles, model.cycle_seconds,
+                a.in_place ? ", in place" : "");
+    json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
+              {"method", "walk"}, {"cycles", w.cycles}, {"in_place", a.in_place}};
+    if (rig.motion.frames >= 2) {
+      // The rig came with its own walk: score against its straight walking cycles.
+      ClipOptions co;
+      co.fps = model.fps;
+      co.heading = model.heading;
+      co.reference = model.reference;
+      const Clip truth = prepare_clip(rig, co);
+      const std::vector<Clip> cycles = true_cycles(truth, GaitOptions{});
+      if (cycles.empty()) {
+        std::printf("the rig's own motion has no straight walking cycle to score against\n");
+      } else {
+        w.cycles = 1;
+        w.in_place = false;
+        const Clip pred = motion_as_clip(rig.skeleton, ref, generate_walk(model, rig.skeleton, ref, w), rig.source);
+        const WalkQuality q = mean_quality(pred, cycles, QualityOptions{});
+        std::printf("against the rig's own %zu walking cycle(s):\n", cycles.size());
+        print_quality("generated", q);
+        j.update(quality_json(q));
+      }
+    }
+    write_json(json_path, j);
+    return 0;
+  }
   GenerateOptions g;
-  g.frames = frames;
+  g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, rig.skeleton, ref);
   const Motion motion = curves_to_motion(rig.skeleton, ref, curves, model.frames, model.fps, g);
-  write_bvh(out, rig.skeleton, motion);
-  std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", out.c_str(), rig.skeleton.size(), motion.frames,
+  write_bvh(a.out, rig.skeleton, motion);
+  std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.skeleton.size(), motion.frames,
               model.fps);
-  json j = {{"output", out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps}};
+  json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
+            {"method", "paper"}};
   if (rig.motion.frames >= 2) {
     // The rig came with its own walk (the generator's ground truth, say): score against it.
     ClipOptions co;
@@ -210,8 +278,9 @@ int cmd_evaluate(const TrainArgs& a, const std::string& model_path, double split
 
 std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   struct State {
-    std::string info_file, synth_out, model_out, gen_model, gen_rig, gen_out, eval_model;
-    int synth_rigs = 40, gen_frames = 0;
+    std::string info_file, synth_out, model_out, eval_model;
+    int synth_rigs = 40;
+    GenerateArgs gen;
     std::uint64_t synth_seed = 1, eval_seed = 1;
     double synth_seconds = 4.0, eval_split = 0.8;
     TrainArgs train_args, eval_args;
@@ -236,10 +305,13 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   add_backend(train, g);
 
   auto* gen = app.add_subcommand("generate", "generate a walk for a rig");
-  gen->add_option("--model", s->gen_model, "model file")->required();
-  gen->add_option("--rig", s->gen_rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
-  gen->add_option("-o,--out", s->gen_out, "BVH file to write")->required();
-  gen->add_option("--frames", s->gen_frames, "frames to write (default: the model's T)");
+  gen->add_option("--model", s->gen.model, "model file")->required();
+  gen->add_option("--rig", s->gen.rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
+  gen->add_option("-o,--out", s->gen.out, "BVH file to write")->required();
+  gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)");
+  gen->add_option("--cycles", s->gen.cycles, "gait cycles to write; the last flows into the first (walk models)");
+  gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models)");
+  gen->add_flag("--no-plant", s->gen.no_plant, "keep the predicted root path and height, feet unplanted (walk models)");
   gen->add_option("--json", g.json_path, "write a summary as JSON");
   add_backend(gen, g);
 
@@ -255,7 +327,7 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth_rigs, s->synth_seed, s->synth_seconds); }});
   out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g.backend, g.device, g.json_path); }});
   out.push_back({gen, [s, &g] {
-    return cmd_generate(s->gen_model, s->gen_rig, s->gen_out, s->gen_frames, g.backend, g.device, g.json_path);
+    return cmd_generate(s->gen, g.backend, g.device, g.json_path);
   }});
   out.push_back({eval, [s, &g] {
     return cmd_evaluate(s->eval_args, s->eval_model, s->eval_split, s->eval_seed, g.backend, g.device, g.json_path);
