@@ -121,16 +121,21 @@ void ClipOptions::check() const {
   if (!(heading_seconds > 0)) throw std::invalid_argument("heading window must be positive");
 }
 
+int resample_step(double frame_time, double fps) {
+  Motion m;
+  m.frame_time = frame_time;
+  const double ratio = m.fps() / fps;
+  const double step = std::round(ratio);
+  return step >= 1 && std::abs(ratio - step) < 1e-3 * ratio ? static_cast<int>(step) : 0;
+}
+
 Motion resample(const Skeleton& skeleton, const Motion& motion, double fps) {
   Motion out;
   out.channels = motion.channels;
   out.frame_time = 1.0 / fps;
   if (motion.frames == 0) return out;
   const double src = motion.fps();
-  const double ratio = src / fps;
-  const double step = std::round(ratio);
-  if (step >= 1 && std::abs(ratio - step) < 1e-3 * ratio) {
-    const int s = static_cast<int>(step);
+  if (const int s = resample_step(motion.frame_time, fps); s > 0) {
     out.frames = (motion.frames + s - 1) / s;
     out.values.resize(static_cast<std::size_t>(out.frames) * out.channels);
     for (int f = 0; f < out.frames; ++f)

@@ -16,6 +16,11 @@ namespace anyrig {
 /// to each joint's own channel order). A motion of zero frames stays empty.
 Motion resample(const Skeleton& skeleton, const Motion& motion, double fps);
 
+/// The frame step resample() takes from a motion at 1 / frame_time fps to `fps` where it drops
+/// frames (the ratio of the rates an integer, within 1e-3: 120 -> 30 gives 4, 30 -> 30 gives 1);
+/// 0 where it interpolates.
+int resample_step(double frame_time, double fps);
+
 /// The structure of a humanoid rig found from its topology: the hub (the first joint from the
 /// root with three or more children), its legs and its spine branch.
 struct RigLayout {

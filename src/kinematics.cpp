@@ -89,9 +89,14 @@ Mat3 local_rotation(const Joint& joint, const double* frame) {
   Mat3 m = Mat3::Identity();
   if (!frame) return m;
   const int n = static_cast<int>(joint.channels.size());
+  bool first = true;
   for (int c = 0; c < n; ++c) {
     const ChannelType t = joint.channels[c];
-    if (is_rotation(t)) m = m * axis_rotation(channel_axis(t), frame[joint.first_channel + c]);
+    if (!is_rotation(t)) continue;
+    const Mat3 r = axis_rotation(channel_axis(t), frame[joint.first_channel + c]);
+    if (first) m = r;  // the identity times r, without the multiplication
+    else m = m * r;
+    first = false;
   }
   return m;
 }

@@ -59,7 +59,9 @@ ClipRig SynthClipSource::rig(int i) const {
 }
 
 const Clip& SynthClipSource::clip(int i, Clip& storage) const {
-  storage = prepare_clip(synth_clip(seed_, i, seconds_).bvh, options_);
+  // The rig's 60 or 120 fps reach the training rate by dropping frames: only the frames kept
+  // are made (the same prepared clip; see synth_clip_resampled).
+  storage = prepare_clip(synth_clip_resampled(seed_, i, seconds_, options_.fps).bvh, options_);
   return storage;
 }
 

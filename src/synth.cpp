@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "bvh.hpp"
+#include "clip.hpp"
 #include "error.hpp"
 #include "kinematics.hpp"
 
@@ -571,6 +572,132 @@ struct PoseOut {
   std::vector<Vec3> pos;     // scratch: world position of each joint
 };
 
+/// What a pose at cycle phase p shares between its joints: the pelvis' motion.
+struct GaitPhase {
+  double p = 0;
+  double hipc = 0, hipc_other = 0;  // hip_curve of the left and of the right side
+  double pyaw = 0, plist = 0, ptilt = 0;
+};
+
+GaitPhase gait_phase(const Design& d, double p) {
+  const double w = kTwoPi;
+  GaitPhase g;
+  g.p = p;
+  g.hipc = hip_curve(p);                                  // +1: left hip most flexed
+  g.hipc_other = hip_curve(p < 0.5 ? p + 0.5 : p - 0.5);  // the right side's
+  g.pyaw = -d.pelvis_yaw * g.hipc;                        // left side forward with left leg
+  g.plist = d.pelvis_list * std::sin(w * (p - 0.05));     // raise left in left stance
+  g.ptilt = d.pelvis_tilt + d.pelvis_tilt_osc * std::cos(2 * w * p);
+  return g;
+}
+
+bool is_leg_role(Role r) {
+  return r == Role::Root || r == Role::HipJoint || r == Role::UpLeg || r == Role::Leg || r == Role::Foot ||
+         r == Role::Toe;
+}
+
+/// The factors of a leg joint's (root to toes) local rotation at one phase that do not depend
+/// on the hip amplitude, the one quantity the stride calibration changes; leg_rotation() puts
+/// them together. Split so that the calibration computes them once for its four tables.
+struct LegFactors {
+  Mat3 a = Mat3::Identity(), b = Mat3::Identity(), c = Mat3::Identity();
+  Quat qa = Quat::Identity();  // the foot's: Quat(a), for the slerp
+  double x = 0;
+};
+
+void leg_factors(const Design& d, const Part& q, const GaitPhase& g, double heading_deg, LegFactors& f) {
+  const int s = q.side;
+  const double p = g.p;
+  const double leg_p = s > 0 ? p : (p < 0.5 ? p + 0.5 : p - 0.5);  // 0 = this side's heel strike
+  const double lc = s > 0 ? g.hipc : g.hipc_other;  // hip_curve(leg_p), once a pose a side
+  switch (q.role) {
+    case Role::Root: f.a = ry(heading_deg + g.pyaw) * rx(g.ptilt) * rz(g.plist); break;
+    case Role::UpLeg: {
+      const double abd = -0.8 * g.plist + s * 2.0 * bump(leg_p, 0.72, 0.12);
+      const double rot = -0.6 * g.pyaw + s * d.toe_out;
+      f.a = rz(abd);
+      f.c = ry(rot);
+      f.x = lc;
+      break;
+    }
+    case Role::Leg: {
+      const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) +
+                       d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
+      f.a = rx(k);
+      break;
+    }
+    case Role::Foot: {
+      const double dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
+                                         {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
+                                         {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
+      // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
+      // whatever the leg above does; in swing the ankle follows its own curve.
+      const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
+                                         {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
+      f.a = rx(-dorsi);
+      f.qa = Quat(f.a);
+      f.b = ry(heading_deg + s * d.toe_out);
+      f.c = rx(-pitch);
+      f.x = stance_weight(leg_p);
+      break;
+    }
+    case Role::Toe: {
+      // The toes stay flat on the ground as the heel rises.
+      const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
+                                         {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
+      const double w = stance_weight(leg_p);
+      f.a = rx(-(w * std::max(0.0, -pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
+      break;
+    }
+    default: f.a = Mat3::Identity(); break;  // HipJoint
+  }
+}
+
+/// A leg joint's local rotation from its factors; `world_parent`: its parent's world rotation
+/// in this pose (the foot follows the ground).
+Mat3 leg_rotation(const Design& d, Role role, const LegFactors& f, const Mat3* world_parent) {
+  switch (role) {
+    case Role::UpLeg: {
+      const double flex = d.hip_mean + d.hip_amp * f.x;
+      return f.a * rx(-flex) * f.c;
+    }
+    case Role::Foot: {
+      const Mat3 ground = world_parent->transpose() * f.b * f.c;
+      // slerp(a, ground, x); at x = 0 (swing) and x = 1 (stance, the clamped stance weight:
+      // 74% of the cycle) the slerp's weights are exactly 1 and 0, and its ends come out as
+      // they go in (the sign of a quaternion does not change its matrix).
+      if (f.x == 0.0) return f.qa.toRotationMatrix();
+      if (f.x == 1.0) return Quat(ground).toRotationMatrix();
+      return f.qa.slerp(f.x, Quat(ground)).toRotationMatrix();
+    }
+    default: return f.a;
+  }
+}
+
+/// Joint j's world rotation, position and points from its local rotation R.
+inline void place_joint(const Design& d, std::size_t j, const Mat3& R, PoseOut& out) {
+  const Part& q = d.parts[j];
+  std::vector<Mat3>& world = out.world;
+  std::vector<Vec3>& pos = out.pos;
+  out.local[j] = R;
+  if (q.parent < 0) {
+    world[j] = R;
+    pos[j] = Vec3::Zero();
+  } else {
+    world[j] = world[q.parent] * R;
+    pos[j] = pos[q.parent] + world[q.parent] * q.offset;
+  }
+  out.points.push_back(pos[j]);
+  if (q.end) out.points.push_back(pos[j] + world[j] * q.end_offset);
+  // The heel touches the ground at heel strike; BVH rigs have no joint there.
+  if (q.role == Role::Foot) out.points.push_back(pos[j] + world[j] * d.heel);
+}
+
+inline void skip_joint(const Part& q, PoseOut& out) {
+  const int count = 1 + q.end + (q.role == Role::Foot);
+  for (int c = 0; c < count; ++c) out.points.push_back(Vec3::Zero());
+}
+
 /// Local rotations of every joint at cycle phase p (0: left heel strike) and the world points
 /// with the root translation at the origin. With `only`, the joints j where only[j] is false are
 /// skipped (identity rotation, points at the origin); the others come out exactly as without
@@ -583,15 +710,11 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
   out.world.resize(n);
   out.pos.resize(n);
   std::vector<Mat3>& world = out.world;
-  std::vector<Vec3>& pos = out.pos;
   out.points.clear();
   const double w = kTwoPi;
   // Pelvis.
-  const double hipc = hip_curve(p);                          // +1: left hip most flexed
-  const double hipc_other = hip_curve(p < 0.5 ? p + 0.5 : p - 0.5);  // the right side's
-  const double pyaw = -d.pelvis_yaw * hipc;                  // left side forward with left leg
-  const double plist = d.pelvis_list * std::sin(w * (p - 0.05));  // raise left in left stance
-  const double ptilt = d.pelvis_tilt + d.pelvis_tilt_osc * std::cos(2 * w * p);
+  const GaitPhase g = gait_phase(d, p);
+  const double hipc = g.hipc, hipc_other = g.hipc_other, pyaw = g.pyaw, plist = g.plist;
   const Mat3 target_head = ry(heading_deg) * rx(d.head_pitch + d.head_nod * std::cos(2 * w * (p - 0.1)));
   const Vec3 arm_dir_l(std::cos(d.arm_pose_deg * kPi / 180), -std::sin(d.arm_pose_deg * kPi / 180), 0);
 
@@ -606,8 +729,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
     const Part& q = parts[j];
     if (only && !(*only)[j]) {
       if (q.role == Role::Neck || q.role == Role::Head) ++steady_seen;
-      const int count = 1 + q.end + (q.role == Role::Foot);
-      for (int c = 0; c < count; ++c) out.points.push_back(Vec3::Zero());
+      skip_joint(q, out);
       continue;
     }
     const int s = q.side;
@@ -615,39 +737,15 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
     const double lc = s > 0 ? hipc : hipc_other;  // hip_curve(leg_p), once a pose a side
     Mat3 R = Mat3::Identity();
     switch (q.role) {
-      case Role::Root: R = ry(heading_deg + pyaw) * rx(ptilt) * rz(plist); break;
-      case Role::HipJoint: break;
-      case Role::UpLeg: {
-        const double flex = d.hip_mean + d.hip_amp * lc;
-        const double abd = -0.8 * plist + s * 2.0 * bump(leg_p, 0.72, 0.12);
-        const double rot = -0.6 * pyaw + s * d.toe_out;
-        R = rz(abd) * rx(-flex) * ry(rot);
-        break;
-      }
-      case Role::Leg: {
-        const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) +
-                         d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
-        R = rx(k);
-        break;
-      }
-      case Role::Foot: {
-        const double dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
-                                           {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
-                                           {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
-        // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
-        // whatever the leg above does; in swing the ankle follows its own curve.
-        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
-                                           {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
-        const Mat3 ground = world[q.parent].transpose() * ry(heading_deg + s * d.toe_out) * rx(-pitch);
-        R = slerp(rx(-dorsi), ground, stance_weight(leg_p));
-        break;
-      }
+      case Role::Root:
+      case Role::HipJoint:
+      case Role::UpLeg:
+      case Role::Leg:
+      case Role::Foot:
       case Role::Toe: {
-        // The toes stay flat on the ground as the heel rises.
-        const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
-                                           {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
-        const double w = stance_weight(leg_p);
-        R = rx(-(w * std::max(0.0, -pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
+        LegFactors f;
+        leg_factors(d, q, g, heading_deg, f);
+        R = leg_rotation(d, q.role, f, q.parent < 0 ? nullptr : &world[q.parent]);
         break;
       }
       case Role::Spine: {
@@ -686,18 +784,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
         break;
       }
     }
-    out.local[j] = R;
-    if (q.parent < 0) {
-      world[j] = R;
-      pos[j] = Vec3::Zero();
-    } else {
-      world[j] = world[q.parent] * R;
-      pos[j] = pos[q.parent] + world[q.parent] * q.offset;
-    }
-    out.points.push_back(pos[j]);
-    if (q.end) out.points.push_back(pos[j] + world[j] * q.end_offset);
-    // The heel touches the ground at heel strike; BVH rigs have no joint there.
-    if (q.role == Role::Foot) out.points.push_back(pos[j] + world[j] * d.heel);
+    place_joint(d, j, R, out);
   }
 }
 
@@ -793,21 +880,69 @@ std::vector<char> leg_joints(const Design& d) {
   return on;
 }
 
-Travel travel_table(const Design& d) {
-  constexpr int N = 256;
+constexpr int kTravelPhases = 256;  ///< phases of travel_table
+
+/// travel_table's leg factors at each of its phases, for one design: the calibration's four
+/// tables differ in the hip amplitude alone, so what does not depend on it is computed once.
+struct LegTable {
+  std::vector<int> joints;    // the leg joints, in order
+  std::vector<LegFactors> f;  // phase after phase: f[i * joints.size() + k]
+  bool usable = false;        // every joint computed is a leg joint
+};
+
+LegTable leg_table(const Design& d, const std::vector<char>& legs) {
+  LegTable t;
+  for (std::size_t j = 0; j < legs.size(); ++j) {
+    if (!legs[j]) continue;
+    if (!is_leg_role(d.parts[j].role)) return t;
+    t.joints.push_back(static_cast<int>(j));
+  }
+  const std::size_t K = t.joints.size();
+  t.f.resize(K * kTravelPhases);
+  for (int i = 0; i < kTravelPhases; ++i) {
+    const GaitPhase g = gait_phase(d, static_cast<double>(i) / kTravelPhases);
+    for (std::size_t k = 0; k < K; ++k) leg_factors(d, d.parts[t.joints[k]], g, 0.0, t.f[i * K + k]);
+  }
+  t.usable = true;
+  return t;
+}
+
+/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table: the same numbers.
+void leg_pose(const Design& d, const std::vector<char>& legs, const LegTable& t, int i, PoseOut& out) {
+  const std::size_t n = d.parts.size();
+  out.local.resize(n);
+  out.world.resize(n);
+  out.pos.resize(n);
+  out.points.clear();
+  const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
+  for (std::size_t j = 0; j < n; ++j) {
+    const Part& q = d.parts[j];
+    if (!legs[j]) {
+      out.local[j] = Mat3::Identity();
+      skip_joint(q, out);
+      continue;
+    }
+    const Mat3 R = leg_rotation(d, q.role, *f++, q.parent < 0 ? nullptr : &out.world[q.parent]);
+    place_joint(d, j, R, out);
+  }
+}
+
+/// `legs`: leg_joints(d); `table`: leg_table(d, legs) where usable, else null.
+Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table) {
+  constexpr int N = kTravelPhases;
   const Feet fp = foot_points(d);
   const auto& feet = fp.points;
   const auto& foot_side = fp.side;
   // Only the feet's points are used: the legs' joints alone are computed, and the points of
   // each foot kept, foot after foot, for every phase.
-  const std::vector<char> legs = leg_joints(d);
   std::vector<std::size_t> first(feet.size() + 1, 0);
   for (std::size_t f = 0; f < feet.size(); ++f) first[f + 1] = first[f] + feet[f].size();
   const std::size_t per = first.back();
   std::vector<Vec3> pts(per * N);
   PoseOut pose;
   for (int i = 0; i < N; ++i) {
-    gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
+    if (table) leg_pose(d, legs, *table, i, pose);
+    else gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
     for (std::size_t f = 0; f < feet.size(); ++f)
       for (std::size_t e = 0; e < feet[f].size(); ++e) pts[per * i + first[f] + e] = pose.points[feet[f][e]];
   }
@@ -843,11 +978,14 @@ Travel travel_table(const Design& d) {
 /// Scales the hip amplitude so that the planted stride is the drawn one; returns the travel.
 Travel calibrate_stride(Design& d) {
   const double target = d.stride_ratio * d.leg_m * d.units;
-  Travel t = travel_table(d);
+  const std::vector<char> legs = leg_joints(d);
+  const LegTable table = leg_table(d, legs);  // hip_amp is not in it
+  const LegTable* tab = table.usable ? &table : nullptr;
+  Travel t = travel_table(d, legs, tab);
   for (int it = 0; it < 3; ++it) {
     if (!(t.stride() > 0)) break;
     d.hip_amp = std::clamp(d.hip_amp * target / t.stride(), 12.0, 32.0);
-    t = travel_table(d);
+    t = travel_table(d, legs, tab);
   }
   return t;
 }
@@ -918,7 +1056,11 @@ SynthRig synth_rig(std::uint64_t seed, int index, double seconds) {
   return rig;
 }
 
-SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
+namespace {
+
+/// synth_clip; with fps > 0, its motion as resample(skeleton, motion, fps) gives it, where only
+/// the frames resample() keeps are synthesised when it drops frames.
+SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) {
   check_draw(index, seconds);
 
   Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
@@ -942,8 +1084,13 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   const Travel travel = calibrate_stride(d);
   const double speed = travel.stride() * d.cadence;  // rig units per second
   Motion& m = clip.bvh.motion;
-  m.frame_time = 1.0 / d.fps;
-  m.frames = frame_count(d, seconds);
+  const double dt = 1.0 / d.fps;
+  const int frames = frame_count(d, seconds);
+  // Frames 0, step, 2 step, ... of the motion at the rig's own rate (step 1: every frame).
+  const int step = fps > 0 ? resample_step(dt, fps) : 1;
+  const int kept = step > 0 ? (frames + step - 1) / step : frames;
+  m.frame_time = fps > 0 && step > 0 ? 1.0 / fps : dt;
+  m.frames = kept;
   m.channels = channel;
   m.values.assign(static_cast<std::size_t>(m.frames) * channel, 0.0);
   const double h = d.heading_deg * kPi / 180;
@@ -951,8 +1098,9 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   std::vector<double> prev(d.parts.size() * 3, 0.0);
   PoseOut pose;
   const Feet feet = foot_points(d);
-  for (int f = 0; f < m.frames; ++f) {
-    const double t = f * m.frame_time;
+  for (int k = 0; k < m.frames; ++k) {
+    const int f = k * std::max(step, 1);  // the frame at the rig's rate
+    const double t = f * dt;
     const double cyc = d.phase0 + d.cadence * t;
     const double p = d.left_first ? cyc : cyc + 0.5;
     gait_pose(d, p - std::floor(p), d.heading_deg, pose);
@@ -961,7 +1109,7 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
     const double p_start = d.left_first ? d.phase0 : d.phase0 + 0.5;
     Vec3 root = d.start + fwd * (travel.at(p) - travel.at(p_start)) + left * sway;
     root.y() = -ground;
-    double* row = m.frame(f);
+    double* row = m.frame(k);
     for (std::size_t j = 0; j < d.parts.size(); ++j) {
       const Joint& jt = sk.joints[j];
       double* out = row + jt.first_channel;
@@ -971,7 +1119,7 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
         for (int c = 0; c < 3; ++c) *out++ = jt.offset[c];
       }
       double ang[3];
-      matrix_to_euler(pose.local[j], d.parts[j].axes, ang, f > 0 ? &prev[3 * j] : nullptr);
+      matrix_to_euler(pose.local[j], d.parts[j].axes, ang, k > 0 ? &prev[3 * j] : nullptr);
       for (int c = 0; c < 3; ++c) {
         prev[3 * j + c] = ang[c];
         out[c] = quantise(ang[c]);
@@ -986,7 +1134,20 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   clip.info.speed_mps = speed / d.units;
   clip.info.cadence_hz = d.cadence;
   clip.info.stride_m = clip.info.speed_mps / d.cadence;
+  if (fps > 0 && step == 0) m = resample(sk, m, fps);
   return clip;
+}
+
+}  // namespace
+
+SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
+  return synth_walk(seed, index, seconds, 0.0);
+}
+
+SynthClip synth_clip_resampled(std::uint64_t seed, int index, double seconds, double fps) {
+  if (!(fps > 0) || !std::isfinite(fps))
+    throw std::invalid_argument("synth: fps must be a positive number (got " + std::to_string(fps) + ")");
+  return synth_walk(seed, index, seconds, fps);
 }
 
 std::vector<SynthClip> synth_clips(const SynthParams& params) {

@@ -42,6 +42,16 @@ struct SynthClip {
 /// Clip `index` of the set drawn from `seed` (independent of how many others are drawn).
 SynthClip synth_clip(std::uint64_t seed, int index, double seconds = 4.0);
 
+/// synth_clip(seed, index, seconds) with its motion resampled to `fps` (resample()), made
+/// cheaply where the rig's rate is an integer multiple of fps (60 or 120 fps to 30): only the
+/// frames resample() keeps are synthesised. Every frame's pose is a function of its time
+/// alone, so those frames are the full clip's, with one proviso: each Euler angle is unwrapped
+/// against the previous frame synthesised, so where an angle turned by more than 180 degrees
+/// between two kept frames (not seen in the procedural walks: tests/test_stream.cpp compares
+/// 720 clips bit for bit) it would come out 360 degrees from the full clip's. For streaming
+/// training (SynthClipSource). Throws std::invalid_argument where fps is not positive.
+SynthClip synth_clip_resampled(std::uint64_t seed, int index, double seconds, double fps);
+
 /// The rig of clip `index` alone, without its walk (for streaming training: every random draw
 /// of the rig comes before the walk's, so this is the clip's skeleton bit for bit, at a
 /// fraction of the cost). `frames` and `frame_time` describe the motion synth_clip would give.

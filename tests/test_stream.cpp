@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -122,6 +123,57 @@ TEST(Stream, ResampledFramesIsResamplesCount) {
       m.values.assign(frames, 0.0);
       EXPECT_EQ(resampled_frames(frames, m.frame_time, 30.0), resample(s, m, 30.0).frames) << src << " " << frames;
     }
+}
+
+// The synth source makes only the frames resample() keeps (60 and 120 fps rigs at 30 fps):
+// the same motion as the whole clip resampled, bit for bit, on every clip compared here.
+TEST(SynthResampled, EqualsTheWholeClipResampled) {
+  auto expect_same_motion = [](const Motion& a, const Motion& b, const std::string& what) {
+    EXPECT_EQ(a.frames, b.frames) << what;
+    EXPECT_EQ(a.channels, b.channels) << what;
+    EXPECT_EQ(a.frame_time, b.frame_time) << what;
+    ASSERT_EQ(a.values.size(), b.values.size()) << what;
+    // bytes, so that a 360-degree branch or a signed zero would show
+    EXPECT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double))) << what;
+  };
+  int dropped = 0;
+  for (std::uint64_t seed : {1ull, 5ull, 777ull})
+    for (int i = 0; i < 240; ++i) {
+      const SynthClip whole = synth_clip(seed, i);
+      const SynthClip part = synth_clip_resampled(seed, i, 4.0, 30.0);
+      const std::string what = whole.name;
+      EXPECT_EQ(part.name, whole.name);
+      expect_same_skeleton(part.bvh.skeleton, whole.bvh.skeleton);
+      expect_same_motion(part.bvh.motion, resample(whole.bvh.skeleton, whole.bvh.motion, 30.0), what);
+      EXPECT_EQ(part.info.stride_m, whole.info.stride_m) << what;
+      dropped += part.bvh.motion.frames < whole.bvh.motion.frames;
+    }
+  EXPECT_GT(dropped, 300);  // most rigs are drawn at 60 or 120 fps
+  // other rates: dropping (120 -> 60, 60 -> 60) and interpolating (-> 24, 30 -> 60) alike
+  for (double fps : {60.0, 24.0, 40.0})
+    for (int i = 0; i < 12; ++i) {
+      const SynthClip whole = synth_clip(9, i, 2.0);
+      expect_same_motion(synth_clip_resampled(9, i, 2.0, fps).bvh.motion,
+                         resample(whole.bvh.skeleton, whole.bvh.motion, fps), whole.name + " " + std::to_string(fps));
+    }
+  EXPECT_THROW(synth_clip_resampled(1, 0, 4.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(synth_clip_resampled(1, 0, 4.0, -30.0), std::invalid_argument);
+  EXPECT_THROW(synth_clip_resampled(1, -1, 4.0, 30.0), std::invalid_argument);
+}
+
+TEST(Stream, SynthSourceIsPrepareClipBitForBit) {
+  const SynthClipSource synth(24, 6);
+  for (int i = 0; i < 24; ++i) {
+    const Clip want = prepare_clip(synth_clip(6, i).bvh, ClipOptions{});
+    Clip storage;
+    const Clip& c = synth.clip(i, storage);
+    ASSERT_EQ(c.frames, want.frames);
+    ASSERT_EQ(c.position.size(), want.position.size());
+    ASSERT_EQ(c.rotation.size(), want.rotation.size());
+    EXPECT_EQ(0, std::memcmp(c.position.data(), want.position.data(), want.position.size() * sizeof(Vec3))) << i;
+    EXPECT_EQ(0, std::memcmp(c.rotation.data(), want.rotation.data(), want.rotation.size() * sizeof(Vec3))) << i;
+    EXPECT_EQ(c.heading_degrees, want.heading_degrees);
+  }
 }
 
 TEST(Stream, SourcesGiveWhatPrepareClipGives) {
