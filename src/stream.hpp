@@ -51,7 +51,9 @@ class VectorClipSource : public ClipSource {
 };
 
 /// The procedural set synth_clips({count, seed, seconds}) generated in memory, clip by clip:
-/// rig() draws the rig alone (synth_rig), clip() the whole walk and prepares it.
+/// rig() draws the rig alone (synth_rig), clip() the walk and prepares it; the walk is made
+/// only at the frames resampling to options.fps keeps (synth_clip_resampled), which gives
+/// prepare_clip(synth_clip(...).bvh) byte for byte on every clip tested.
 class SynthClipSource : public ClipSource {
  public:
   /// Throws std::invalid_argument as SynthParams::check() does.
