@@ -122,12 +122,12 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
       w.push_back(o.norm());
     };
     bones(j, add);
-    // The hub leans on the canonical pose: the rotation that takes its rest bones to the
-    // canonical T-pose's (which faces +Z) is a strong prior, so a short or noisy predicted hip
-    // bone cannot turn the body round.
+    // A branching joint (hub, pelvis, chest) leans on the canonical pose: the rotation that
+    // takes its rest bones to the canonical T-pose's (which faces +Z) is a strong prior, so a
+    // short or noisy predicted hip or collar bone cannot turn the body round.
     Mat3 prior = Mat3::Identity();
     double pull = 0.05;
-    if (j == L.hub && canonical) {
+    if (a.size() >= 2 && canonical) {
       Mat3 C = Mat3::Zero();
       bones(j, [&](const Vec3& o, int target) {
         const Vec3 d = (*canonical)[target] - (*canonical)[j];

@@ -34,9 +34,9 @@ void from_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int
 /// the best fit over them (weighted by bone length) with a weak pull to the carried frame;
 /// zero-length bones are looked through to the bones below them; leaves and the joints above
 /// the hub keep their rest relation to the parent. Where `canonical` (the reference pose's
-/// joints) is given, the hub is pulled firmly towards the rotation that takes its rest bones
-/// to the reference's (upright, facing +Z), so a short or noisy hip bone cannot turn the
-/// body round. `world` receives the world rotations.
+/// joints) is given, a joint of several bones (hub, pelvis, chest) is pulled firmly towards
+/// the rotation that takes its rest bones to the reference's (upright, facing +Z), so a short
+/// or noisy hip or collar bone cannot turn the body round. `world` receives the world rotations.
 std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, const std::vector<Vec3>& targets,
                                   const std::vector<Vec3>* canonical = nullptr, std::vector<Mat3>* world = nullptr);
 
