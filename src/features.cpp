@@ -52,14 +52,17 @@ RowMatrix rig_features(const Skeleton& s, const Reference& ref, const FeatureSet
   RowMatrix x(s.size(), set.rig_count());
   // With the canonical reference, depth counts from the hub (a ground helper or scene node
   // above the hips, as on Bandai Namco, LaFAN1 and Reallusion rigs, does not shift it).
-  const int base = ref.source == "canonical" ? s.depth(find_layout(s).hub) : 0;
+  const int hub = ref.source == "canonical" ? find_layout(s).hub : -1;
+  const int base = hub >= 0 ? s.depth(hub) : 0;
   for (int j = 0; j < s.size(); ++j) {
     int c = 0;
     const Vec3& p = ref.joints[j];
     if (set.position) x(j, c++) = p.x(), x(j, c++) = p.y(), x(j, c++) = p.z();
     if (set.offset) {
       const int parent = s.joints[j].parent;
-      const Vec3 o = parent < 0 ? Vec3::Zero() : Vec3(p - ref.joints[parent]);
+      // with the canonical reference the hub is the root of the body: no offset above it
+      const bool body_root = hub >= 0 && s.depth(j) <= base;
+      const Vec3 o = parent < 0 || body_root ? Vec3::Zero() : Vec3(p - ref.joints[parent]);
       x(j, c++) = o.x(), x(j, c++) = o.y(), x(j, c++) = o.z();
     }
     if (set.depth) x(j, c++) = std::max(0, s.depth(j) - base);

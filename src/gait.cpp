@@ -187,3 +187,30 @@ std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, con
 }
 
 }  // namespace anyrig
+
+namespace anyrig {
+
+std::vector<double> stance_schedule(const std::vector<Clip>& clips, int T, const GaitOptions& options) {
+  if (T < 2) throw std::invalid_argument("a stance schedule needs at least two frames");
+  std::vector<double> share(2 * static_cast<std::size_t>(T), 0.0);
+  int count = 0;
+  for (const Clip& c : clips) {
+    const std::vector<GaitCycle> cycles = find_cycles(c, options);
+    if (cycles.empty()) continue;
+    const FootContacts fc = foot_contacts(c, options);
+    for (const GaitCycle& cy : cycles) {
+      for (int t = 0; t < T; ++t) {
+        const double s = cy.start + t * static_cast<double>(cy.end - cy.start) / T;
+        const int f = std::clamp(static_cast<int>(std::lround(s)), 0, c.frames - 1);
+        for (int l = 0; l < 2; ++l)
+          if (fc.planted[l][f]) share[static_cast<std::size_t>(l) * T + t] += 1;
+      }
+      ++count;
+    }
+  }
+  if (count == 0) return {};
+  for (double& v : share) v /= count;
+  return share;
+}
+
+}  // namespace anyrig

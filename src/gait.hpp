@@ -56,3 +56,13 @@ std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, con
                                  std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr);
 
 }  // namespace anyrig
+
+namespace anyrig {
+
+/// The stance schedule of a set of walks: for each foot (left, right) and each of `frames`
+/// phases of the cycle (phase 0: the left foot's contact), the share of the straight walking
+/// cycles of `clips` in which that foot is planted. 2 x frames values, left foot first; empty
+/// when there is no cycle.
+std::vector<double> stance_schedule(const std::vector<Clip>& clips, int frames, const GaitOptions& options);
+
+}  // namespace anyrig

@@ -75,6 +75,7 @@ Motion generate_walk(const Model& model, const Skeleton& rig, const Reference& r
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
   options.fps = model.fps;
   options.cycle_seconds = model.cycle_seconds;
+  options.stance = model.stance;
   const RowMatrix curves = predict_curves(model, rig, reference);
   std::vector<Vec3> positions = predicted_positions(curves, model.frames);
   from_parent_relative(rig, positions, model.frames);

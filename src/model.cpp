@@ -377,6 +377,7 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     for (double x : seconds) sum += x;
     m.cycle_seconds = sum / static_cast<double>(seconds.size());
     m.train_cycles = static_cast<int>(cycles.size());
+    m.stance = stance_schedule(clips, T, options.gait);
     return m;
   }
   // The same stages as streaming, over clips already in memory.
@@ -427,6 +428,7 @@ void save_model(const std::filesystem::path& path, const Model& m) {
                  {"reference", reference_mode_name(m.reference)},
                  {"cycle_seconds", m.cycle_seconds},
                  {"cycles", m.train_cycles},
+                 {"stance", m.stance},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
   j["feature_mean"] = vector_json(m.rig_std.mean);
   j["feature_sd"] = vector_json(m.rig_std.sd);
@@ -478,6 +480,9 @@ Model load_model(const std::filesystem::path& path) {
     if (c.contains("reference")) m.reference = parse_reference_mode(c.at("reference").get<std::string>());
     if (c.contains("cycle_seconds")) m.cycle_seconds = c.at("cycle_seconds").get<double>();
     if (c.contains("cycles")) m.train_cycles = c.at("cycles").get<int>();
+    if (c.contains("stance")) m.stance = c.at("stance").get<std::vector<double>>();
+    if (!m.stance.empty() && m.stance.size() != 2 * static_cast<std::size_t>(m.frames))
+      throw std::runtime_error("stance should have 2 x frames values");
     if (m.method == Method::walk && !(m.cycle_seconds > 0)) throw std::runtime_error("a walk model needs cycle_seconds > 0");
     if (!(m.fps > 0) || m.frames < 1 || k < 1) throw std::runtime_error("fps, frames and k must be positive");
     const int f = m.features.rig_count();

@@ -76,6 +76,7 @@ struct Model {
   ReferenceMode reference = ReferenceMode::paper;  ///< how reference poses were found
   double cycle_seconds = 0;        ///< walk: mean duration of the training cycles
   int train_cycles = 0;            ///< walk: cycles trained on
+  std::vector<double> stance;      ///< walk: stance_schedule() of the training cycles (2 x frames)
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve

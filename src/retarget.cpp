@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 namespace anyrig {
@@ -122,6 +123,18 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
       w.push_back(o.norm());
     };
     bones(j, add);
+    // Bones that all lie along one line (a limb bone and its twist or helper bones) fix no
+    // twist: point the longest and carry the twist from the parent.
+    if (a.size() >= 2) {
+      Mat3 spread = Mat3::Zero();
+      double sw = 0;
+      for (std::size_t i = 0; i < a.size(); ++i) spread += w[i] * a[i] * a[i].transpose(), sw += w[i];
+      const Eigen::SelfAdjointEigenSolver<Mat3> es(spread / sw);
+      if (es.eigenvalues()(1) < 0.03 * es.eigenvalues()(2)) {
+        const std::size_t longest = std::max_element(w.begin(), w.end()) - w.begin();
+        a = {a[longest]}, b = {b[longest]}, w = {w[longest]};
+      }
+    }
     // A branching joint (hub, pelvis, chest) leans on the canonical pose: the rotation that
     // takes its rest bones to the canonical T-pose's (which faces +Z) is a strong prior, so a
     // short or noisy predicted hip or collar bone cannot turn the body round.
@@ -252,26 +265,44 @@ Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<V
       }
     }
     const double lift = o.stance_height * ref.height;
+    const bool scheduled = o.stance.size() == 2 * static_cast<std::size_t>(T);
+    // stance weight of leg l at output frame i: the learned schedule (a share of planted
+    // training cycles, 0.25 or less counts as swing, 0.75 or more as stance), else how near
+    // the ground the foot is
+    auto scheduled_weight = [&](int l, int i) {
+      const double u = static_cast<double>(i) * T / per;
+      const int i0 = std::min(static_cast<int>(std::floor(u)), T - 1), i1 = (i0 + 1) % T;
+      const double t = u - i0;
+      const double share = (1 - t) * o.stance[static_cast<std::size_t>(l) * T + i0] + t * o.stance[static_cast<std::size_t>(l) * T + i1];
+      return std::clamp((share - 0.25) / 0.5, 0.0, 1.0);
+    };
     std::vector<double> dy(per);
     std::vector<Vec3> step(per, Vec3::Zero());
     for (int i = 0; i < per; ++i) {
       double low = 1e300;
-      for (int l = 0; l < 2; ++l)
-        for (const Vec3& p : pts[l][i]) low = std::min(low, p.y());
+      double foot_low[2];
+      std::size_t lowest[2];
+      for (int l = 0; l < 2; ++l) {
+        lowest[l] = 0;
+        for (std::size_t q = 1; q < pts[l][i].size(); ++q)
+          if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
+        foot_low[l] = pts[l][i][lowest[l]].y();
+        low = std::min(low, foot_low[l]);
+      }
+      double w[2], wsum = 0;
+      for (int l = 0; l < 2; ++l) {
+        w[l] = scheduled ? scheduled_weight(l, i) : std::pow(std::clamp(1.0 - (foot_low[l] - low) / lift, 0.0, 1.0), 2);
+        wsum += w[l];
+      }
+      // height: the lowest foot point touches y = 0 (walking always has a foot down; where a
+      // swinging toe dips below the stance foot, no penetration wins over contact)
       dy[i] = -low;
       const int next = (i + 1) % per;
       Vec3 push = Vec3::Zero();
-      double wsum = 0;
       for (int l = 0; l < 2; ++l) {
-        std::size_t k = 0;
-        for (std::size_t q = 1; q < pts[l][i].size(); ++q)
-          if (pts[l][i][q].y() < pts[l][i][k].y()) k = q;
-        const double height = pts[l][i][k].y() - low;
-        const double w = std::pow(std::clamp(1.0 - height / lift, 0.0, 1.0), 2);
-        Vec3 d = pts[l][next][k] - pts[l][i][k];
+        Vec3 d = pts[l][next][lowest[l]] - pts[l][i][lowest[l]];
         d.y() = 0;
-        push += w * d;
-        wsum += w;
+        push += w[l] * d;
       }
       step[i] = wsum > 0 ? Vec3(-push / wsum) : Vec3::Zero();
     }

@@ -16,8 +16,12 @@ struct WalkOptions {
   bool plant_feet = true;      ///< ground the lowest foot each frame, root travel from the stance feet
   double cycle_seconds = 1.1;  ///< duration of one cycle
   double fps = 30.0;           ///< rate of the written motion
-  /// Stance weight falls from 1 to 0 as a foot rises this far (heights) above the lower one.
+  /// Stance weight falls from 1 to 0 as a foot rises this far (heights) above the lower one
+  /// (where no stance schedule is given).
   double stance_height = 0.02;
+  /// The learned stance schedule (Model::stance: 2 x T shares of planted cycles, left foot
+  /// first, over the T input phases); empty: from the feet's heights alone.
+  std::vector<double> stance;
   void check() const;          ///< throws std::invalid_argument
 };
 
