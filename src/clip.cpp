@@ -246,6 +246,14 @@ bool mirror_pair(const Skeleton& s, const std::vector<int>& size, int top, int& 
   return parent >= 0;
 }
 
+// The end of a limb: its deepest joint, or where that is one of three or more toes or fingers
+// on one joint, that joint (the ball of the foot, the hand).
+int limb_tip(const Skeleton& s, int top) {
+  int tip = deepest_in_subtree(s, top);
+  while (tip != top && s.joints[s.joints[tip].parent].children.size() >= 3) tip = s.joints[tip].parent;
+  return tip;
+}
+
 bool in_subtree(const Skeleton& s, int top, int j) {
   for (; j >= 0; j = s.joints[j].parent)
     if (j == top) return true;
@@ -280,7 +288,7 @@ RigLayout find_layout(const Skeleton& s) {
     }
     L.hub = L.spine >= 0 ? hub : leg_parent;
     L.legs = {leg_a, leg_b};
-    L.leg_tips = {deepest_in_subtree(s, leg_a), deepest_in_subtree(s, leg_b)};
+    L.leg_tips = {limb_tip(s, leg_a), limb_tip(s, leg_b)};
   } else {
     // No mirror pair: the first joint from the root with three or more children, its
     // largest branch the spine and the two deepest others the legs.
@@ -305,7 +313,7 @@ RigLayout find_layout(const Skeleton& s) {
     });
     for (std::size_t i = 0; i < rest.size() && i < 2; ++i) {
       L.legs.push_back(rest[i]);
-      L.leg_tips.push_back(deepest_in_subtree(s, rest[i]));
+      L.leg_tips.push_back(limb_tip(s, rest[i]));
     }
   }
   // the arms: the mirror pair inside the spine branch; the head: the deepest joint of the
@@ -313,7 +321,7 @@ RigLayout find_layout(const Skeleton& s) {
   int arm_parent = -1, arm_a = -1, arm_b = -1;
   if (L.spine >= 0 && mirror_pair(s, size, L.spine, arm_parent, arm_a, arm_b)) {
     L.arms = {arm_a, arm_b};
-    L.arm_tips = {deepest_in_subtree(s, arm_a), deepest_in_subtree(s, arm_b)};
+    L.arm_tips = {limb_tip(s, arm_a), limb_tip(s, arm_b)};
   }
   if (L.spine >= 0) {
     int best_depth = -1;

@@ -27,9 +27,9 @@ struct RigLayout {
   int hub = 0;
   int spine = -1;              ///< first joint of the spine branch (the largest subtree)
   std::vector<int> legs;       ///< first joint of each leg branch (two, when found)
-  std::vector<int> leg_tips;   ///< deepest joint of each leg branch (its End Site is the tip)
+  std::vector<int> leg_tips;   ///< deepest joint of each leg branch, or the joint carrying its toes
   std::vector<int> arms;       ///< first joint of each arm branch (two, when found)
-  std::vector<int> arm_tips;   ///< deepest joint of each arm branch
+  std::vector<int> arm_tips;   ///< deepest joint of each arm branch, or the joint carrying its fingers
   int head = -1;               ///< deepest joint of the spine branch outside the arms
 };
 /// Legs: the pair of sibling branches (chains of three joints or more) nearest to mirror

@@ -9,6 +9,7 @@
 #include "error.hpp"
 #include "generate.hpp"
 #include "retarget.hpp"
+#include "select.hpp"
 
 namespace anyrig {
 
@@ -53,7 +54,8 @@ struct Scorer {
   const Model* walk = nullptr;
   const Model* all_points = nullptr;
   const Model* paper = nullptr;
-  const JointTable* nearest = nullptr;  // the walk model's training cycles
+  const JointTable* nearest = nullptr;        // the walk model's training cycles (parent-relative)
+  const JointTable* nearest_world = nullptr;  // the same cycles in world positions (the paper's targets)
   const std::vector<Clip>* pool = nullptr;
   QualityOptions quality;
   GaitOptions gait;
@@ -72,8 +74,9 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
       pool_clip.push_back(&c);
       pool_cycle.push_back(std::move(cyc.front()));
     }
-  std::vector<RowMatrix> nearest;
+  std::vector<RowMatrix> nearest, nearest_world;
   if (s.nearest) nearest = nearest_joint_curves(*s.walk, *s.nearest, test);
+  if (s.nearest_world) nearest_world = nearest_joint_curves(*s.walk, *s.nearest_world, test);
   for (std::size_t i = 0; i < test.size(); ++i) {
     const Clip& c = test[i];
     const std::vector<Clip> truths = true_cycles(c, s.gait);
@@ -94,17 +97,26 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
     }
     if (s.all_points) {
       const RowMatrix curves = predict_curves(*s.all_points, c.skeleton, c.reference);
-      add("all_points", mean_quality(curves_as_clip(c, c.reference, c.reference, curves, s.all_points->frames, seconds, true),
+      add("all_points", mean_quality(positions_as_clip(c, c.reference, c.reference,
+                                                       walk_positions(*s.all_points, c.skeleton, curves),
+                                                       s.all_points->frames, seconds),
                                      truths, s.quality));
     }
+    if (s.nearest_world)
+      add("nearest_joint", mean_quality(positions_as_clip(c, c.reference, c.reference,
+                                                          predicted_positions(nearest_world[i], s.walk->frames),
+                                                          s.walk->frames, seconds),
+                                        truths, s.quality));
     if (s.nearest)
-      add("nearest_joint", mean_quality(curves_as_clip(c, c.reference, c.reference, nearest[i], s.walk->frames, seconds, true),
+      add("nearest_joint_relative", mean_quality(positions_as_clip(c, c.reference, c.reference,
+                                                          walk_positions(*s.walk, c.skeleton, nearest[i]),
+                                                          s.walk->frames, seconds),
                                         truths, s.quality));
     if (s.paper && i < paper_test.size()) {
       const Clip& p = paper_test[i];
       const RowMatrix curves = predict_curves(*s.paper, p.skeleton, p.reference);
-      add("paper", mean_quality(curves_as_clip(c, p.reference, c.reference, curves, s.paper->frames,
-                                               s.paper->frames / s.paper->fps, false),
+      add("paper", mean_quality(positions_as_clip(c, p.reference, c.reference, predicted_positions(curves, s.paper->frames),
+                                                  s.paper->frames, s.paper->frames / s.paper->fps),
                                 truths, s.quality));
     }
     // a real walk of another subject on the same skeleton
@@ -167,8 +179,8 @@ Clip motion_as_clip(const Skeleton& rig, const Reference& ref, const Motion& m, 
   return c;
 }
 
-Clip curves_as_clip(const Clip& like, const Reference& reference, const Reference& target, const RowMatrix& curves,
-                    int T, double seconds, bool relative) {
+Clip positions_as_clip(const Clip& like, const Reference& reference, const Reference& target,
+                       std::vector<Vec3> positions, int T, double seconds) {
   if (!(seconds > 0)) throw std::invalid_argument("curves_as_clip: duration must be positive");
   Clip c;
   c.source = like.source;
@@ -177,8 +189,9 @@ Clip curves_as_clip(const Clip& like, const Reference& reference, const Referenc
   c.reference = target;
   c.frames = T;
   c.fps = T / seconds;
-  c.position = predicted_positions(curves, T);
-  if (relative) from_parent_relative(c.skeleton, c.position, T);
+  if (positions.size() != static_cast<std::size_t>(T) * like.skeleton.size())
+    throw std::invalid_argument("positions_as_clip: T frames x joints");
+  c.position = std::move(positions);
   c.rotation.assign(c.position.size(), Vec3::Zero());
   const double r = target.scale / reference.scale;
   for (Vec3& p : c.position) p *= r;
@@ -240,11 +253,18 @@ WalkEvaluation evaluate_walk_transfer(const std::vector<Clip>& train, const std:
   if (progress)
     progress("evaluate: " + std::to_string(train.size()) + " clips to train, " + std::to_string(test.size()) +
              " held out");
-  const Model model = train_model(train, walk, compute, &ev.train, progress);
+  const TrainOptions chosen = options.select && train.size() >= 2
+                                  ? select_solver(train, walk, SelectionOptions{}, compute, nullptr, progress)
+                                  : walk;
+  const Model model = train_model(train, chosen, compute, &ev.train, progress);
   ev.cycle_seconds = model.cycle_seconds;
-  const Model all = train_all_points(train, walk, compute);
+  ev.solver = chosen.regression.solver;
+  ev.ridge = chosen.regression.ridge;
+  const Model all = train_all_points(train, chosen, compute);
   const JointTable table =
       build_joint_table(walk_cycles(train, model.frames, walk.gait), model.features, model.frames);
+  const JointTable table_world =
+      build_joint_table(walking_cycles(train, model.frames, walk.gait), model.features, model.frames);
   Model paper_model;
   const bool with_paper = !paper_train.empty() && !paper_test.empty();
   if (with_paper) paper_model = train_model(paper_train, paper, compute);
@@ -252,6 +272,7 @@ WalkEvaluation evaluate_walk_transfer(const std::vector<Clip>& train, const std:
   s.walk = &model;
   s.all_points = &all;
   s.nearest = &table;
+  s.nearest_world = &table_world;
   s.paper = with_paper ? &paper_model : nullptr;
   // real walks of other subjects: the training clips and the other held-out clips
   std::vector<Clip> pool = train;
@@ -264,7 +285,7 @@ WalkEvaluation evaluate_walk_transfer(const std::vector<Clip>& train, const std:
   if (!cycles.empty()) {
     ev.dtw["method"] = evaluate_model(model, cycles, compute);
     ev.dtw["all_points"] = evaluate_model(all, cycles, compute);
-    ev.dtw["nearest_joint"] = score_curves(nearest_joint_curves(model, table, cycles), cycles, model.frames, compute);
+    ev.dtw["nearest_joint_relative"] = score_curves(nearest_joint_curves(model, table, cycles), cycles, model.frames, compute);
   }
   return ev;
 }

@@ -21,36 +21,42 @@ std::vector<Clip> true_cycles(const Clip& clip, const GaitOptions& options);
 /// ground and heading as written (no re-grounding: penetration stays visible).
 Clip motion_as_clip(const Skeleton& rig, const Reference& reference, const Motion& motion, const std::string& source);
 
-/// The predicted joint positions of curves (joints x 6T, normalised by `reference`; made
-/// absolute first where `relative`, a walk model's) as a clip of T frames lasting `seconds`,
-/// expressed in the units of `target` (the canonical reference: positions are rescaled by
-/// target.scale / reference.scale). For the baselines (no solve).
-Clip curves_as_clip(const Clip& like, const Reference& reference, const Reference& target, const RowMatrix& curves,
-                    int T, double seconds, bool relative);
+/// Predicted world positions (T frames x joints, normalised by `reference`) as a clip of T
+/// frames lasting `seconds`, expressed in the units of `target` (the canonical reference:
+/// positions are rescaled by target.scale / reference.scale). For the baselines (no solve).
+Clip positions_as_clip(const Clip& like, const Reference& reference, const Reference& target,
+                       std::vector<Vec3> positions, int T, double seconds);
 
 /// Mean of the measures of one predicted walk against each true cycle.
 WalkQuality mean_quality(const Clip& predicted, const std::vector<Clip>& truths, const QualityOptions& options);
 
 /// Rows: "method" (the walk method, solved on the rig), "paper" (the paper's method, when
-/// paper clips are given), "all_points" and "nearest_joint" (baselines on the walk method's
-/// cycles), "real_walk" (another subject's real cycle on the same skeleton: pose error is the
-/// median over other subjects' clips; its stride ratio likewise; skating and penetration are
-/// the held-out clips' own).
+/// paper clips are given), "all_points" (one cluster, the walk method's targets, no solve),
+/// "nearest_joint" (the world-position cycle of the training joint nearest in feature space,
+/// copied: the paper's baseline on cycles), "nearest_joint_relative" (the same joint's
+/// parent-relative cycle, put together from the hub path: the copy in the walk method's own
+/// targets, a stronger baseline), "real_walk" (another subject's real cycle on the same
+/// skeleton: pose error is the median over other subjects' clips; its stride ratio likewise;
+/// skating and penetration are the held-out clips' own).
 struct WalkEvaluation {
   std::map<std::string, WalkQuality> rows;
   std::map<std::string, int> scored;  ///< clips scored per row
-  /// The paper's curve DTW (evaluate.hpp) on the held-out cycles time-normalised to T, for
-  /// "method", "all_points" and "nearest_joint" (not with a model file).
+  /// The paper's curve DTW (evaluate.hpp) on the held-out cycles time-normalised to T, in the
+  /// walk method's targets, for "method", "all_points" and "nearest_joint_relative" (not with
+  /// a model file).
   std::map<std::string, Scores> dtw;
   int train_clips = 0, test_clips = 0, test_cycles = 0;
   std::vector<std::string> test_sources, skipped;  ///< skipped: held-out clips with no straight cycle
   TrainReport train;
   double cycle_seconds = 0;
+  std::string solver;        ///< the walk model's solver ...
+  double ridge = 0;          ///< ... and ridge (exact)
 };
 
 struct WalkEvaluateOptions {
   EvaluateOptions split;     ///< share and seed
   bool by_subject = true;    ///< split subjects (every clip of a subject on one side), else clips
+  bool select = false;       ///< choose solver and ridge by cross-validation on the training side (select.hpp)
   QualityOptions quality;
   void check() const;        ///< throws std::invalid_argument
 };

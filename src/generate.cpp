@@ -71,15 +71,19 @@ std::vector<Vec3> predicted_positions(const RowMatrix& curves, int T) {
   return p;
 }
 
+std::vector<Vec3> walk_positions(const Model& model, const Skeleton& rig, const RowMatrix& curves) {
+  std::vector<Vec3> positions = predicted_positions(curves, model.frames);
+  from_parent_relative(rig, positions, model.frames, model.hub_path);
+  return positions;
+}
+
 Motion generate_walk(const Model& model, const Skeleton& rig, const Reference& reference, WalkOptions options) {
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
   options.fps = model.fps;
   options.cycle_seconds = model.cycle_seconds;
   options.stance = model.stance;
   const RowMatrix curves = predict_curves(model, rig, reference);
-  std::vector<Vec3> positions = predicted_positions(curves, model.frames);
-  from_parent_relative(rig, positions, model.frames);
-  return solve_walk(rig, reference, positions, model.frames, options);
+  return solve_walk(rig, reference, walk_positions(model, rig, curves), model.frames, options);
 }
 
 Motion generate_motion(const Model& model, const Skeleton& rig, const Reference& reference,

@@ -25,6 +25,10 @@ Motion curves_to_motion(const Skeleton& rig, const Reference& reference, const R
 /// channels of predict_curves().
 std::vector<Vec3> predicted_positions(const RowMatrix& curves, int frames);
 
+/// A walk model's predicted world positions of a rig (T frames x joints, normalised): the
+/// parent-relative predictions put together from the model's hub path.
+std::vector<Vec3> walk_positions(const Model& model, const Skeleton& rig, const RowMatrix& curves);
+
 /// A walk for `rig` from a Method::walk model: predicted positions solved on the rig
 /// (solve_walk) at the model's rate and cycle duration. `options.fps` and
 /// `options.cycle_seconds` are taken from the model. Throws std::invalid_argument for a

@@ -52,6 +52,12 @@ struct Reader {
   }
 };
 
+std::vector<double> vec3_json(const std::vector<Vec3>& v) {
+  std::vector<double> out;
+  for (const Vec3& p : v) out.insert(out.end(), {p.x(), p.y(), p.z()});
+  return out;
+}
+
 RowMatrix matrix_from(const json& a, Eigen::Index rows, Eigen::Index cols, const std::string& what) {
   if (!a.is_array() || static_cast<Eigen::Index>(a.size()) != rows)
     throw std::runtime_error(what + " should have " + std::to_string(rows) + " rows");
@@ -328,8 +334,14 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   rep.exact_cost = regression_cost(grams, exact);
   say("regression: gradient descent cost " + (gd_ok ? std::to_string(rep.gd_cost) : std::string("diverged")) +
       ", exact solve cost " + std::to_string(rep.exact_cost));
+  if (report && report->keep_grams) {
+    rep.keep_grams = true;
+    rep.gd_theta = gd_ok ? gd : std::vector<RowMatrix>{};
+    if (gd_ok) fill_empty_clusters(rep.gd_theta, grams, model.centroids);
+  }
   model.theta = options.regression.solver == "gd" ? std::move(gd) : std::move(exact);
   fill_empty_clusters(model.theta, grams, model.centroids);
+  if (rep.keep_grams) rep.grams = std::move(grams);
 
   model.train_clips = nclips;
   model.train_joints = static_cast<int>(rows);
@@ -345,9 +357,18 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
 }
 
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
-                              std::vector<std::string>* skipped, std::vector<double>* seconds) {
+                              std::vector<std::string>* skipped, std::vector<double>* seconds,
+                              std::vector<Vec3>* hub_path) {
   std::vector<Clip> cycles = walking_cycles(clips, frames, options, skipped, seconds);
-  for (Clip& c : cycles) to_parent_relative(c.skeleton, c.position, c.frames);
+  std::vector<Vec3> sum(frames, Vec3::Zero()), one;
+  for (Clip& c : cycles) {
+    to_parent_relative(c.skeleton, c.position, c.frames, &one);
+    for (int t = 0; t < frames; ++t) sum[t] += one[t];
+  }
+  if (hub_path) {
+    *hub_path = sum;
+    for (Vec3& p : *hub_path) p /= std::max<std::size_t>(cycles.size(), 1);
+  }
   return cycles;
 }
 
@@ -360,7 +381,8 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     const int T = options.frames > 0 ? options.frames : kWalkFrames;
     std::vector<std::string> skipped;
     std::vector<double> seconds;
-    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds);
+    std::vector<Vec3> hub_path;
+    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path);
     if (cycles.empty())
       throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
                        " clip(s) (try --paper)");
@@ -378,18 +400,20 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     m.cycle_seconds = sum / static_cast<double>(seconds.size());
     m.train_cycles = static_cast<int>(cycles.size());
     m.stance = stance_schedule(clips, T, options.gait);
+    m.hub_path = hub_path;
     return m;
   }
   // The same stages as streaming, over clips already in memory.
   const VectorClipSource source(clips);
   TrainReport rep;
+  rep.keep_grams = report && report->keep_grams;
   Model m = train_model_streaming(source, options, compute, &rep, progress);
   // the stage names of the in-memory path: the joint table is both passes over the clips
   double table = 0;
   for (const char* stage : {"rigs", "curves", "grams"})
     if (rep.seconds.count(stage)) table += rep.seconds.at(stage);
   rep.seconds["joint_table"] = table;
-  if (report) *report = rep;
+  if (report) *report = std::move(rep);
   return m;
 }
 
@@ -429,6 +453,7 @@ void save_model(const std::filesystem::path& path, const Model& m) {
                  {"cycle_seconds", m.cycle_seconds},
                  {"cycles", m.train_cycles},
                  {"stance", m.stance},
+                 {"hub_path", vec3_json(m.hub_path)},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
   j["feature_mean"] = vector_json(m.rig_std.mean);
   j["feature_sd"] = vector_json(m.rig_std.sd);
@@ -483,6 +508,13 @@ Model load_model(const std::filesystem::path& path) {
     if (c.contains("stance")) m.stance = c.at("stance").get<std::vector<double>>();
     if (!m.stance.empty() && m.stance.size() != 2 * static_cast<std::size_t>(m.frames))
       throw std::runtime_error("stance should have 2 x frames values");
+    if (c.contains("hub_path")) {
+      const auto v = c.at("hub_path").get<std::vector<double>>();
+      if (v.size() != 3 * static_cast<std::size_t>(m.frames)) throw std::runtime_error("hub_path should have 3 x frames values");
+      for (int t = 0; t < m.frames; ++t) m.hub_path.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
+    }
+    if (m.method == Method::walk && m.hub_path.size() != static_cast<std::size_t>(m.frames))
+      throw std::runtime_error("a walk model needs its hub_path");
     if (m.method == Method::walk && !(m.cycle_seconds > 0)) throw std::runtime_error("a walk model needs cycle_seconds > 0");
     if (!(m.fps > 0) || m.frames < 1 || k < 1) throw std::runtime_error("fps, frames and k must be positive");
     const int f = m.features.rig_count();

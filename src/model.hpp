@@ -33,8 +33,9 @@ Method parse_method(const std::string& name);  ///< throws std::invalid_argument
 
 /// T of the walk method when --frames is not given: frames per time-normalised cycle.
 constexpr int kWalkFrames = 60;
-/// Ridge term of the walk method's exact solve when none is given (docs/PIPELINE.md §14).
-constexpr double kWalkRidge = 1e-3;
+/// Ridge term of the walk method's exact solve where cross-validation cannot choose one (fewer
+/// than two clips) and none is given (docs/PIPELINE.md §14).
+constexpr double kWalkRidge = 0.1;
 
 struct TrainOptions {
   Method method = Method::paper;  ///< walk: train_model() cuts the clips into gait cycles first
@@ -56,6 +57,11 @@ struct TrainReport {
   std::string backend;
   double gd_cost = 0, exact_cost = 0;  ///< mean of (x.theta - y)^2 / 2 over every target value
   std::map<std::string, double> seconds;  ///< wall time of each stage
+  /// Set by the caller: keep the per-cluster Gram statistics and the gradient-descent
+  /// coefficients (model selection re-solves them for several ridge terms).
+  bool keep_grams = false;
+  std::vector<ClusterGram> grams;
+  std::vector<RowMatrix> gd_theta;  ///< empty where gradient descent diverged
 };
 
 struct Model {
@@ -77,6 +83,7 @@ struct Model {
   double cycle_seconds = 0;        ///< walk: mean duration of the training cycles
   int train_cycles = 0;            ///< walk: cycles trained on
   std::vector<double> stance;      ///< walk: stance_schedule() of the training cycles (2 x frames)
+  std::vector<Vec3> hub_path;      ///< walk: mean hub position over the training cycles, per frame
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve
@@ -91,9 +98,10 @@ struct Model {
 
 /// The walk method's training clips: every straight walking cycle (walking_cycles) with its
 /// positions made parent-relative (to_parent_relative in retarget.hpp). Arguments as
-/// walking_cycles'.
+/// walking_cycles'; `hub_path` (when given) receives the mean hub path over the cycles.
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
-                              std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr);
+                              std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr,
+                              std::vector<Vec3>* hub_path = nullptr);
 
 /// Trains on prepared clips (for Method::walk, prepared with the reference mode the options
 /// name: their walking cycles are cut here; InputError when there are none). `report` and

@@ -51,10 +51,11 @@ void close_loop(std::vector<Vec3>& x, const Vec3& keep) {
 
 }  // namespace
 
-void to_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames) {
+void to_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, std::vector<Vec3>* hub_path) {
   const int n = s.size();
   if (P.size() != static_cast<std::size_t>(frames) * n) throw std::invalid_argument("to_parent_relative: frames x joints");
   const int hub = find_layout(s).hub;
+  if (hub_path) hub_path->resize(frames);
   for (int f = 0; f < frames; ++f) {
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     for (int j = n - 1; j >= 0; --j) {  // children before parents: parents still absolute
@@ -62,15 +63,19 @@ void to_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames) {
       const int p = s.joints[j].parent;
       row[j] -= in_subtree(s, hub, j) ? row[p] : row[hub];
     }
+    if (hub_path) (*hub_path)[f] = row[hub];
+    row[hub] = Vec3::Zero();
   }
 }
 
-void from_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames) {
+void from_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, const std::vector<Vec3>& hub_path) {
   const int n = s.size();
-  if (P.size() != static_cast<std::size_t>(frames) * n) throw std::invalid_argument("from_parent_relative: frames x joints");
+  if (P.size() != static_cast<std::size_t>(frames) * n || hub_path.size() != static_cast<std::size_t>(frames))
+    throw std::invalid_argument("from_parent_relative: frames x joints and one hub position a frame");
   const int hub = find_layout(s).hub;
   for (int f = 0; f < frames; ++f) {
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
+    row[hub] = hub_path[f];
     for (int j = 0; j < n; ++j)  // parents before children
       if (j != hub && in_subtree(s, hub, j)) row[j] += row[s.joints[j].parent];
     for (int j = 0; j < n; ++j)

@@ -27,10 +27,16 @@ struct WalkOptions {
 
 /// The walk method's position targets: every joint below the hub relative to its parent
 /// (the bone vector, which carries over between rigs far better than where the joint is),
-/// the hub as it is, joints above the hub relative to the hub. In place, frames x joints.
-void to_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int frames);
-/// The inverse: world positions from to_parent_relative()'s, frames x joints.
-void from_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int frames);
+/// joints above the hub relative to the hub, and the hub itself zero (one joint per rig, whose
+/// path the model keeps apart as Model::hub_path: regressed with the zero-length joints its
+/// features share, it would corrupt them). In place, frames x joints; `hub_path` (when given)
+/// receives the hub's positions, one per frame.
+void to_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int frames,
+                        std::vector<Vec3>* hub_path = nullptr);
+/// The inverse: world positions from to_parent_relative()'s and the hub's path (one position
+/// per frame), frames x joints.
+void from_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int frames,
+                          const std::vector<Vec3>& hub_path);
 
 /// Local rotations of every joint that point each bone of `rig` at the `targets` (world
 /// positions of every joint, rig units): a joint with one child bone turns by the smallest

@@ -32,7 +32,8 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
   if (data_required) d->required();
   app->add_option("--fps", fps, "common frame rate (the paper's 30)");
   app->add_option("--frames", frames, "common length T (default: the shortest training clip)");
-  app->add_option("--features", features, "position,offset,depth,children[,curve]");
+  app->add_option("--features", features,
+                  "position,offset,depth,children[,curve] (default: all four with --paper, else position,offset)");
   app->add_option("--k", k, "clusters (default: the largest joint count)");
   app->add_option("--solver", solver, "gd (gradient descent, the paper's), exact, or auto (gd with --paper, else exact)");
   app->add_option("--alpha", alpha, "gradient descent learning rate");
@@ -51,12 +52,13 @@ TrainOptions TrainArgs::options() const {
   o.clip.fps = fps;
   o.clip.heading = !no_heading;
   o.frames = frames;
-  o.features = FeatureSet::parse(features);
+  o.features = FeatureSet::parse(features == "auto" ? (paper ? "position,offset,depth,children" : "position,offset")
+                                                   : features);
   o.kmeans.k = k;
   o.regression.solver = solver == "auto" ? (paper ? "gd" : "exact") : solver;
   o.regression.alpha = alpha;
   o.regression.iterations = iters;
-  o.regression.ridge = ridge >= 0 ? ridge : (paper ? 0.0 : kWalkRidge);
+  o.regression.ridge = ridge >= 0 ? ridge : (paper ? 0.0 : kWalkRidge);  // select() may choose another
   if (gait_cycles < 0 || gait_cycles == 1) throw std::invalid_argument("--gait-cycles needs at least 2 frames");
   if (gait_cycles > 0) o.frames = gait_cycles;
   if (!paper) {

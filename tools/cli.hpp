@@ -41,7 +41,7 @@ struct TrainArgs {
   std::vector<std::string> data;
   double fps = 30.0;
   int frames = 0;
-  std::string features = "position,offset,depth,children";
+  std::string features = "auto";  ///< auto: the paper's four for --paper, position,offset for the walk method
   int k = 0;
   std::string solver = "auto";  ///< auto: gd for --paper, exact for the walk method
   double alpha = 0.01;
@@ -53,6 +53,8 @@ struct TrainArgs {
 
   void add(CLI::App* app, bool data_required = true);
   TrainOptions options() const;  ///< throws std::invalid_argument
+  /// Whether the solver and ridge are left to cross-validation (the walk method, neither given).
+  bool select() const { return !paper && ridge < 0 && solver == "auto"; }
 };
 
 // The commands, in the order `anyrig --help` lists them.

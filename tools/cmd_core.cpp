@@ -14,6 +14,7 @@
 #include "fileio.hpp"
 #include "gait.hpp"
 #include "generate.hpp"
+#include "select.hpp"
 #include "synth.hpp"
 
 namespace anyrig::cli {
@@ -101,6 +102,7 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   progress(chosen);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Clip> clips = load(a.data, opt.clip);
+  double seconds_select = 0;
   if (a.paper && a.gait_cycles > 0) {
     std::vector<std::string> skipped;
     const std::size_t files = clips.size();
@@ -110,16 +112,33 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
     if (clips.empty()) throw InputError("train: no straight walking cycle found in any clip");
   }
   const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  TrainOptions chosen_opt = opt;
+  json selection = nullptr;
+  if (a.select()) {
+    const auto t1 = std::chrono::steady_clock::now();
+    if (clips.size() >= 2) {
+      Selection sel;
+      chosen_opt = select_solver(clips, opt, SelectionOptions{}, *compute, &sel, progress);
+      selection = {{"ridges", sel.ridges}, {"cv_error", sel.cv_error},
+                   {"gd_error", std::isfinite(sel.gd_error) ? json(sel.gd_error) : json(nullptr)},
+                   {"solver", sel.solver}, {"ridge", sel.ridge}, {"folds", sel.folds}, {"split", sel.split}};
+    } else {
+      progress("one clip: no cross-validation; exact solve with ridge " + fixed(kWalkRidge, 3));
+    }
+    seconds_select = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  }
   TrainReport rep;
-  const Model model = train_model(clips, opt, *compute, &rep, progress);
+  const Model model = train_model(clips, chosen_opt, *compute, &rep, progress);
   rep.seconds["read"] = read_s;
+  if (a.select()) rep.seconds["select"] = seconds_select;
   save_model(out, model);
   std::printf("trained on %d clips, %d joints: k = %d, T = %d frames, k-means %d iterations%s\n", rep.clips,
               rep.joints, rep.k, rep.frames, rep.kmeans_iterations, rep.kmeans_converged ? "" : " (not converged)");
   std::printf("cost (mean squared residual / 2): gradient descent %s, exact solve %s%s\n",
               std::isnan(rep.gd_cost) ? "diverged" : fixed(rep.gd_cost, 6).c_str(), fixed(rep.exact_cost, 6).c_str(),
-              a.ridge > 0 ? (" (ridge " + fixed(a.ridge, 6) + ")").c_str() : "");
-  std::printf("method: %s; solver: %s; backend: %s\n", method_name(model.method), opt.regression.solver.c_str(),
+              chosen_opt.regression.ridge > 0 ? (" (ridge " + fixed(chosen_opt.regression.ridge, 6) + ")").c_str() : "");
+  std::printf("method: %s; solver: %s%s; backend: %s\n", method_name(model.method),
+              chosen_opt.regression.solver.c_str(), a.select() ? " (chosen by cross-validation)" : "",
               rep.backend.c_str());
   if (model.method == Method::walk)
     std::printf("walk: %d gait cycles, mean cycle %.3f s\n", model.train_cycles, model.cycle_seconds);
@@ -127,7 +146,8 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   json sec = rep.seconds;
   write_json(json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
                          {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
-                         {"backend", rep.backend}, {"solver", opt.regression.solver},
+                         {"backend", rep.backend}, {"solver", chosen_opt.regression.solver},
+                         {"ridge", chosen_opt.regression.ridge}, {"selection", selection},
                          {"method", method_name(model.method)}, {"cycles", model.train_cycles},
                          {"cycle_seconds", model.cycle_seconds},
                          {"gd_cost", std::isnan(rep.gd_cost) ? json(nullptr) : json(rep.gd_cost)},
@@ -142,7 +162,7 @@ struct GenerateArgs {
 };
 
 void print_quality(const char* label, const WalkQuality& q) {
-  std::printf("  %-14s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
+  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
               q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm);
 }
 
@@ -227,8 +247,110 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
   return 0;
 }
 
-int cmd_evaluate(const TrainArgs& a, const std::string& model_path, double split, std::uint64_t seed,
-                 const std::string& backend, int device, const std::string& json_path) {
+struct EvaluateArgs {
+  std::string model;
+  double split = 0.8;
+  std::uint64_t seed = 1;
+  std::string by = "auto";            ///< subject or clip (auto: subject for the walk method, clip for --paper)
+  std::vector<std::string> families;  ///< folders of other rigs, each scored with a model trained on --data
+};
+
+json walk_json(const WalkEvaluation& ev) {
+  json j = json::object();
+  auto row = [&](const std::string& name) -> json {
+    json r = ev.rows.count(name) ? quality_json(ev.rows.at(name)) : json::object();
+    if (ev.dtw.count(name)) r.update(scores_json(ev.dtw.at(name)));
+    if (ev.scored.count(name)) r["clips_scored"] = ev.scored.at(name);
+    return r;
+  };
+  j = row("method");
+  json b = json::object();
+  for (const char* name : {"paper", "all_points", "nearest_joint", "nearest_joint_relative", "real_walk"})
+    if (ev.rows.count(name)) b[name] = row(name);
+  j["baselines"] = b;
+  j["train_clips"] = ev.train_clips;
+  j["test_clips"] = ev.test_clips;
+  j["test_cycles"] = ev.test_cycles;
+  j["test_sources"] = ev.test_sources;
+  j["skipped"] = ev.skipped;
+  j["cycle_seconds"] = ev.cycle_seconds;
+  if (!ev.solver.empty()) j["solver"] = ev.solver, j["ridge"] = ev.ridge;
+  if (ev.rows.count("method") && ev.rows.count("real_walk"))
+    j["real_walk_foot_skate_cm_per_s"] = ev.rows.at("real_walk").foot_skate_cm_per_s;
+  return j;
+}
+
+void print_walk(const std::string& title, const WalkEvaluation& ev) {
+  std::printf("%s: %d train clips, %d held-out clips (%d walking cycles; %zu without one)\n", title.c_str(),
+              ev.train_clips, ev.test_clips, ev.test_cycles, ev.skipped.size());
+  for (const char* name : {"method", "paper", "all_points", "nearest_joint", "nearest_joint_relative", "real_walk"})
+    if (ev.rows.count(name)) print_quality(name, ev.rows.at(name));
+}
+
+int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::string& backend, int device,
+                      const std::string& json_path) {
+  std::string chosen;
+  auto compute = make_compute(backend, device, &chosen);
+  progress(chosen);
+  WalkEvaluateOptions w;
+  w.split.split = e.split;
+  w.split.seed = e.seed;
+  w.by_subject = e.by != "clip";
+  w.select = a.select();
+  w.check();
+  json j;
+  if (!e.model.empty()) {
+    const Model model = load_model(e.model);
+    if (model.method != Method::walk) throw InputError(e.model, 0, "a --paper model: evaluate it with --paper");
+    ClipOptions co;
+    co.fps = model.fps;
+    co.heading = model.heading;
+    co.reference = model.reference;
+    const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, co), w);
+    print_walk("model " + e.model, ev);
+    j = walk_json(ev);
+    json fam = json::object();
+    for (const std::string& f : e.families) {
+      const WalkEvaluation fe = evaluate_walk_model(model, load({f}, co), w);
+      print_walk(f, fe);
+      fam[f] = walk_json(fe);
+    }
+    if (!e.families.empty()) j["families"] = fam;
+    j["model"] = e.model;
+    write_json(json_path, j);
+    return 0;
+  }
+  const TrainOptions walk = a.options();
+  TrainArgs pa = a;
+  pa.paper = true;
+  const TrainOptions paper = pa.options();
+  const std::vector<Clip> clips = load(a.data, walk.clip);
+  const std::vector<Clip> paper_clips = load(a.data, paper.clip);
+  const WalkEvaluation ev = evaluate_walk_split(clips, paper_clips, walk, paper, w, *compute, progress);
+  print_walk(std::string("split by ") + (w.by_subject ? "subject" : "clip") + " (seed " + std::to_string(e.seed) + ")", ev);
+  j = walk_json(ev);
+  j["split"] = w.by_subject ? "subject" : "clip";
+  json fam = json::object();
+  for (const std::string& f : e.families) {
+    const WalkEvaluation fe = evaluate_walk_transfer(clips, paper_clips, load({f}, walk.clip), load({f}, paper.clip),
+                                                     walk, paper, w, *compute, progress);
+    print_walk(f + " (trained on every --data clip)", fe);
+    fam[f] = walk_json(fe);
+  }
+  if (!e.families.empty()) j["families"] = fam;
+  j["backend"] = compute->name();
+  write_json(json_path, j);
+  return 0;
+}
+
+int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& backend, int device,
+                 const std::string& json_path) {
+  if (!a.paper) return cmd_evaluate_walk(a, ea, backend, device, json_path);
+  if (!ea.families.empty()) throw UsageError("--family is for the walk method (leave out --paper)");
+  if (ea.by == "subject") throw UsageError("--by subject is for the walk method (reproduce splits by subject for the paper's)");
+  const std::string& model_path = ea.model;
+  const double split = ea.split;
+  const std::uint64_t seed = ea.seed;
   std::string chosen;
   auto compute = make_compute(backend, device, &chosen);
   progress(chosen);
@@ -278,11 +400,12 @@ int cmd_evaluate(const TrainArgs& a, const std::string& model_path, double split
 
 std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   struct State {
-    std::string info_file, synth_out, model_out, eval_model;
+    std::string info_file, synth_out, model_out;
+    EvaluateArgs eval;
     int synth_rigs = 40;
     GenerateArgs gen;
-    std::uint64_t synth_seed = 1, eval_seed = 1;
-    double synth_seconds = 4.0, eval_split = 0.8;
+    std::uint64_t synth_seed = 1;
+    double synth_seconds = 4.0;
     TrainArgs train_args, eval_args;
   };
   auto s = std::make_shared<State>();
@@ -315,11 +438,15 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   gen->add_option("--json", g.json_path, "write a summary as JSON");
   add_backend(gen, g);
 
-  auto* eval = app.add_subcommand("evaluate", "split by clip, train, score held-out clips against baselines");
+  auto* eval = app.add_subcommand("evaluate", "split, train, score held-out clips (and other rig families) against baselines");
   s->eval_args.add(eval, true);
-  eval->add_option("--model", s->eval_model, "score this model on every clip given instead of splitting");
-  eval->add_option("--split", s->eval_split, "share of clips for training");
-  eval->add_option("--seed", s->eval_seed, "seed of the split");
+  eval->add_option("--model", s->eval.model, "score this model on every clip given instead of splitting");
+  eval->add_option("--split", s->eval.split, "share of clips (or subjects) for training");
+  eval->add_option("--seed", s->eval.seed, "seed of the split");
+  eval->add_option("--by", s->eval.by, "split by subject or clip (default: subject, or clip with --paper)")
+      ->check(CLI::IsMember({"auto", "subject", "clip"}));
+  eval->add_option("--family", s->eval.families,
+                   "a folder of another skeleton family, scored with a model trained on every --data clip (repeatable)");
   eval->add_option("--json", g.json_path, "write the scores as JSON");
   add_backend(eval, g);
 
@@ -330,7 +457,7 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
     return cmd_generate(s->gen, g.backend, g.device, g.json_path);
   }});
   out.push_back({eval, [s, &g] {
-    return cmd_evaluate(s->eval_args, s->eval_model, s->eval_split, s->eval_seed, g.backend, g.device, g.json_path);
+    return cmd_evaluate(s->eval_args, s->eval, g.backend, g.device, g.json_path);
   }});
   return out;
 }
