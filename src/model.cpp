@@ -394,6 +394,7 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     inner.method = Method::paper;
     inner.frames = T;
     Model m = train_model(cycles, inner, compute, report, progress);
+    if (report) report->clips = static_cast<int>(clips.size() - skipped.size());  // clips, not cycles
     m.method = Method::walk;
     double sum = 0;
     for (double x : seconds) sum += x;
@@ -508,7 +509,7 @@ Model load_model(const std::filesystem::path& path) {
     if (c.contains("stance")) m.stance = c.at("stance").get<std::vector<double>>();
     if (!m.stance.empty() && m.stance.size() != 2 * static_cast<std::size_t>(m.frames))
       throw std::runtime_error("stance should have 2 x frames values");
-    if (c.contains("hub_path")) {
+    if (c.contains("hub_path") && !c.at("hub_path").empty()) {
       const auto v = c.at("hub_path").get<std::vector<double>>();
       if (v.size() != 3 * static_cast<std::size_t>(m.frames)) throw std::runtime_error("hub_path should have 3 x frames values");
       for (int t = 0; t < m.frames; ++t) m.hub_path.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);

@@ -312,9 +312,10 @@ void write_pose_figure(const std::string& path, const PoseFigure& f) {
   auto at = [&](const RowMatrix& m, int j, int t) {
     return Vec3(m(j, target_index(0, t, T)), m(j, target_index(1, t, T)), m(j, target_index(2, t, T)));
   };
+  if (f.centre < 0 || f.centre >= n) throw std::invalid_argument(path + ": the centre joint is not in the skeleton");
   // side of each joint from the true first frame: +x or -x of the root
   std::vector<int> side(n, 0);
-  const double rx = at(f.truth, 0, 0).x();
+  const double rx = at(f.truth, f.centre, 0).x();
   for (int j = 0; j < n; ++j) {
     const double d = at(f.truth, j, 0).x() - rx;
     side[j] = d > 0.03 ? 1 : (d < -0.03 ? -1 : 0);
@@ -345,10 +346,10 @@ void write_pose_figure(const std::string& path, const PoseFigure& f) {
     c.text(30, y0 + ph / 2, row == 0 ? "true" : "generated", 22, 0.5, true, -M_PI / 2);
     for (int q = 0; q < cols; ++q) {
       const int t = show[q];
-      const double rz = at(m, 0, t).z();
+      const double rz = at(m, f.centre, t).z();
       Panel p{left + q * (pw + gap), y0, pw, ph, rz - half, rz + half, ymin, ymax};
       char title[96];
-      std::snprintf(title, sizeof title, "frame %d (%.2f s), root z %.2f", t, t / 30.0, rz);
+      std::snprintf(title, sizeof title, "frame %d (%.2f s), root z %.2f", t, t / f.fps, rz);
       draw_axes(c, p, title, "z (height 1)", q == 0 ? "y (height 1)" : "", 17, true);
       clip_to(c, p);
       cairo_set_source_rgb(c.cr, 0.55, 0.45, 0.35);
@@ -373,6 +374,54 @@ void write_pose_figure(const std::string& path, const PoseFigure& f) {
       }
       cairo_restore(c.cr);
     }
+  }
+  c.save(path);
+}
+
+void write_series_figure(const std::string& path, const SeriesFigure& f) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& s : f.series) {
+    if (s.x.size() != s.y.size()) throw std::invalid_argument(path + ": a series needs one y per x");
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+        x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]), y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+  }
+  if (!(x1 > x0)) x0 = 0, x1 = 1;
+  if (!(y1 > y0)) y0 -= 1, y1 += 1;
+  const double pad = 0.06 * (y1 - y0);
+  const double left = 120, top = 150, pw = 1100, ph = 480, legend_w = 420;
+  Canvas c(static_cast<int>(left + pw + 60 + legend_w), static_cast<int>(top + ph + 110));
+  c.black();
+  c.text(left, 40, f.title, 26, 0.0, true);
+  c.text(left, 82, f.subtitle, 18);
+  Panel p{left, top, pw, ph, x0, x1, y0 - pad, y1 + pad};
+  draw_axes(c, p, "", f.xlabel, f.ylabel, 16);
+  clip_to(c, p);
+  for (const auto& s : f.series) {
+    c.colour(palette(s.colour));
+    cairo_set_line_width(c.cr, 2.5);
+    const double dash[] = {9.0, 6.0};
+    cairo_set_dash(c.cr, dash, s.dashed ? 2 : 0, 0);
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (i == 0) cairo_move_to(c.cr, p.px(s.x[i]), p.py(s.y[i]));
+      else cairo_line_to(c.cr, p.px(s.x[i]), p.py(s.y[i]));
+    }
+    cairo_stroke(c.cr);
+  }
+  cairo_set_dash(c.cr, nullptr, 0, 0);
+  cairo_restore(c.cr);
+  const double lx = left + pw + 50;
+  for (std::size_t i = 0; i < f.series.size(); ++i) {
+    const double y = top + 15 + 36.0 * static_cast<double>(i);
+    c.colour(palette(f.series[i].colour));
+    cairo_set_line_width(c.cr, 4);
+    const double dash[] = {9.0, 6.0};
+    cairo_set_dash(c.cr, dash, f.series[i].dashed ? 2 : 0, 0);
+    cairo_move_to(c.cr, lx, y), cairo_line_to(c.cr, lx + 40, y);
+    cairo_stroke(c.cr);
+    cairo_set_dash(c.cr, nullptr, 0, 0);
+    c.black();
+    c.text(lx + 52, y, f.series[i].name, 16);
   }
   c.save(path);
 }

@@ -42,11 +42,28 @@ struct PoseFigure {
   RowMatrix truth;           ///< joints x 6T (only the translation part is drawn)
   RowMatrix predicted;
   std::vector<int> show;     ///< frames to draw, left to right
+  int centre = 0;            ///< joint each panel is centred on (the hub where joint 0 is a ground helper)
+  double fps = 30.0;         ///< for the times in the panel titles
+};
+
+/// Lines over one x axis (foot height over time, say), with a legend.
+struct SeriesFigure {
+  std::string title;
+  std::string subtitle;
+  std::string xlabel, ylabel;
+  struct Series {
+    std::string name;
+    std::vector<double> x, y;
+    int colour = 0;       ///< palette index
+    bool dashed = false;
+  };
+  std::vector<Series> series;
 };
 
 /// Each writes one PNG; throws InputError naming the path when it cannot be written.
 void write_curve_figure(const std::string& path, const CurveFigure& f);
 void write_cluster_figure(const std::string& path, const ClusterFigure& f);
 void write_pose_figure(const std::string& path, const PoseFigure& f);
+void write_series_figure(const std::string& path, const SeriesFigure& f);
 
 }  // namespace anyrig

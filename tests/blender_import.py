@@ -1,6 +1,8 @@
-# Run inside Blender: blender -b --python-exit-code 1 --python tests/blender_import.py -- FILE.bvh BONES FRAMES MIN_TRAVEL
+# Run inside Blender:
+#   blender -b --python-exit-code 1 --python tests/blender_import.py -- FILE.bvh BONES FRAMES MIN_TRAVEL [MAX_TRAVEL]
 # Imports a generated BVH with Blender's own importer and checks the bone count, the frame range
-# and that the root travels at least MIN_TRAVEL (in the file's units) over the clip.
+# and that the root travels at least MIN_TRAVEL (and at most MAX_TRAVEL, for an in-place walk;
+# in the file's units) between the first and the last frame.
 import builtins
 import sys
 
@@ -16,7 +18,9 @@ def _open_compat(file, mode="r", *args, **kwargs):
 
 builtins.open = _open_compat
 
-path, bones, frames, min_travel = sys.argv[sys.argv.index("--") + 1:][:4]
+args = sys.argv[sys.argv.index("--") + 1:]
+path, bones, frames, min_travel = args[:4]
+max_travel = float(args[4]) if len(args) > 4 else float("inf")
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True)
 armatures = [o for o in bpy.data.objects if o.type == "ARMATURE"]
@@ -40,6 +44,8 @@ if (first, last) != (1, int(frames)):
     problems.append(f"frames {first}..{last}, expected 1..{frames}")
 if travel < float(min_travel):
     problems.append(f"root travels {travel:.3f}, expected at least {min_travel}")
+if travel > max_travel:
+    problems.append(f"root travels {travel:.3f}, expected at most {max_travel} (in place)")
 if problems:
     raise SystemExit(f"{path}: " + "; ".join(problems))
 print("BLENDER IMPORT OK")

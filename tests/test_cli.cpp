@@ -1,6 +1,8 @@
 // The command line as a user meets it: exit codes, one-line errors naming the file, no
 // half-written output, the --json keys.
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -105,7 +107,7 @@ TEST_F(Cli, BadOptionValuesAreUsageErrors) {
 TEST_F(Cli, DivergingGradientDescentWritesNoModel) {
   const fs::path model = scratch() / "diverged.json";
   const Result r = run("train --data " + (scratch() / "walks").string() + " -o " + model.string() +
-                       " --alpha 50 --backend cpu");
+                       " --solver gd --alpha 50 --backend cpu");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(last_line(r.err).find("--alpha 50"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(model));
@@ -150,15 +152,17 @@ TEST_F(Cli, BadInputIsOneLineNamingTheFileWithExitCodeOne) {
 }
 
 TEST_F(Cli, TrainGenerateEvaluateWithJson) {
+  // the paper's method (--paper): rotations regressed, T frames written, DTW scores
   const fs::path d = scratch();
   const std::string walks = (d / "walks").string();
-  Result r = run("train --data " + walks + " -o " + (d / "model.json").string() + " --json " +
+  Result r = run("train --paper --data " + walks + " -o " + (d / "model.json").string() + " --json " +
                  (d / "train.json").string() + " --backend cpu");
   ASSERT_EQ(r.code, 0) << r.err;
   const json t = json::parse(slurp(d / "train.json"));
   for (const char* key : {"clips", "joints", "k", "frames", "kmeans_iterations", "backend", "gd_cost", "exact_cost", "seconds"})
     EXPECT_TRUE(t.contains(key)) << key;
   EXPECT_EQ(t["clips"], 8);
+  EXPECT_EQ(t["method"], "paper");
   EXPECT_TRUE(t["seconds"].contains("kmeans"));
 
   r = run("synth --out " + (d / "rig").string() + " --rigs 1 --seed 99");
@@ -173,7 +177,7 @@ TEST_F(Cli, TrainGenerateEvaluateWithJson) {
   r = run("info " + (d / "walk.bvh").string());
   EXPECT_EQ(r.code, 0) << r.err;
 
-  r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
+  r = run("evaluate --paper --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json e = json::parse(slurp(d / "eval.json"));
   for (const char* key : {"dtw_translation", "dtw_rotation", "baselines", "train_clips", "test_clips"})
@@ -182,10 +186,73 @@ TEST_F(Cli, TrainGenerateEvaluateWithJson) {
   EXPECT_TRUE(e["baselines"]["nearest_joint"].contains("dtw_rotation"));
   EXPECT_EQ(e["train_clips"].get<int>() + e["test_clips"].get<int>(), 8);
 
-  r = run("evaluate --data " + walks + " --model " + (d / "model.json").string() + " --backend cpu --json " +
+  r = run("evaluate --paper --data " + walks + " --model " + (d / "model.json").string() + " --backend cpu --json " +
           (d / "evalm.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(json::parse(slurp(d / "evalm.json"))["test_clips"], 8);
+}
+
+TEST_F(Cli, TheWalkMethodIsTheDefault) {
+  const fs::path d = scratch();
+  const std::string walks = (d / "walks").string();
+  Result r = run("train --data " + walks + " -o " + (d / "walk.json").string() + " --json " +
+                 (d / "train.json").string() + " --backend cpu");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json t = json::parse(slurp(d / "train.json"));
+  EXPECT_EQ(t["method"], "walk");
+  EXPECT_EQ(t["clips"], 8);                 // clips, not cycles
+  EXPECT_GT(t["cycles"].get<int>(), 8);     // 4 s walks hold several cycles each
+  EXPECT_GT(t["cycle_seconds"].get<double>(), 0.6);
+  EXPECT_LT(t["cycle_seconds"].get<double>(), 1.8);
+  ASSERT_TRUE(t["selection"].is_object());  // solver and ridge by cross-validation
+  EXPECT_EQ(t["selection"]["cv_error"].size(), t["selection"]["ridges"].size());
+  const double cycle = t["cycle_seconds"].get<double>();
+
+  r = run("synth --out " + (d / "rig").string() + " --rigs 1 --seed 99");
+  ASSERT_EQ(r.code, 0);
+  const std::string rig = (d / "rig" / "synth_s99_000.bvh").string();
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "w.bvh").string() +
+          " --cycles 3 --backend cpu --json " + (d / "gen.json").string() + " --plots " + (d / "plots").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json g = json::parse(slurp(d / "gen.json"));
+  EXPECT_EQ(g["frames"], 3 * static_cast<int>(std::lround(cycle * 30)));
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm"})
+    EXPECT_TRUE(g.contains(key)) << key;
+  EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_strip.png"));
+  EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_feet.png"));
+  r = run("info " + (d / "w.bvh").string() + " --json " + (d / "info.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(slurp(d / "info.json"))["frames"], g["frames"]);
+  // exactly N frames, and a clear refusal of zero cycles
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "w50.bvh").string() +
+          " --frames 50 --backend cpu --json " + (d / "gen50.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(slurp(d / "gen50.json"))["frames"], 50);
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "w0.bvh").string() +
+          " --cycles 0 --backend cpu");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(last_line(r.err).find("--cycles"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "w0.bvh"));
+
+  r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json e = json::parse(slurp(d / "eval.json"));
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "dtw_translation"})
+    EXPECT_TRUE(e.contains(key)) << key;
+  // (no "real_walk" row here: procedural rigs differ in joint count, and a real walk is only
+  // compared on the same skeleton; test_walk checks it on CMU)
+  for (const char* base : {"paper", "all_points", "nearest_joint"})
+    for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm"})
+      EXPECT_TRUE(e["baselines"][base].contains(key)) << base << " " << key;
+  EXPECT_EQ(e["split"], "subject");
+  EXPECT_EQ(e["train_clips"].get<int>() + e["test_clips"].get<int>(), 8);
+
+  r = run("evaluate --data " + walks + " --model " + (d / "walk.json").string() + " --backend cpu --json " +
+          (d / "evalm.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json m = json::parse(slurp(d / "evalm.json"));
+  EXPECT_EQ(m["test_clips"], 8);
+  EXPECT_TRUE(m.contains("pose_error_cm"));
 }
 
 TEST_F(Cli, SynthIsDeterministic) {

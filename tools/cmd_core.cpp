@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "bvh.hpp"
@@ -14,6 +15,7 @@
 #include "fileio.hpp"
 #include "gait.hpp"
 #include "generate.hpp"
+#include "plot.hpp"
 #include "select.hpp"
 #include "synth.hpp"
 
@@ -156,7 +158,7 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
 }
 
 struct GenerateArgs {
-  std::string model, rig, out;
+  std::string model, rig, out, plots;
   int frames = 0, cycles = 1;
   bool in_place = false, no_plant = false;
 };
@@ -170,6 +172,74 @@ json quality_json(const WalkQuality& q) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   return {{"pose_error_cm", num(q.pose_error_cm)}, {"stride_ratio", num(q.stride_ratio)},
           {"foot_skate_cm_per_s", num(q.foot_skate_cm_per_s)}, {"penetration_cm", num(q.penetration_cm)}};
+}
+
+// A clip's positions time-normalised to `T` frames (phase t/T) in the joints x 6T layout of the
+// figures (translation only).
+RowMatrix phase_curves(const Clip& c, int T) {
+  const int n = c.skeleton.size();
+  RowMatrix m = RowMatrix::Zero(n, kChannels * T);
+  for (int t = 0; t < T; ++t) {
+    const double s = static_cast<double>(t) * c.frames / T;
+    const int i0 = std::min(static_cast<int>(s), c.frames - 1), i1 = std::min(i0 + 1, c.frames - 1);
+    const double u = s - i0;
+    for (int j = 0; j < n; ++j) {
+      const Vec3 p = (1 - u) * c.pos(i0, j) + u * c.pos(i1, j);
+      for (int a = 0; a < 3; ++a) m(j, target_index(a, t, T)) = p[a];
+    }
+  }
+  return m;
+}
+
+// The lowest point of each foot (leg tip or its parent) over a clip, in cm for a 170 cm body.
+std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int count) {
+  const RigLayout L = find_layout(c.skeleton);
+  std::vector<std::vector<double>> h(2);
+  for (int l = 0; l < 2 && l < static_cast<int>(L.leg_tips.size()); ++l) {
+    const int tip = L.leg_tips[l], up = c.skeleton.joints[tip].parent;
+    for (int f = first; f < std::min(c.frames, first + count); ++f)
+      h[l].push_back(170.0 * std::min(c.pos(f, tip).y(), up >= 0 ? c.pos(f, up).y() : c.pos(f, tip).y()));
+  }
+  return h;
+}
+
+// Side-view strip of one generated and one real cycle, and foot height over two cycles.
+void write_walk_figures(const std::string& dir, const std::string& stem, const Skeleton& rig, const Clip& truth,
+                        const std::vector<GaitCycle>& cycles, const Clip& generated_one, const Clip& generated_two,
+                        const std::string& subtitle) {
+  std::filesystem::create_directories(dir);
+  const Clip real = cycle_clip(truth, cycles.front(), cycles.front().end - cycles.front().start, 0);
+  PoseFigure pf;
+  pf.title = "generated and real walk, one gait cycle, side view: " + stem;
+  pf.subtitle = subtitle;
+  for (const Joint& j : rig.joints) pf.parents.push_back(j.parent);
+  pf.frames = 30;
+  pf.truth = phase_curves(real, pf.frames);
+  pf.predicted = phase_curves(generated_one, pf.frames);
+  pf.show = {0, 6, 12, 18, 24};
+  pf.centre = find_layout(rig).hub;
+  pf.fps = pf.frames / (real.frames / truth.fps);
+  const std::string strip = dir + "/" + stem + "_strip.png";
+  write_pose_figure(strip, pf);
+  SeriesFigure sf;
+  sf.title = "foot height over time: " + stem;
+  sf.subtitle = subtitle + "; solid: generated (feet planted), dashed: the real walk";
+  sf.xlabel = "time (s)";
+  sf.ylabel = "lowest point of the foot (cm, 170 cm body)";
+  const auto gen = foot_heights(generated_two, 0, generated_two.frames);
+  const auto tru = foot_heights(truth, cycles.front().start, generated_two.frames);
+  const char* side[] = {"left", "right"};
+  for (int l = 0; l < 2; ++l) {
+    SeriesFigure::Series g{std::string("generated, ") + side[l] + " foot", {}, gen[l], l, false};
+    for (std::size_t i = 0; i < gen[l].size(); ++i) g.x.push_back(i / generated_two.fps);
+    SeriesFigure::Series t{std::string("real, ") + side[l] + " foot", {}, tru[l], l, true};
+    for (std::size_t i = 0; i < tru[l].size(); ++i) t.x.push_back(i / truth.fps);
+    sf.series.push_back(std::move(g));
+    sf.series.push_back(std::move(t));
+  }
+  const std::string feet = dir + "/" + stem + "_feet.png";
+  write_series_figure(feet, sf);
+  progress("wrote " + strip + " and " + feet);
 }
 
 int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, const std::string& json_path) {
@@ -216,6 +286,16 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
         std::printf("against the rig's own %zu walking cycle(s):\n", cycles.size());
         print_quality("generated", q);
         j.update(quality_json(q));
+        if (!a.plots.empty()) {
+          w.cycles = 2;
+          const Clip two = motion_as_clip(rig.skeleton, ref, generate_walk(model, rig.skeleton, ref, w), rig.source);
+          char sub[160];
+          std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
+                        std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
+                        q.foot_skate_cm_per_s);
+          write_walk_figures(a.plots, std::filesystem::path(a.rig).stem().string(), rig.skeleton, truth,
+                             find_cycles(truth, GaitOptions{}), pred, two, sub);
+        }
       }
     }
     write_json(json_path, j);
@@ -434,6 +514,8 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)");
   gen->add_option("--cycles", s->gen.cycles, "gait cycles to write; the last flows into the first (walk models)");
   gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models)");
+  gen->add_option("--plots", s->gen.plots,
+                  "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder");
   gen->add_flag("--no-plant", s->gen.no_plant, "keep the predicted root path and height, feet unplanted (walk models)");
   gen->add_option("--json", g.json_path, "write a summary as JSON");
   add_backend(gen, g);
