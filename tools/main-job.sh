@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: install and build, write the procedural walk set, train
-# on it, generate a walk for a rig the model has not seen, and report where it went and its
-# DTW error against the generator's own walk for that rig.
+# on it, generate three gait cycles for a rig the model has not seen, and report where they went
+# and how they compare with the generator's own walk for that rig.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
@@ -13,5 +13,5 @@ rm -rf "$out"
 "$anyrig" train --data "$out/train" -o "$out/model.json" --json "$out/train.json"
 rig=$(ls "$out"/new-rig/*.bvh | head -n 1)
 "$anyrig" info "$rig" | head -n 7
-"$anyrig" generate --model "$out/model.json" --rig "$rig" -o "$out/walk.bvh" --json "$out/generate.json"
+"$anyrig" generate --model "$out/model.json" --rig "$rig" -o "$out/walk.bvh" --cycles 3 --json "$out/generate.json"
 echo "main job done: the walk is $out/walk.bvh (open it in Blender: File > Import > Motion Capture (.bvh))"
