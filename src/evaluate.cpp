@@ -136,6 +136,11 @@ SplitReport evaluate_split(const std::vector<Clip>& clips, const TrainOptions& t
     if (train.empty() || test.empty())
       throw InputError("evaluate: no straight walking cycle found on one side of the split");
     options.frames = eval.cycle_frames;
+  } else if (eval.xcorr_frames > 0) {
+    const Clip reference = train.front();
+    train = xcorr_aligned(train, reference, eval.xcorr_frames);
+    test = xcorr_aligned(test, reference, eval.xcorr_frames);
+    options.frames = eval.xcorr_frames;
   }
   SplitReport rep;
   rep.train_clips = static_cast<int>(tr.size());

@@ -35,6 +35,9 @@ struct EvaluateOptions {
   /// to this many frames (gait.hpp), so training averages aligned steps. 0: the paper's first
   /// T frames of each clip.
   int cycle_frames = 0;
+  /// > 0 (and cycle_frames 0): both sides are cut to this many frames from their best lag
+  /// against the first training clip by cross-correlation (gait.hpp: xcorr_aligned).
+  int xcorr_frames = 0;
   void check() const;      ///< throws std::invalid_argument
 };
 

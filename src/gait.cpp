@@ -214,3 +214,64 @@ std::vector<double> stance_schedule(const std::vector<Clip>& clips, int T, const
 }
 
 }  // namespace anyrig
+
+namespace anyrig {
+
+namespace {
+
+std::vector<double> stride_signal(const Clip& c) {
+  const RigLayout L = find_layout(c.skeleton);
+  std::vector<double> s(c.frames, 0.0);
+  if (L.leg_tips.size() < 2) return s;
+  for (int f = 0; f < c.frames; ++f) s[f] = c.pos(f, L.leg_tips[0]).z() - c.pos(f, L.leg_tips[1]).z();
+  return s;
+}
+
+}  // namespace
+
+int xcorr_lag(const Clip& reference, const Clip& clip, int T) {
+  if (T < 2 || reference.frames < T || clip.frames < T)
+    throw std::invalid_argument("xcorr_lag: both clips need at least " + std::to_string(T) + " frames");
+  const std::vector<double> r = stride_signal(reference), c = stride_signal(clip);
+  auto centred = [](const double* x, int n, std::vector<double>& out) {
+    double m = 0;
+    for (int i = 0; i < n; ++i) m += x[i];
+    m /= n;
+    out.assign(n, 0.0);
+    double ss = 0;
+    for (int i = 0; i < n; ++i) out[i] = x[i] - m, ss += out[i] * out[i];
+    return std::sqrt(ss);
+  };
+  std::vector<double> a, b;
+  const double na = centred(r.data(), T, a);
+  int best = 0;
+  double best_score = -2;
+  for (int lag = 0; lag + T <= clip.frames; ++lag) {
+    const double nb = centred(c.data() + lag, T, b);
+    double dot = 0;
+    for (int i = 0; i < T; ++i) dot += a[i] * b[i];
+    const double score = na > 0 && nb > 0 ? dot / (na * nb) : -1;
+    if (score > best_score) best_score = score, best = lag;
+  }
+  return best;
+}
+
+std::vector<Clip> xcorr_aligned(const std::vector<Clip>& clips, const Clip& reference, int T) {
+  std::vector<Clip> out;
+  out.reserve(clips.size());
+  for (const Clip& c : clips) {
+    const int lag = xcorr_lag(reference, c, T);
+    const int n = c.skeleton.size();
+    Clip w = c;
+    w.frames = T;
+    w.position.assign(c.position.begin() + static_cast<std::size_t>(lag) * n, c.position.begin() + static_cast<std::size_t>(lag + T) * n);
+    w.rotation.assign(c.rotation.begin() + static_cast<std::size_t>(lag) * n, c.rotation.begin() + static_cast<std::size_t>(lag + T) * n);
+    const int hub = find_layout(c.skeleton).hub;
+    const Vec3 start = w.position[hub];
+    for (Vec3& p : w.position) p.x() -= start.x(), p.z() -= start.z();
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+}  // namespace anyrig

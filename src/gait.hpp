@@ -66,3 +66,18 @@ namespace anyrig {
 std::vector<double> stance_schedule(const std::vector<Clip>& clips, int frames, const GaitOptions& options);
 
 }  // namespace anyrig
+
+namespace anyrig {
+
+/// The paper's own future-work idea (alignment by cross-correlation against a reference clip):
+/// the lag, in frames from 0 to clip.frames - frames, at which `clip`'s stride signal (left leg
+/// tip's forward position minus the right's, in heights: rig-independent and carrying which foot
+/// leads) best matches the first `frames` frames of `reference`'s, by normalised
+/// cross-correlation. Throws std::invalid_argument when either clip is shorter than `frames`.
+int xcorr_lag(const Clip& reference, const Clip& clip, int frames);
+
+/// Each clip's `frames` frames from its best lag against `reference` (xcorr_lag), the hub
+/// moved back to x = z = 0 at the window's first frame.
+std::vector<Clip> xcorr_aligned(const std::vector<Clip>& clips, const Clip& reference, int frames);
+
+}  // namespace anyrig
