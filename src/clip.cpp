@@ -532,42 +532,27 @@ std::string subject_of(const std::string& path) {
   return stem;
 }
 
-Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
-  options.check();
-  Clip clip;
-  clip.source = file.source;
-  clip.subject = subject_of(file.source);
-  clip.skeleton = file.skeleton;
-  clip.fps = options.fps;
-  clip.reference = reference_pose(file.skeleton, &file.motion, file.source, options.reference);
-  if (file.motion.frames < 2)
-    throw InputError(file.source, 0, "the clip has " + std::to_string(file.motion.frames) +
-                                         " frame(s) of motion; training needs a walk");
-  const Motion m = resample(file.skeleton, file.motion, options.fps);
+namespace {
+
+// prepare_clip's normalisation, after the poses: `clip` has its skeleton, reference, frames,
+// raw world positions and every non-root joint's rotation target; `ends` the raw End Sites,
+// `root_rot` the root's world rotation, frame by frame.
+void normalise_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<Mat3>& root_rot,
+                    const RigLayout& L, const ClipOptions& options) {
   const Skeleton& s = clip.skeleton;
   const int n = s.size();
-  clip.frames = m.frames;
-  clip.position.resize(static_cast<std::size_t>(m.frames) * n);
-  clip.rotation.resize(static_cast<std::size_t>(m.frames) * n);
-  std::vector<Vec3> ends(static_cast<std::size_t>(m.frames) * n);
-  std::vector<Mat3> root_rot(m.frames);
-  Pose pose;
-  const RigLayout L = find_layout(s);
+  const int frames = clip.frames;
+  // The body's up, every 10th frame (in frame order).
   Vec3 up_sum = Vec3::Zero();
-  for (int f = 0; f < m.frames; ++f) {
-    forward_kinematics(s, m.frame(f), pose);
-    std::copy(pose.position.begin(), pose.position.end(), clip.position.begin() + static_cast<std::size_t>(f) * n);
-    std::copy(pose.end_site.begin(), pose.end_site.end(), ends.begin() + static_cast<std::size_t>(f) * n);
-    root_rot[f] = pose.rotation[0];
-    // every joint's rotation relative to its parent is a target as it stands (the root's
-    // waits for the normalisation below)
-    for (int j = 1; j < n; ++j) {
-      Vec3& out = clip.rotation[static_cast<std::size_t>(f) * n + j];
-      const Vec3* prev = f > 0 ? &clip.rotation[static_cast<std::size_t>(f - 1) * n + j] : nullptr;
-      matrix_to_euler(pose.local[j], canonical_order(), out.data(), prev ? prev->data() : nullptr);
+  {
+    std::vector<Vec3> pj(n), pe(n);
+    for (int f = 0; f < frames; f += 10) {
+      const std::size_t at = static_cast<std::size_t>(f) * n;
+      std::copy_n(clip.position.begin() + at, n, pj.begin());
+      std::copy_n(ends.begin() + at, n, pe.begin());
+      Vec3 up, fw;
+      if (body_axes(s, L, {pj, pe}, up, fw)) up_sum += up;
     }
-    Vec3 up, fw;
-    if (f % 10 == 0 && body_axes(s, L, {pose.position, pose.end_site}, up, fw)) up_sum += up;
   }
   // The world frame of the motion: Y up, unless the body's own up says otherwise.
   Mat3 M = Mat3::Identity();
@@ -578,8 +563,9 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   for (auto& p : ends) p = sc * (M * p);
   // Canonical heading: the root's ground displacement over the first cycle points +Z.
   Mat3 H = Mat3::Identity();
+  clip.heading_degrees = 0.0;
   if (options.heading) {
-    const int fh = std::min(m.frames - 1, std::max(1, static_cast<int>(std::lround(options.heading_seconds * options.fps))));
+    const int fh = std::min(frames - 1, std::max(1, static_cast<int>(std::lround(options.heading_seconds * options.fps))));
     Vec3 d = clip.position[static_cast<std::size_t>(fh) * n + L.hub] - clip.position[L.hub];
     d.y() = 0;
     if (d.norm() < 0.05) {  // barely moving: face the body's own forward instead
@@ -603,13 +589,56 @@ Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   // upright reference, the body in normalised space is (H M R_root orient^T) applied to the
   // reference pose (orient * rest).
   const Mat3 HM = H * M;
-  for (int f = 0; f < m.frames; ++f) {
+  for (int f = 0; f < frames; ++f) {
     const Mat3 r = HM * root_rot[f] * clip.reference.orient.transpose();
     Vec3& out = clip.rotation[static_cast<std::size_t>(f) * n];
     const Vec3* prev = f > 0 ? &clip.rotation[static_cast<std::size_t>(f - 1) * n] : nullptr;
     matrix_to_euler(r, canonical_order(), out.data(), prev ? prev->data() : nullptr);
   }
+}
+
+}  // namespace
+
+Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
+  options.check();
+  Clip clip;
+  clip.source = file.source;
+  clip.subject = subject_of(file.source);
+  clip.skeleton = file.skeleton;
+  clip.fps = options.fps;
+  clip.reference = reference_pose(file.skeleton, &file.motion, file.source, options.reference);
+  if (file.motion.frames < 2)
+    throw InputError(file.source, 0, "the clip has " + std::to_string(file.motion.frames) +
+                                         " frame(s) of motion; training needs a walk");
+  const Motion m = resample(file.skeleton, file.motion, options.fps);
+  const Skeleton& s = clip.skeleton;
+  const int n = s.size();
+  clip.frames = m.frames;
+  clip.position.resize(static_cast<std::size_t>(m.frames) * n);
+  clip.rotation.resize(static_cast<std::size_t>(m.frames) * n);
+  std::vector<Vec3> ends(static_cast<std::size_t>(m.frames) * n);
+  std::vector<Mat3> root_rot(m.frames);
+  Pose pose;
+  for (int f = 0; f < m.frames; ++f) {
+    forward_kinematics(s, m.frame(f), pose);
+    std::copy(pose.position.begin(), pose.position.end(), clip.position.begin() + static_cast<std::size_t>(f) * n);
+    std::copy(pose.end_site.begin(), pose.end_site.end(), ends.begin() + static_cast<std::size_t>(f) * n);
+    root_rot[f] = pose.rotation[0];
+    // every joint's rotation relative to its parent is a target as it stands (the root's
+    // waits for the normalisation)
+    for (int j = 1; j < n; ++j) {
+      Vec3& out = clip.rotation[static_cast<std::size_t>(f) * n + j];
+      const Vec3* prev = f > 0 ? &clip.rotation[static_cast<std::size_t>(f - 1) * n + j] : nullptr;
+      matrix_to_euler(pose.local[j], canonical_order(), out.data(), prev ? prev->data() : nullptr);
+    }
+  }
+  normalise_clip(clip, ends, root_rot, find_layout(s), options);
   return clip;
+}
+
+void prepare_posed_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<Mat3>& root_rot,
+                        const ClipOptions& options) {
+  normalise_clip(clip, ends, root_rot, find_layout(clip.skeleton), options);
 }
 
 std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOptions& options,

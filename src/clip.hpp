@@ -111,6 +111,18 @@ struct Clip {
 /// cannot use (one joint, no frames).
 Clip prepare_clip(const BvhFile& file, const ClipOptions& options);
 
+/// prepare_clip's normalisation for a source that has each frame's pose itself (the in-memory
+/// synth source: SynthClipSource), without channel values to decompose again. `clip` comes
+/// with source, subject, skeleton, reference, fps and frames set, `position` (frames x joints)
+/// the raw world positions, and `rotation` every non-root joint's target (Euler angles in
+/// canonical_order() of its rotation relative to its parent, unwrapped over time; the root's
+/// entries are filled here); `ends` the raw End Sites (a joint's position where it has none)
+/// and `root_rot` the root's world rotation, frame by frame. Normalises as prepare_clip does
+/// (up, scale, heading, ground, the root's target) to the same numbers up to the rounding
+/// of the poses given; `ends` is changed. The caller refuses what prepare_clip refuses.
+void prepare_posed_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<Mat3>& root_rot,
+                        const ClipOptions& options);
+
 /// The subject of a file: the digits before '_' for names like "02_01", else the stem.
 std::string subject_of(const std::string& path);
 

@@ -60,7 +60,10 @@ ClipRig SynthClipSource::rig(int i) const {
 
 const Clip& SynthClipSource::clip(int i, Clip& storage) const {
   // The rig's 60 or 120 fps reach the training rate by dropping frames: only the frames kept
-  // are made (the same prepared clip; see synth_clip_resampled).
+  // are made, and straight into the clip (synth_prepared_clip: prepare_clip(synth_clip(...))
+  // up to the channels' quantisation); else the channel values (synth_clip_resampled: the same
+  // prepared clip).
+  if (synth_prepared_clip(seed_, i, seconds_, options_, storage)) return storage;
   storage = prepare_clip(synth_clip_resampled(seed_, i, seconds_, options_.fps).bvh, options_);
   return storage;
 }

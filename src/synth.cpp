@@ -907,23 +907,58 @@ LegTable leg_table(const Design& d, const std::vector<char>& legs) {
   return t;
 }
 
-/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table: the same numbers.
-void leg_pose(const Design& d, const std::vector<char>& legs, const LegTable& t, int i, PoseOut& out) {
-  const std::size_t n = d.parts.size();
-  out.local.resize(n);
-  out.world.resize(n);
-  out.pos.resize(n);
-  out.points.clear();
-  const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
-  for (std::size_t j = 0; j < n; ++j) {
-    const Part& q = d.parts[j];
-    if (!legs[j]) {
-      out.local[j] = Mat3::Identity();
-      skip_joint(q, out);
-      continue;
+/// Where travel_table keeps the points of each leg joint of a table (pos, End Site, heel):
+/// their index in a phase's block of foot points, or -1 for a point no foot has.
+struct LegPoints {
+  std::vector<int> pos, end, heel;  // per entry of LegTable::joints
+};
+
+LegPoints leg_points(const Design& d, const LegTable& t, const Feet& feet, const std::vector<std::size_t>& first) {
+  // the index of each point in PoseOut::points (gait_pose's order) -> its place in the block
+  std::vector<int> place;
+  for (std::size_t f = 0; f < feet.points.size(); ++f)
+    for (std::size_t e = 0; e < feet.points[f].size(); ++e) {
+      const int k = feet.points[f][e];
+      if (static_cast<int>(place.size()) <= k) place.resize(k + 1, -1);
+      place[k] = static_cast<int>(first[f] + e);
     }
-    const Mat3 R = leg_rotation(d, q.role, *f++, q.parent < 0 ? nullptr : &out.world[q.parent]);
-    place_joint(d, j, R, out);
+  auto at = [&](int k) { return k < static_cast<int>(place.size()) ? place[k] : -1; };
+  std::vector<int> first_point(d.parts.size() + 1, 0);
+  for (std::size_t j = 0; j < d.parts.size(); ++j) {
+    const Part& q = d.parts[j];
+    first_point[j + 1] = first_point[j] + 1 + q.end + (q.role == Role::Foot);
+  }
+  LegPoints lp;
+  for (int j : t.joints) {
+    const Part& q = d.parts[j];
+    int k = first_point[j];
+    lp.pos.push_back(at(k++));
+    lp.end.push_back(q.end ? at(k++) : -1);
+    lp.heel.push_back(q.role == Role::Foot ? at(k) : -1);
+  }
+  return lp;
+}
+
+/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table, for the feet's points alone,
+/// written into `block` (travel_table's layout): the same numbers, place_joint's expressions,
+/// for the leg joints only. `world`, `pos`: scratch of d.parts.size().
+void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, std::vector<Mat3>& world,
+              std::vector<Vec3>& pos, Vec3* block) {
+  const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
+  for (std::size_t k = 0; k < t.joints.size(); ++k) {
+    const int j = t.joints[k];
+    const Part& q = d.parts[j];
+    const Mat3 R = leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
+    if (q.parent < 0) {
+      world[j] = R;
+      pos[j] = Vec3::Zero();
+    } else {
+      world[j] = world[q.parent] * R;
+      pos[j] = pos[q.parent] + world[q.parent] * q.offset;
+    }
+    if (lp.pos[k] >= 0) block[lp.pos[k]] = pos[j];
+    if (lp.end[k] >= 0) block[lp.end[k]] = pos[j] + world[j] * q.end_offset;
+    if (lp.heel[k] >= 0) block[lp.heel[k]] = pos[j] + world[j] * d.heel;
   }
 }
 
@@ -939,12 +974,18 @@ Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTab
   for (std::size_t f = 0; f < feet.size(); ++f) first[f + 1] = first[f] + feet[f].size();
   const std::size_t per = first.back();
   std::vector<Vec3> pts(per * N);
-  PoseOut pose;
-  for (int i = 0; i < N; ++i) {
-    if (table) leg_pose(d, legs, *table, i, pose);
-    else gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
-    for (std::size_t f = 0; f < feet.size(); ++f)
-      for (std::size_t e = 0; e < feet[f].size(); ++e) pts[per * i + first[f] + e] = pose.points[feet[f][e]];
+  if (table) {
+    const LegPoints lp = leg_points(d, *table, fp, first);
+    std::vector<Mat3> world(d.parts.size());
+    std::vector<Vec3> pos(d.parts.size());
+    for (int i = 0; i < N; ++i) leg_pose(d, *table, lp, i, world, pos, &pts[per * i]);
+  } else {
+    PoseOut pose;
+    for (int i = 0; i < N; ++i) {
+      gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
+      for (std::size_t f = 0; f < feet.size(); ++f)
+        for (std::size_t e = 0; e < feet[f].size(); ++e) pts[per * i + first[f] + e] = pose.points[feet[f][e]];
+    }
   }
   std::vector<double> v(N, 0.0);  // forward velocity per unit phase
   for (int i = 0; i < N; ++i) {
@@ -1040,6 +1081,29 @@ int frame_count(const Design& d, double seconds) {
   return std::max(1, static_cast<int>(std::lround(seconds * d.fps)));
 }
 
+/// The walk's poses at frames 0, step, 2 step, ... (of the rig's rate), `kept` of them: for each,
+/// gait_pose() into `pose` and emit(k, root), the root's translation (before quantising).
+template <class Emit>
+void walk_poses(const Design& d, const Travel& travel, int kept, int step, PoseOut& pose, Emit&& emit) {
+  const double dt = 1.0 / d.fps;
+  const double h = d.heading_deg * kPi / 180;
+  const Vec3 fwd(std::sin(h), 0, std::cos(h)), left(std::cos(h), 0, -std::sin(h));
+  const Feet feet = foot_points(d);
+  for (int k = 0; k < kept; ++k) {
+    const int f = k * step;  // the frame at the rig's rate
+    const double t = f * dt;
+    const double cyc = d.phase0 + d.cadence * t;
+    const double p = d.left_first ? cyc : cyc + 0.5;
+    gait_pose(d, p - std::floor(p), d.heading_deg, pose);
+    const double ground = -root_height(d, feet, pose, p - std::floor(p), 0.003 * d.height_m * d.units);
+    const double sway = d.sway * d.units * std::sin(kTwoPi * (p - 0.05));
+    const double p_start = d.left_first ? d.phase0 : d.phase0 + 0.5;
+    Vec3 root = d.start + fwd * (travel.at(p) - travel.at(p_start)) + left * sway;
+    root.y() = -ground;
+    emit(k, root);
+  }
+}
+
 }  // namespace
 
 SynthRig synth_rig(std::uint64_t seed, int index, double seconds) {
@@ -1093,22 +1157,9 @@ SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) 
   m.frames = kept;
   m.channels = channel;
   m.values.assign(static_cast<std::size_t>(m.frames) * channel, 0.0);
-  const double h = d.heading_deg * kPi / 180;
-  const Vec3 fwd(std::sin(h), 0, std::cos(h)), left(std::cos(h), 0, -std::sin(h));
   std::vector<double> prev(d.parts.size() * 3, 0.0);
   PoseOut pose;
-  const Feet feet = foot_points(d);
-  for (int k = 0; k < m.frames; ++k) {
-    const int f = k * std::max(step, 1);  // the frame at the rig's rate
-    const double t = f * dt;
-    const double cyc = d.phase0 + d.cadence * t;
-    const double p = d.left_first ? cyc : cyc + 0.5;
-    gait_pose(d, p - std::floor(p), d.heading_deg, pose);
-    const double ground = -root_height(d, feet, pose, p - std::floor(p), 0.003 * d.height_m * d.units);
-    const double sway = d.sway * d.units * std::sin(kTwoPi * (p - 0.05));
-    const double p_start = d.left_first ? d.phase0 : d.phase0 + 0.5;
-    Vec3 root = d.start + fwd * (travel.at(p) - travel.at(p_start)) + left * sway;
-    root.y() = -ground;
+  walk_poses(d, travel, m.frames, std::max(step, 1), pose, [&](int k, const Vec3& root) {
     double* row = m.frame(k);
     for (std::size_t j = 0; j < d.parts.size(); ++j) {
       const Joint& jt = sk.joints[j];
@@ -1125,7 +1176,7 @@ SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) 
         out[c] = quantise(ang[c]);
       }
     }
-  }
+  });
 
   clip.info.units_per_metre = d.units;
   clip.info.height_m = d.height_m;
@@ -1139,6 +1190,62 @@ SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) 
 }
 
 }  // namespace
+
+bool synth_prepared_clip(std::uint64_t seed, int index, double seconds, const ClipOptions& options, Clip& clip) {
+  check_draw(index, seconds);
+  options.check();
+  Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
+  Design d;
+  draw_rig(rng, d);
+  draw_gait(rng, d);
+  const int frames = frame_count(d, seconds);
+  const int step = resample_step(1.0 / d.fps, options.fps);
+  if (step == 0) return false;  // resampling interpolates: channel values it is
+  clip.source = clip_name(seed, index);
+  clip.subject = subject_of(clip.source);
+  clip.skeleton = build_skeleton(d);
+  clip.fps = options.fps;
+  // prepare_clip's order: the reference pose, then the refusal of a clip without a walk
+  clip.reference = reference_pose(clip.skeleton, nullptr, clip.source, options.reference);
+  if (clip.reference.wants_motion) return false;  // it wants the first frame's channels
+  if (frames < 2)
+    throw InputError(clip.source, 0, "the clip has " + std::to_string(frames) +
+                                         " frame(s) of motion; training needs a walk");
+  const Travel travel = calibrate_stride(d);
+  const int n = clip.skeleton.size();
+  const int kept = (frames + step - 1) / step;
+  clip.frames = kept;
+  clip.heading_degrees = 0.0;
+  const std::size_t cells = static_cast<std::size_t>(kept) * n;
+  clip.position.resize(cells);
+  clip.rotation.resize(cells);
+  // per thread, reused from clip to clip
+  thread_local std::vector<Vec3> ends;
+  thread_local std::vector<Mat3> root_rot;
+  thread_local PoseOut pose;
+  ends.resize(cells);
+  root_rot.resize(kept);
+  walk_poses(d, travel, kept, step, pose, [&](int k, const Vec3& root) {
+    // what the file holds and prepare_clip's forward kinematics makes of it, less the
+    // round trip of each rotation through quantised channel values: the root's translation
+    // as written (to 1e-6), every joint where the gait put it
+    const Vec3 r0(quantise(root[0]), quantise(root[1]), quantise(root[2]));
+    Vec3* pos = &clip.position[static_cast<std::size_t>(k) * n];
+    Vec3* end = &ends[static_cast<std::size_t>(k) * n];
+    Vec3* rot = &clip.rotation[static_cast<std::size_t>(k) * n];
+    const Vec3* prev = k > 0 ? rot - n : nullptr;
+    root_rot[k] = pose.world[0];
+    for (int j = 0; j < n; ++j) {
+      const Part& q = d.parts[j];
+      pos[j] = r0 + pose.pos[j];
+      end[j] = q.end ? Vec3(pos[j] + pose.world[j] * q.end_offset) : pos[j];
+      if (j > 0)
+        matrix_to_euler(pose.local[j], canonical_order(), rot[j].data(), prev ? prev[j].data() : nullptr);
+    }
+  });
+  prepare_posed_clip(clip, ends, root_rot, options);
+  return true;
+}
 
 SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   return synth_walk(seed, index, seconds, 0.0);

@@ -13,6 +13,11 @@
 #include "skeleton.hpp"
 
 namespace anyrig {
+struct Clip;
+struct ClipOptions;
+}
+
+namespace anyrig {
 
 struct SynthParams {
   int rigs = 40;            ///< number of clips (one rig each)
@@ -51,6 +56,19 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds = 4.0);
 /// 720 clips bit for bit) it would come out 360 degrees from the full clip's. For streaming
 /// training (SynthClipSource). Throws std::invalid_argument where fps is not positive.
 SynthClip synth_clip_resampled(std::uint64_t seed, int index, double seconds, double fps);
+
+/// The prepared clip of synth_clip(seed, index, seconds) (what prepare_clip(synth_clip(...).bvh,
+/// options) gives) made straight from the synthesised poses, for the in-memory streaming
+/// source (SynthClipSource): no channel values are quantised and decomposed again; each
+/// joint's rotation target comes from the gait's own rotation matrix and each position from
+/// the gait's own forward kinematics (the root's translation as written, to 1e-6 rig units).
+/// The clip differs from prepare_clip's by the channels' 1e-6 quantisation alone (positions
+/// ~1e-8 relative, rotation targets ~1e-5 degrees: measured in tests/test_stream.cpp and
+/// docs/SYNTH.md). Fills `clip`, reusing its storage; returns false, with `clip` unspecified,
+/// where this path does not apply (the rig's rate is no integer multiple of options.fps, or
+/// the reference pose wants the first frame's channel values): use prepare_clip then.
+/// Throws what synth_clip and prepare_clip throw.
+bool synth_prepared_clip(std::uint64_t seed, int index, double seconds, const ClipOptions& options, Clip& clip);
 
 /// The rig of clip `index` alone, without its walk (for streaming training: every random draw
 /// of the rig comes before the walk's, so this is the clip's skeleton bit for bit, at a

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -161,18 +162,92 @@ TEST(SynthResampled, EqualsTheWholeClipResampled) {
   EXPECT_THROW(synth_clip_resampled(1, -1, 4.0, 30.0), std::invalid_argument);
 }
 
-TEST(Stream, SynthSourceIsPrepareClipBitForBit) {
-  const SynthClipSource synth(24, 6);
-  for (int i = 0; i < 24; ++i) {
-    const Clip want = prepare_clip(synth_clip(6, i).bvh, ClipOptions{});
-    Clip storage;
-    const Clip& c = synth.clip(i, storage);
-    ASSERT_EQ(c.frames, want.frames);
+// The synth source prepares its clips straight from the synthesised poses
+// (synth_prepared_clip): prepare_clip(synth_clip()) up to the 1e-6 quantisation of the
+// channel values it skips. Measured over these 240 clips (3 seeds x 80): positions at most
+// 1.0e-8 of the clip's extent (its largest coordinate), rotation targets at most 1.1e-6
+// degrees, heading identical; asserted with room: 2e-8 relative, 2e-5 degrees. Frames,
+// sizes, skeleton and reference exactly.
+TEST(Stream, SynthSourceIsPrepareClipToTheQuantisation) {
+  double worst_pos = 0, worst_rot = 0, worst_heading = 0;
+  for (std::uint64_t seed : {6ull, 1ull, 4242ull}) {
+    const SynthClipSource synth(80, seed);
+    for (int i = 0; i < 80; ++i) {
+      const Clip want = prepare_clip(synth_clip(seed, i).bvh, ClipOptions{});
+      Clip storage;
+      const Clip& c = synth.clip(i, storage);
+      ASSERT_EQ(c.source, want.source);
+      ASSERT_EQ(c.subject, want.subject);
+      expect_same_skeleton(c.skeleton, want.skeleton);
+      ASSERT_EQ(c.frames, want.frames);
+      ASSERT_EQ(c.fps, want.fps);
+      ASSERT_EQ(c.position.size(), want.position.size());
+      ASSERT_EQ(c.rotation.size(), want.rotation.size());
+      EXPECT_EQ(c.reference.source, want.reference.source);
+      EXPECT_EQ(c.reference.scale, want.reference.scale);
+      for (std::size_t j = 0; j < want.reference.joints.size(); ++j)
+        EXPECT_EQ(c.reference.joints[j], want.reference.joints[j]);
+      double extent = 0;
+      for (const Vec3& p : want.position) extent = std::max(extent, p.cwiseAbs().maxCoeff());
+      for (std::size_t k = 0; k < want.position.size(); ++k) {
+        worst_pos = std::max(worst_pos, (c.position[k] - want.position[k]).cwiseAbs().maxCoeff() / extent);
+        worst_rot = std::max(worst_rot, (c.rotation[k] - want.rotation[k]).cwiseAbs().maxCoeff());
+      }
+      worst_heading = std::max(worst_heading, std::abs(c.heading_degrees - want.heading_degrees));
+    }
+  }
+  std::printf("synth source against prepare_clip(synth_clip): positions %.3g relative, rotations %.3g deg, heading %.3g deg\n",
+              worst_pos, worst_rot, worst_heading);
+  EXPECT_LT(worst_pos, 2e-8);
+  EXPECT_LT(worst_rot, 2e-5);
+  EXPECT_LT(worst_heading, 2e-5);
+  // the same clip from a reused storage, and where the direct path does not apply (25 fps:
+  // resampling interpolates) the channel path, prepare_clip's to the bit
+  const SynthClipSource synth(6, 3);
+  Clip storage;
+  for (int i : {5, 2, 5}) {
+    Clip fresh;
+    const Clip& a = synth.clip(i, storage);
+    const Clip& b = synth.clip(i, fresh);
+    EXPECT_EQ(0, std::memcmp(a.position.data(), b.position.data(), b.position.size() * sizeof(Vec3))) << i;
+    EXPECT_EQ(0, std::memcmp(a.rotation.data(), b.rotation.data(), b.rotation.size() * sizeof(Vec3))) << i;
+    EXPECT_EQ(a.heading_degrees, b.heading_degrees);
+  }
+  ClipOptions at25;
+  at25.fps = 25;  // no rate of the rigs (30, 60, 120) is a multiple
+  const SynthClipSource synth25(6, 3, 2.0, at25);
+  for (int i = 0; i < 6; ++i) {
+    const Clip want = prepare_clip(synth_clip(3, i, 2.0).bvh, at25);
+    Clip fresh;
+    const Clip& c = synth25.clip(i, fresh);
     ASSERT_EQ(c.position.size(), want.position.size());
-    ASSERT_EQ(c.rotation.size(), want.rotation.size());
     EXPECT_EQ(0, std::memcmp(c.position.data(), want.position.data(), want.position.size() * sizeof(Vec3))) << i;
     EXPECT_EQ(0, std::memcmp(c.rotation.data(), want.rotation.data(), want.rotation.size() * sizeof(Vec3))) << i;
-    EXPECT_EQ(c.heading_degrees, want.heading_degrees);
+  }
+}
+
+// The model trained from the synth source against train_model on the clips materialised the
+// file way (prepare_clip(synth_clip())): the same clusters, coefficients equal to the
+// quantisation. Measured (40 clips, seed 11): 3.7e-7 relative (gradient descent), 5.3e-7
+// (exact solve); asserted 2e-6.
+TEST(Stream, SynthSourceModelEqualsTrainModelOnMaterialisedClips) {
+  auto cpu = make_cpu_compute();
+  const SynthClipSource source(40, 11);
+  std::vector<Clip> clips;
+  for (int i = 0; i < 40; ++i) clips.push_back(prepare_clip(synth_clip(11, i).bvh, ClipOptions{}));
+  for (const char* solver : {"gd", "exact"}) {
+    TrainOptions o;
+    o.regression.solver = solver;
+    const Model a = train_model_streaming(source, o, *cpu);
+    const Model b = train_model(clips, o, *cpu);
+    ASSERT_EQ(a.k(), b.k());
+    EXPECT_EQ(a.sizes, b.sizes);
+    EXPECT_EQ(rel_diff(a.centroids, b.centroids), 0.0);  // rigs alone: pass 1 is unchanged
+    EXPECT_EQ(a.train_sources, b.train_sources);
+    double worst = 0;
+    for (int c = 0; c < a.k(); ++c) worst = std::max(worst, rel_diff(b.theta[c], a.theta[c]));
+    std::printf("%s: coefficients %.3g relative\n", solver, worst);
+    EXPECT_LT(worst, 2e-6) << solver;
   }
 }
 
@@ -201,9 +276,12 @@ TEST(Stream, SourcesGiveWhatPrepareClipGives) {
       const Clip& c = src->clip(i, storage);
       ASSERT_EQ(c.frames, want.frames);
       ASSERT_EQ(c.position.size(), want.position.size());
+      // the files: prepare_clip's own numbers; the synth source: up to the quantisation
+      // (above), in body heights and degrees
+      const bool is_synth = src == &synth;
       for (std::size_t k = 0; k < want.position.size(); ++k) {
-        EXPECT_LT((c.position[k] - want.position[k]).norm(), 1e-9);
-        EXPECT_LT((c.rotation[k] - want.rotation[k]).norm(), 1e-6);
+        EXPECT_LT((c.position[k] - want.position[k]).norm(), is_synth ? 1e-7 : 1e-9);
+        EXPECT_LT((c.rotation[k] - want.rotation[k]).norm(), is_synth ? 2e-5 : 1e-6);
       }
     }
     EXPECT_EQ(synth.rig(i).source, sc.name);
