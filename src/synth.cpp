@@ -605,48 +605,59 @@ struct LegFactors {
   double x = 0;
 };
 
-void leg_factors(const Design& d, const Part& q, const GaitPhase& g, double heading_deg, LegFactors& f) {
+/// What a leg's joints take of the gait at one phase of that leg (leg_p: 0 = its heel strike),
+/// whichever side: computed once a leg and a pose, shared by its joints.
+struct LegScalars {
+  double abd = 0;     // the hip's abduction bump
+  double knee = 0;    // knee flexion
+  double dorsi = 0;   // ankle dorsiflexion (swing)
+  double pitch = 0;   // the foot's ground pitch (stance), the toes' too
+  double stance = 0;  // stance_weight
+};
+
+LegScalars leg_scalars(const Design& d, double leg_p) {
+  LegScalars c;
+  c.abd = bump(leg_p, 0.72, 0.12);
+  c.knee = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) + d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
+  c.dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
+                          {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
+                          {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
+  // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
+  // whatever the leg above does; in swing the ankle follows its own curve.
+  c.pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
+                          {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
+  c.stance = stance_weight(leg_p);
+  return c;
+}
+
+/// `leg`: leg_scalars at this joint's side's leg phase (unused by the root and hip joints).
+void leg_factors(const Design& d, const Part& q, const GaitPhase& g, double heading_deg, const LegScalars& leg,
+                 LegFactors& f) {
   const int s = q.side;
-  const double p = g.p;
-  const double leg_p = s > 0 ? p : (p < 0.5 ? p + 0.5 : p - 0.5);  // 0 = this side's heel strike
   const double lc = s > 0 ? g.hipc : g.hipc_other;  // hip_curve(leg_p), once a pose a side
   switch (q.role) {
     case Role::Root: f.a = ry(heading_deg + g.pyaw) * rx(g.ptilt) * rz(g.plist); break;
     case Role::UpLeg: {
-      const double abd = -0.8 * g.plist + s * 2.0 * bump(leg_p, 0.72, 0.12);
+      const double abd = -0.8 * g.plist + s * 2.0 * leg.abd;
       const double rot = -0.6 * g.pyaw + s * d.toe_out;
       f.a = rz(abd);
       f.c = ry(rot);
       f.x = lc;
       break;
     }
-    case Role::Leg: {
-      const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) +
-                       d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
-      f.a = rx(k);
-      break;
-    }
+    case Role::Leg: f.a = rx(leg.knee); break;
     case Role::Foot: {
-      const double dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
-                                         {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
-                                         {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
-      // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
-      // whatever the leg above does; in swing the ankle follows its own curve.
-      const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
-                                         {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
-      f.a = rx(-dorsi);
+      f.a = rx(-leg.dorsi);
       f.qa = Quat(f.a);
       f.b = ry(heading_deg + s * d.toe_out);
-      f.c = rx(-pitch);
-      f.x = stance_weight(leg_p);
+      f.c = rx(-leg.pitch);
+      f.x = leg.stance;
       break;
     }
     case Role::Toe: {
       // The toes stay flat on the ground as the heel rises.
-      const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
-                                         {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
-      const double w = stance_weight(leg_p);
-      f.a = rx(-(w * std::max(0.0, -pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
+      const double w = leg.stance;
+      f.a = rx(-(w * std::max(0.0, -leg.pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
       break;
     }
     default: f.a = Mat3::Identity(); break;  // HipJoint
@@ -724,6 +735,10 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
   int steady_seen = 0;
   int spines = 0;
   for (const auto& q : parts) spines += q.role == Role::Spine;
+  Mat3 hand_rot[16];
+  bool hand_done[16] = {};
+  LegScalars leg_sc[2];  // right, left: once a pose
+  bool leg_done[2] = {};
 
   for (std::size_t j = 0; j < n; ++j) {
     const Part& q = parts[j];
@@ -744,7 +759,11 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
       case Role::Foot:
       case Role::Toe: {
         LegFactors f;
-        leg_factors(d, q, g, heading_deg, f);
+        if (s != 0 && !leg_done[s > 0]) {
+          leg_sc[s > 0] = leg_scalars(d, leg_p);
+          leg_done[s > 0] = true;
+        }
+        leg_factors(d, q, g, heading_deg, leg_sc[s > 0], f);
         R = leg_rotation(d, q.role, f, q.parent < 0 ? nullptr : &world[q.parent]);
         break;
       }
@@ -774,6 +793,13 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
       }
       case Role::Hand:
       case Role::Finger: {
+        // A side's hand and fingers of one kind (the thumb or not, segment 0-2) share one
+        // rotation at a phase: computed once a pose (the same numbers, made once).
+        const int slot = (s > 0 ? 8 : 0) + (q.role == Role::Hand ? 0 : 1 + (q.index == 0 ? 0 : 3) + std::min(q.seg, 2));
+        if (hand_done[slot]) {
+          R = hand_rot[slot];
+          break;
+        }
         const Vec3 dir(s * arm_dir_l.x(), arm_dir_l.y(), 0);
         Vec3 palm = -Vec3::UnitY() - dir * dir.dot(-Vec3::UnitY());
         const Vec3 axis = dir.cross(palm.normalized());
@@ -781,6 +807,8 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
         if (q.role == Role::Finger && q.index == 0) a *= 0.4;
         a += 2.0 * std::cos(w * leg_p);
         R = about(axis, a);
+        hand_rot[slot] = R;
+        hand_done[slot] = true;
         break;
       }
     }
@@ -899,9 +927,18 @@ LegTable leg_table(const Design& d, const std::vector<char>& legs) {
   }
   const std::size_t K = t.joints.size();
   t.f.resize(K * kTravelPhases);
+  // a leg's phase is the pose's (left) or half a cycle on (right): on this grid, phase i of the
+  // left leg and phase i + N/2 of the right are the same number (exact halves), so each leg
+  // phase's scalars are computed once for both legs
+  std::vector<LegScalars> sc(kTravelPhases);
+  for (int i = 0; i < kTravelPhases; ++i) sc[i] = leg_scalars(d, static_cast<double>(i) / kTravelPhases);
   for (int i = 0; i < kTravelPhases; ++i) {
     const GaitPhase g = gait_phase(d, static_cast<double>(i) / kTravelPhases);
-    for (std::size_t k = 0; k < K; ++k) leg_factors(d, d.parts[t.joints[k]], g, 0.0, t.f[i * K + k]);
+    for (std::size_t k = 0; k < K; ++k) {
+      const Part& q = d.parts[t.joints[k]];
+      const int leg_i = q.side > 0 ? i : (i + kTravelPhases / 2) % kTravelPhases;
+      leg_factors(d, q, g, 0.0, sc[leg_i], t.f[i * K + k]);
+    }
   }
   t.usable = true;
   return t;
@@ -963,11 +1000,24 @@ void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, st
 }
 
 /// `legs`: leg_joints(d); `table`: leg_table(d, legs) where usable, else null.
-Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table) {
+/// travel_table's stance weight of each foot at each phase: weights[f * N + i] (the hip
+/// amplitude is not in it, so the calibration computes it once).
+std::vector<double> foot_weights(const Feet& fp) {
+  constexpr int N = kTravelPhases;
+  std::vector<double> w(fp.points.size() * N);
+  for (std::size_t f = 0; f < fp.points.size(); ++f)
+    for (int i = 0; i < N; ++i) {
+      const double leg_p = fp.side[f] > 0 ? static_cast<double>(i) / N : static_cast<double>(i) / N + 0.5;
+      w[f * N + i] = stance_weight(leg_p - std::floor(leg_p)) + 1e-6;
+    }
+  return w;
+}
+
+Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table,
+                    const std::vector<double>& weights) {
   constexpr int N = kTravelPhases;
   const Feet fp = foot_points(d);
   const auto& feet = fp.points;
-  const auto& foot_side = fp.side;
   // Only the feet's points are used: the legs' joints alone are computed, and the points of
   // each foot kept, foot after foot, for every phase.
   std::vector<std::size_t> first(feet.size() + 1, 0);
@@ -997,8 +1047,7 @@ Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTab
       std::size_t c = first[f];
       for (std::size_t e = first[f]; e < first[f + 1]; ++e)
         if (here[e].y() < here[c].y()) c = e;
-      const double leg_p = foot_side[f] > 0 ? static_cast<double>(i) / N : static_cast<double>(i) / N + 0.5;
-      const double w = stance_weight(leg_p - std::floor(leg_p)) + 1e-6;
+      const double w = weights[f * N + i];
       sum += w * -(next[c].z() - prev[c].z()) * N / 2.0;
       weight += w;
     }
@@ -1022,11 +1071,12 @@ Travel calibrate_stride(Design& d) {
   const std::vector<char> legs = leg_joints(d);
   const LegTable table = leg_table(d, legs);  // hip_amp is not in it
   const LegTable* tab = table.usable ? &table : nullptr;
-  Travel t = travel_table(d, legs, tab);
+  const std::vector<double> weights = foot_weights(foot_points(d));  // nor in these
+  Travel t = travel_table(d, legs, tab, weights);
   for (int it = 0; it < 3; ++it) {
     if (!(t.stride() > 0)) break;
     d.hip_amp = std::clamp(d.hip_amp * target / t.stride(), 12.0, 32.0);
-    t = travel_table(d, legs, tab);
+    t = travel_table(d, legs, tab, weights);
   }
   return t;
 }
