@@ -52,8 +52,11 @@ class VectorClipSource : public ClipSource {
 
 /// The procedural set synth_clips({count, seed, seconds}) generated in memory, clip by clip:
 /// rig() draws the rig alone (synth_rig), clip() the walk and prepares it; the walk is made
-/// only at the frames resampling to options.fps keeps (synth_clip_resampled), which gives
-/// prepare_clip(synth_clip(...).bvh) byte for byte on every clip tested.
+/// only at the frames resampling to options.fps keeps, and prepared straight from its poses
+/// (synth_prepared_clip): prepare_clip(synth_clip(...).bvh) up to the 1e-6 quantisation of
+/// the channel values it skips (positions ~1e-8 relative, rotation targets ~1e-6 degrees;
+/// docs/SCALING.md). Where that path does not apply, prepare_clip(synth_clip_resampled(...)),
+/// which is prepare_clip(synth_clip(...).bvh) byte for byte.
 class SynthClipSource : public ClipSource {
  public:
   /// Throws std::invalid_argument as SynthParams::check() does.

@@ -54,7 +54,8 @@ SynthClip synth_clip(std::uint64_t seed, int index, double seconds = 4.0);
 /// against the previous frame synthesised, so where an angle turned by more than 180 degrees
 /// between two kept frames (not seen in the procedural walks: tests/test_stream.cpp compares
 /// 720 clips bit for bit) it would come out 360 degrees from the full clip's. For streaming
-/// training (SynthClipSource). Throws std::invalid_argument where fps is not positive.
+/// training (SynthClipSource, where synth_prepared_clip does not apply). Throws
+/// std::invalid_argument where fps is not positive.
 SynthClip synth_clip_resampled(std::uint64_t seed, int index, double seconds, double fps);
 
 /// The prepared clip of synth_clip(seed, index, seconds) (what prepare_clip(synth_clip(...).bvh,
