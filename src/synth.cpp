@@ -605,48 +605,59 @@ struct LegFactors {
   double x = 0;
 };
 
-void leg_factors(const Design& d, const Part& q, const GaitPhase& g, double heading_deg, LegFactors& f) {
+/// What a leg's joints take of the gait at one phase of that leg (leg_p: 0 = its heel strike),
+/// whichever side: computed once a leg and a pose, shared by its joints.
+struct LegScalars {
+  double abd = 0;     // the hip's abduction bump
+  double knee = 0;    // knee flexion
+  double dorsi = 0;   // ankle dorsiflexion (swing)
+  double pitch = 0;   // the foot's ground pitch (stance), the toes' too
+  double stance = 0;  // stance_weight
+};
+
+LegScalars leg_scalars(const Design& d, double leg_p) {
+  LegScalars c;
+  c.abd = bump(leg_p, 0.72, 0.12);
+  c.knee = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) + d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
+  c.dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
+                          {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
+                          {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
+  // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
+  // whatever the leg above does; in swing the ankle follows its own curve.
+  c.pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
+                          {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
+  c.stance = stance_weight(leg_p);
+  return c;
+}
+
+/// `leg`: leg_scalars at this joint's side's leg phase (unused by the root and hip joints).
+void leg_factors(const Design& d, const Part& q, const GaitPhase& g, double heading_deg, const LegScalars& leg,
+                 LegFactors& f) {
   const int s = q.side;
-  const double p = g.p;
-  const double leg_p = s > 0 ? p : (p < 0.5 ? p + 0.5 : p - 0.5);  // 0 = this side's heel strike
   const double lc = s > 0 ? g.hipc : g.hipc_other;  // hip_curve(leg_p), once a pose a side
   switch (q.role) {
     case Role::Root: f.a = ry(heading_deg + g.pyaw) * rx(g.ptilt) * rz(g.plist); break;
     case Role::UpLeg: {
-      const double abd = -0.8 * g.plist + s * 2.0 * bump(leg_p, 0.72, 0.12);
+      const double abd = -0.8 * g.plist + s * 2.0 * leg.abd;
       const double rot = -0.6 * g.pyaw + s * d.toe_out;
       f.a = rz(abd);
       f.c = ry(rot);
       f.x = lc;
       break;
     }
-    case Role::Leg: {
-      const double k = d.knee_base + d.knee_stance * bump(leg_p, 0.13, 0.06) +
-                       d.knee_swing * bump(leg_p, 0.72, 0.11, 0.09);
-      f.a = rx(k);
-      break;
-    }
+    case Role::Leg: f.a = rx(leg.knee); break;
     case Role::Foot: {
-      const double dorsi = keyed(leg_p, {{0.0, 0.0}, {0.06, -d.ankle_load}, {0.25, 0.5 * d.ankle_dorsi},
-                                         {0.42, d.ankle_dorsi}, {0.52, 0.3 * d.ankle_dorsi}, {0.62, -d.ankle_plantar},
-                                         {0.7, -0.3 * d.ankle_plantar}, {0.8, 1.0}, {0.9, 2.0}});
-      // In stance the foot follows the ground (heel strike, flat, heel rise, toe-off),
-      // whatever the leg above does; in swing the ankle follows its own curve.
-      const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
-                                         {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
-      f.a = rx(-dorsi);
+      f.a = rx(-leg.dorsi);
       f.qa = Quat(f.a);
       f.b = ry(heading_deg + s * d.toe_out);
-      f.c = rx(-pitch);
-      f.x = stance_weight(leg_p);
+      f.c = rx(-leg.pitch);
+      f.x = leg.stance;
       break;
     }
     case Role::Toe: {
       // The toes stay flat on the ground as the heel rises.
-      const double pitch = keyed(leg_p, {{0.0, d.heel_strike}, {0.08, 0.0}, {0.3, 0.0}, {0.4, -0.3 * d.heel_rise}, {0.5, -d.heel_rise},
-                                         {0.62, -d.toe_off}, {0.7, -0.7 * d.toe_off}, {0.88, 5.0}});
-      const double w = stance_weight(leg_p);
-      f.a = rx(-(w * std::max(0.0, -pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
+      const double w = leg.stance;
+      f.a = rx(-(w * std::max(0.0, -leg.pitch) * 0.9 + (1 - w) * 0.2 * d.toe_ext));
       break;
     }
     default: f.a = Mat3::Identity(); break;  // HipJoint
@@ -724,6 +735,10 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
   int steady_seen = 0;
   int spines = 0;
   for (const auto& q : parts) spines += q.role == Role::Spine;
+  Mat3 hand_rot[16];
+  bool hand_done[16] = {};
+  LegScalars leg_sc[2];  // right, left: once a pose
+  bool leg_done[2] = {};
 
   for (std::size_t j = 0; j < n; ++j) {
     const Part& q = parts[j];
@@ -744,7 +759,11 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
       case Role::Foot:
       case Role::Toe: {
         LegFactors f;
-        leg_factors(d, q, g, heading_deg, f);
+        if (s != 0 && !leg_done[s > 0]) {
+          leg_sc[s > 0] = leg_scalars(d, leg_p);
+          leg_done[s > 0] = true;
+        }
+        leg_factors(d, q, g, heading_deg, leg_sc[s > 0], f);
         R = leg_rotation(d, q.role, f, q.parent < 0 ? nullptr : &world[q.parent]);
         break;
       }
@@ -774,6 +793,13 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
       }
       case Role::Hand:
       case Role::Finger: {
+        // A side's hand and fingers of one kind (the thumb or not, segment 0-2) share one
+        // rotation at a phase: computed once a pose (the same numbers, made once).
+        const int slot = (s > 0 ? 8 : 0) + (q.role == Role::Hand ? 0 : 1 + (q.index == 0 ? 0 : 3) + std::min(q.seg, 2));
+        if (hand_done[slot]) {
+          R = hand_rot[slot];
+          break;
+        }
         const Vec3 dir(s * arm_dir_l.x(), arm_dir_l.y(), 0);
         Vec3 palm = -Vec3::UnitY() - dir * dir.dot(-Vec3::UnitY());
         const Vec3 axis = dir.cross(palm.normalized());
@@ -781,6 +807,8 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
         if (q.role == Role::Finger && q.index == 0) a *= 0.4;
         a += 2.0 * std::cos(w * leg_p);
         R = about(axis, a);
+        hand_rot[slot] = R;
+        hand_done[slot] = true;
         break;
       }
     }
@@ -899,52 +927,115 @@ LegTable leg_table(const Design& d, const std::vector<char>& legs) {
   }
   const std::size_t K = t.joints.size();
   t.f.resize(K * kTravelPhases);
+  // a leg's phase is the pose's (left) or half a cycle on (right): on this grid, phase i of the
+  // left leg and phase i + N/2 of the right are the same number (exact halves), so each leg
+  // phase's scalars are computed once for both legs
+  std::vector<LegScalars> sc(kTravelPhases);
+  for (int i = 0; i < kTravelPhases; ++i) sc[i] = leg_scalars(d, static_cast<double>(i) / kTravelPhases);
   for (int i = 0; i < kTravelPhases; ++i) {
     const GaitPhase g = gait_phase(d, static_cast<double>(i) / kTravelPhases);
-    for (std::size_t k = 0; k < K; ++k) leg_factors(d, d.parts[t.joints[k]], g, 0.0, t.f[i * K + k]);
+    for (std::size_t k = 0; k < K; ++k) {
+      const Part& q = d.parts[t.joints[k]];
+      const int leg_i = q.side > 0 ? i : (i + kTravelPhases / 2) % kTravelPhases;
+      leg_factors(d, q, g, 0.0, sc[leg_i], t.f[i * K + k]);
+    }
   }
   t.usable = true;
   return t;
 }
 
-/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table: the same numbers.
-void leg_pose(const Design& d, const std::vector<char>& legs, const LegTable& t, int i, PoseOut& out) {
-  const std::size_t n = d.parts.size();
-  out.local.resize(n);
-  out.world.resize(n);
-  out.pos.resize(n);
-  out.points.clear();
-  const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
-  for (std::size_t j = 0; j < n; ++j) {
-    const Part& q = d.parts[j];
-    if (!legs[j]) {
-      out.local[j] = Mat3::Identity();
-      skip_joint(q, out);
-      continue;
+/// Where travel_table keeps the points of each leg joint of a table (pos, End Site, heel):
+/// their index in a phase's block of foot points, or -1 for a point no foot has.
+struct LegPoints {
+  std::vector<int> pos, end, heel;  // per entry of LegTable::joints
+};
+
+LegPoints leg_points(const Design& d, const LegTable& t, const Feet& feet, const std::vector<std::size_t>& first) {
+  // the index of each point in PoseOut::points (gait_pose's order) -> its place in the block
+  std::vector<int> place;
+  for (std::size_t f = 0; f < feet.points.size(); ++f)
+    for (std::size_t e = 0; e < feet.points[f].size(); ++e) {
+      const int k = feet.points[f][e];
+      if (static_cast<int>(place.size()) <= k) place.resize(k + 1, -1);
+      place[k] = static_cast<int>(first[f] + e);
     }
-    const Mat3 R = leg_rotation(d, q.role, *f++, q.parent < 0 ? nullptr : &out.world[q.parent]);
-    place_joint(d, j, R, out);
+  auto at = [&](int k) { return k < static_cast<int>(place.size()) ? place[k] : -1; };
+  std::vector<int> first_point(d.parts.size() + 1, 0);
+  for (std::size_t j = 0; j < d.parts.size(); ++j) {
+    const Part& q = d.parts[j];
+    first_point[j + 1] = first_point[j] + 1 + q.end + (q.role == Role::Foot);
+  }
+  LegPoints lp;
+  for (int j : t.joints) {
+    const Part& q = d.parts[j];
+    int k = first_point[j];
+    lp.pos.push_back(at(k++));
+    lp.end.push_back(q.end ? at(k++) : -1);
+    lp.heel.push_back(q.role == Role::Foot ? at(k) : -1);
+  }
+  return lp;
+}
+
+/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table, for the feet's points alone,
+/// written into `block` (travel_table's layout): the same numbers, place_joint's expressions,
+/// for the leg joints only. `world`, `pos`: scratch of d.parts.size().
+void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, std::vector<Mat3>& world,
+              std::vector<Vec3>& pos, Vec3* block) {
+  const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
+  for (std::size_t k = 0; k < t.joints.size(); ++k) {
+    const int j = t.joints[k];
+    const Part& q = d.parts[j];
+    const Mat3 R = leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
+    if (q.parent < 0) {
+      world[j] = R;
+      pos[j] = Vec3::Zero();
+    } else {
+      world[j] = world[q.parent] * R;
+      pos[j] = pos[q.parent] + world[q.parent] * q.offset;
+    }
+    if (lp.pos[k] >= 0) block[lp.pos[k]] = pos[j];
+    if (lp.end[k] >= 0) block[lp.end[k]] = pos[j] + world[j] * q.end_offset;
+    if (lp.heel[k] >= 0) block[lp.heel[k]] = pos[j] + world[j] * d.heel;
   }
 }
 
 /// `legs`: leg_joints(d); `table`: leg_table(d, legs) where usable, else null.
-Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table) {
+/// travel_table's stance weight of each foot at each phase: weights[f * N + i] (the hip
+/// amplitude is not in it, so the calibration computes it once).
+std::vector<double> foot_weights(const Feet& fp) {
+  constexpr int N = kTravelPhases;
+  std::vector<double> w(fp.points.size() * N);
+  for (std::size_t f = 0; f < fp.points.size(); ++f)
+    for (int i = 0; i < N; ++i) {
+      const double leg_p = fp.side[f] > 0 ? static_cast<double>(i) / N : static_cast<double>(i) / N + 0.5;
+      w[f * N + i] = stance_weight(leg_p - std::floor(leg_p)) + 1e-6;
+    }
+  return w;
+}
+
+Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table,
+                    const std::vector<double>& weights) {
   constexpr int N = kTravelPhases;
   const Feet fp = foot_points(d);
   const auto& feet = fp.points;
-  const auto& foot_side = fp.side;
   // Only the feet's points are used: the legs' joints alone are computed, and the points of
   // each foot kept, foot after foot, for every phase.
   std::vector<std::size_t> first(feet.size() + 1, 0);
   for (std::size_t f = 0; f < feet.size(); ++f) first[f + 1] = first[f] + feet[f].size();
   const std::size_t per = first.back();
   std::vector<Vec3> pts(per * N);
-  PoseOut pose;
-  for (int i = 0; i < N; ++i) {
-    if (table) leg_pose(d, legs, *table, i, pose);
-    else gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
-    for (std::size_t f = 0; f < feet.size(); ++f)
-      for (std::size_t e = 0; e < feet[f].size(); ++e) pts[per * i + first[f] + e] = pose.points[feet[f][e]];
+  if (table) {
+    const LegPoints lp = leg_points(d, *table, fp, first);
+    std::vector<Mat3> world(d.parts.size());
+    std::vector<Vec3> pos(d.parts.size());
+    for (int i = 0; i < N; ++i) leg_pose(d, *table, lp, i, world, pos, &pts[per * i]);
+  } else {
+    PoseOut pose;
+    for (int i = 0; i < N; ++i) {
+      gait_pose(d, static_cast<double>(i) / N, 0.0, pose, &legs);
+      for (std::size_t f = 0; f < feet.size(); ++f)
+        for (std::size_t e = 0; e < feet[f].size(); ++e) pts[per * i + first[f] + e] = pose.points[feet[f][e]];
+    }
   }
   std::vector<double> v(N, 0.0);  // forward velocity per unit phase
   for (int i = 0; i < N; ++i) {
@@ -956,8 +1047,7 @@ Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTab
       std::size_t c = first[f];
       for (std::size_t e = first[f]; e < first[f + 1]; ++e)
         if (here[e].y() < here[c].y()) c = e;
-      const double leg_p = foot_side[f] > 0 ? static_cast<double>(i) / N : static_cast<double>(i) / N + 0.5;
-      const double w = stance_weight(leg_p - std::floor(leg_p)) + 1e-6;
+      const double w = weights[f * N + i];
       sum += w * -(next[c].z() - prev[c].z()) * N / 2.0;
       weight += w;
     }
@@ -981,11 +1071,12 @@ Travel calibrate_stride(Design& d) {
   const std::vector<char> legs = leg_joints(d);
   const LegTable table = leg_table(d, legs);  // hip_amp is not in it
   const LegTable* tab = table.usable ? &table : nullptr;
-  Travel t = travel_table(d, legs, tab);
+  const std::vector<double> weights = foot_weights(foot_points(d));  // nor in these
+  Travel t = travel_table(d, legs, tab, weights);
   for (int it = 0; it < 3; ++it) {
     if (!(t.stride() > 0)) break;
     d.hip_amp = std::clamp(d.hip_amp * target / t.stride(), 12.0, 32.0);
-    t = travel_table(d, legs, tab);
+    t = travel_table(d, legs, tab, weights);
   }
   return t;
 }
@@ -1038,6 +1129,29 @@ void check_draw(int index, double seconds) {
 
 int frame_count(const Design& d, double seconds) {
   return std::max(1, static_cast<int>(std::lround(seconds * d.fps)));
+}
+
+/// The walk's poses at frames 0, step, 2 step, ... (of the rig's rate), `kept` of them: for each,
+/// gait_pose() into `pose` and emit(k, root), the root's translation (before quantising).
+template <class Emit>
+void walk_poses(const Design& d, const Travel& travel, int kept, int step, PoseOut& pose, Emit&& emit) {
+  const double dt = 1.0 / d.fps;
+  const double h = d.heading_deg * kPi / 180;
+  const Vec3 fwd(std::sin(h), 0, std::cos(h)), left(std::cos(h), 0, -std::sin(h));
+  const Feet feet = foot_points(d);
+  for (int k = 0; k < kept; ++k) {
+    const int f = k * step;  // the frame at the rig's rate
+    const double t = f * dt;
+    const double cyc = d.phase0 + d.cadence * t;
+    const double p = d.left_first ? cyc : cyc + 0.5;
+    gait_pose(d, p - std::floor(p), d.heading_deg, pose);
+    const double ground = -root_height(d, feet, pose, p - std::floor(p), 0.003 * d.height_m * d.units);
+    const double sway = d.sway * d.units * std::sin(kTwoPi * (p - 0.05));
+    const double p_start = d.left_first ? d.phase0 : d.phase0 + 0.5;
+    Vec3 root = d.start + fwd * (travel.at(p) - travel.at(p_start)) + left * sway;
+    root.y() = -ground;
+    emit(k, root);
+  }
 }
 
 }  // namespace
@@ -1093,22 +1207,9 @@ SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) 
   m.frames = kept;
   m.channels = channel;
   m.values.assign(static_cast<std::size_t>(m.frames) * channel, 0.0);
-  const double h = d.heading_deg * kPi / 180;
-  const Vec3 fwd(std::sin(h), 0, std::cos(h)), left(std::cos(h), 0, -std::sin(h));
   std::vector<double> prev(d.parts.size() * 3, 0.0);
   PoseOut pose;
-  const Feet feet = foot_points(d);
-  for (int k = 0; k < m.frames; ++k) {
-    const int f = k * std::max(step, 1);  // the frame at the rig's rate
-    const double t = f * dt;
-    const double cyc = d.phase0 + d.cadence * t;
-    const double p = d.left_first ? cyc : cyc + 0.5;
-    gait_pose(d, p - std::floor(p), d.heading_deg, pose);
-    const double ground = -root_height(d, feet, pose, p - std::floor(p), 0.003 * d.height_m * d.units);
-    const double sway = d.sway * d.units * std::sin(kTwoPi * (p - 0.05));
-    const double p_start = d.left_first ? d.phase0 : d.phase0 + 0.5;
-    Vec3 root = d.start + fwd * (travel.at(p) - travel.at(p_start)) + left * sway;
-    root.y() = -ground;
+  walk_poses(d, travel, m.frames, std::max(step, 1), pose, [&](int k, const Vec3& root) {
     double* row = m.frame(k);
     for (std::size_t j = 0; j < d.parts.size(); ++j) {
       const Joint& jt = sk.joints[j];
@@ -1125,7 +1226,7 @@ SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) 
         out[c] = quantise(ang[c]);
       }
     }
-  }
+  });
 
   clip.info.units_per_metre = d.units;
   clip.info.height_m = d.height_m;
@@ -1139,6 +1240,62 @@ SynthClip synth_walk(std::uint64_t seed, int index, double seconds, double fps) 
 }
 
 }  // namespace
+
+bool synth_prepared_clip(std::uint64_t seed, int index, double seconds, const ClipOptions& options, Clip& clip) {
+  check_draw(index, seconds);
+  options.check();
+  Rng rng(mix(seed, static_cast<std::uint64_t>(index)));
+  Design d;
+  draw_rig(rng, d);
+  draw_gait(rng, d);
+  const int frames = frame_count(d, seconds);
+  const int step = resample_step(1.0 / d.fps, options.fps);
+  if (step == 0) return false;  // resampling interpolates: channel values it is
+  clip.source = clip_name(seed, index);
+  clip.subject = subject_of(clip.source);
+  clip.skeleton = build_skeleton(d);
+  clip.fps = options.fps;
+  // prepare_clip's order: the reference pose, then the refusal of a clip without a walk
+  clip.reference = reference_pose(clip.skeleton, nullptr, clip.source, options.reference);
+  if (clip.reference.wants_motion) return false;  // it wants the first frame's channels
+  if (frames < 2)
+    throw InputError(clip.source, 0, "the clip has " + std::to_string(frames) +
+                                         " frame(s) of motion; training needs a walk");
+  const Travel travel = calibrate_stride(d);
+  const int n = clip.skeleton.size();
+  const int kept = (frames + step - 1) / step;
+  clip.frames = kept;
+  clip.heading_degrees = 0.0;
+  const std::size_t cells = static_cast<std::size_t>(kept) * n;
+  clip.position.resize(cells);
+  clip.rotation.resize(cells);
+  // per thread, reused from clip to clip
+  thread_local std::vector<Vec3> ends;
+  thread_local std::vector<Mat3> root_rot;
+  thread_local PoseOut pose;
+  ends.resize(cells);
+  root_rot.resize(kept);
+  walk_poses(d, travel, kept, step, pose, [&](int k, const Vec3& root) {
+    // what the file holds and prepare_clip's forward kinematics makes of it, less the
+    // round trip of each rotation through quantised channel values: the root's translation
+    // as written (to 1e-6), every joint where the gait put it
+    const Vec3 r0(quantise(root[0]), quantise(root[1]), quantise(root[2]));
+    Vec3* pos = &clip.position[static_cast<std::size_t>(k) * n];
+    Vec3* end = &ends[static_cast<std::size_t>(k) * n];
+    Vec3* rot = &clip.rotation[static_cast<std::size_t>(k) * n];
+    const Vec3* prev = k > 0 ? rot - n : nullptr;
+    root_rot[k] = pose.world[0];
+    for (int j = 0; j < n; ++j) {
+      const Part& q = d.parts[j];
+      pos[j] = r0 + pose.pos[j];
+      end[j] = q.end ? Vec3(pos[j] + pose.world[j] * q.end_offset) : pos[j];
+      if (j > 0)
+        matrix_to_euler(pose.local[j], canonical_order(), rot[j].data(), prev ? prev[j].data() : nullptr);
+    }
+  });
+  prepare_posed_clip(clip, ends, root_rot, options);
+  return true;
+}
 
 SynthClip synth_clip(std::uint64_t seed, int index, double seconds) {
   return synth_walk(seed, index, seconds, 0.0);
