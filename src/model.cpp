@@ -387,7 +387,8 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
       throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
                        " clip(s) (try --paper)");
     if (progress)
-      progress(std::to_string(cycles.size()) + " straight walking cycles from " +
+      progress(std::to_string(cycles.size()) + (options.gait.max_turn_degrees < 180 ? " straight" : "") +
+               " walking cycles from " +
                std::to_string(clips.size() - skipped.size()) + " of " + std::to_string(clips.size()) + " clips, " +
                std::to_string(T) + " frames each");
     TrainOptions inner = options;

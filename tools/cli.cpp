@@ -1,7 +1,9 @@
 #include "cli.hpp"
 
+#include <cmath>
 #include <iostream>
 
+#include "error.hpp"
 #include "fileio.hpp"
 
 namespace anyrig::cli {
@@ -43,6 +45,11 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
                 "the paper's method: the first T frames of each clip, rotations regressed (default: gait cycles, "
                 "canonical reference, positions solved on the rig)");
   app->add_flag("--no-heading", no_heading, "keep each clip's own walking direction");
+  app->add_option("--align", align,
+                  "with --paper: xcorr cuts each clip's T frames where its stride best matches the first clip's "
+                  "(cross-correlation, the paper's future-work idea)")
+      ->check(CLI::IsMember({"none", "xcorr"}));
+  app->add_flag("--turns", turns, "keep walking cycles that turn (default: straight walking only)");
   app->add_option("--gait-cycles", gait_cycles,
                   "frames per time-normalised walking cycle (default 60); with --paper, train the paper's method on cycles");
 }
@@ -61,12 +68,24 @@ TrainOptions TrainArgs::options() const {
   o.regression.ridge = ridge >= 0 ? ridge : (paper ? 0.0 : kWalkRidge);  // select() may choose another
   if (gait_cycles < 0 || gait_cycles == 1) throw std::invalid_argument("--gait-cycles needs at least 2 frames");
   if (gait_cycles > 0) o.frames = gait_cycles;
+  if (align != "none" && !paper) throw std::invalid_argument("--align is for --paper (the walk method aligns gait cycles)");
+  if (align != "none" && gait_cycles > 0) throw std::invalid_argument("--align and --gait-cycles are two ways to align: choose one");
+  if (turns) o.gait.max_turn_degrees = 180;
   if (!paper) {
     o.method = Method::walk;
     o.clip.reference = ReferenceMode::canonical;
   }
   o.check();
   return o;
+}
+
+int TrainArgs::xcorr_frames(const std::vector<Clip>& clips) const {
+  if (frames > 0) return frames;
+  int shortest = 1 << 30;
+  for (const Clip& c : clips) shortest = std::min(shortest, c.frames);
+  const int T = shortest - static_cast<int>(std::lround(1.2 * fps));
+  if (T < 2) throw InputError("--align xcorr: the shortest clip (" + std::to_string(shortest) + " frames) leaves no room for a lag; give --frames");
+  return T;
 }
 
 }  // namespace anyrig::cli

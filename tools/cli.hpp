@@ -50,6 +50,10 @@ struct TrainArgs {
   bool no_heading = false;
   bool paper = false;           ///< the paper's method (first T frames, rotations regressed)
   int gait_cycles = 0;  ///< > 0: train on straight walking cycles time-normalised to this many frames
+  std::string align = "none";  ///< --paper: "xcorr" aligns each clip's T frames to the first clip's by cross-correlation
+  bool turns = false;   ///< cycles may turn (the default keeps straight walking only)
+  /// T for --align xcorr: --frames, else the shortest clip less 1.2 s (room for a lag of a cycle).
+  int xcorr_frames(const std::vector<Clip>& clips) const;
 
   void add(CLI::App* app, bool data_required = true);
   TrainOptions options() const;  ///< throws std::invalid_argument

@@ -105,6 +105,12 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Clip> clips = load(a.data, opt.clip);
   double seconds_select = 0;
+  if (a.paper && a.align == "xcorr") {
+    const int T = a.xcorr_frames(clips);
+    clips = xcorr_aligned(clips, clips.front(), T);
+    progress("aligned " + std::to_string(clips.size()) + " clips to " + clips.front().source +
+             " by cross-correlation, " + std::to_string(T) + " frames each");
+  }
   if (a.paper && a.gait_cycles > 0) {
     std::vector<std::string> skipped;
     const std::size_t files = clips.size();
@@ -455,6 +461,7 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& 
   e.cycle_frames = a.gait_cycles;
   e.check();
   const std::vector<Clip> clips = load(a.data, opt.clip);
+  if (a.align == "xcorr") e.xcorr_frames = a.xcorr_frames(clips);
   const SplitReport r = evaluate_split(clips, opt, e, *compute, progress);
   std::printf("split by clip: %d train, %d test (seed %llu), T = %d; mean DTW per joint\n", r.train_clips,
               r.test_clips, static_cast<unsigned long long>(seed), r.train.frames);
