@@ -17,6 +17,15 @@ bool in_subtree(const Skeleton& s, int top, int j) {
   return false;
 }
 
+// The rotation R maximising trace(R^T M): for M = sum w b a^T, the best fit taking each a to
+// its b (Kabsch), a reflection turned into a rotation.
+Mat3 nearest_rotation(const Mat3& M) {
+  const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
 bool has_position_channels(const Joint& j) {
   return std::any_of(j.channels.begin(), j.channels.end(), [](ChannelType c) { return !is_rotation(c); });
 }
@@ -151,10 +160,7 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
         const Vec3 d = (*canonical)[target] - (*canonical)[j];
         if (o.norm() >= eps && d.norm() >= 1e-12) C += o.norm() * d.normalized() * (R0 * o).normalized().transpose();
       });
-      const Eigen::JacobiSVD<Mat3> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Mat3 D = Mat3::Identity();
-      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
-      prior = svd.matrixU() * D * svd.matrixV().transpose();
+      prior = nearest_rotation(C);
       pull = 0.5;
     }
     Mat3 Q = prior;
@@ -165,10 +171,7 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
       double sw = 0;
       for (std::size_t i = 0; i < a.size(); ++i) M += w[i] * b[i] * a[i].transpose(), sw += w[i];
       M += pull * sw * prior;  // the pull to the prior (the carried frame) fixes a free twist
-      const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Mat3 D = Mat3::Identity();
-      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
-      Q = svd.matrixU() * D * svd.matrixV().transpose();
+      Q = nearest_rotation(M);
     }
     W[j] = Q * R0;
     local[j] = p >= 0 ? W[p].transpose() * W[j] : W[j];
