@@ -369,14 +369,43 @@ int pose_side(const Skeleton& s, const RigLayout& L, const Pose& pose, int a, in
 
 // The canonical T-pose (ReferenceMode::canonical) in rig units: joint and End Site positions,
 // hub at the origin. `left` is +1 where legs[0]/arms[0] are the left limbs, -1 where right.
-void canonical_pose(const Skeleton& s, const RigLayout& L, int leg_left, int arm_left,
+void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int leg_left, int arm_left,
                     std::vector<Vec3>& joints, std::vector<Vec3>& ends) {
   const int n = s.size();
   std::vector<Vec3> dir(n, Vec3::UnitY());   // direction of the bone from the parent to j
   std::vector<Vec3> out(n, Vec3::UnitY());   // direction of the main bone leaving j
+  std::vector<Vec3> end_dir(n, Vec3::UnitY());  // direction of j's End Site
   std::vector<char> main(n, 0);
-  // a limb: its main chain (first joint to tip, then the tip's End Site) and the direction of
-  // each of its bones; side branches follow the main bone leaving their chain
+  auto rest_dir = [&](const Vec3& from, const Vec3& to, Vec3& d) {
+    d = to - from;
+    if (d.norm() < 1e-12) return false;
+    d.normalize();
+    return true;
+  };
+  // The rest body's turn into the canonical frame: its left-right axis (from the right leg's
+  // root to the left's, looking past zero-length roots) to +X and its spine to +Y, fitted
+  // together; side branches are carried by it before their chain's own swing.
+  Mat3 G = Mat3::Identity();
+  if (L.legs.size() == 2 && L.spine >= 0) {
+    auto root_of = [&](int j) {
+      while (rest.position[j].isApprox(rest.position[L.hub], 1e-12) && !s.joints[j].children.empty())
+        j = s.joints[j].children.front();
+      return rest.position[j];
+    };
+    Vec3 lateral, up;
+    const int top = L.head >= 0 ? L.head : L.spine;
+    if (rest_dir(root_of(L.legs[1]), root_of(L.legs[0]), lateral) && rest_dir(rest.position[L.hub], rest.position[top], up)) {
+      const Vec3 want_lateral(leg_left, 0, 0);
+      Mat3 M = want_lateral * lateral.transpose() + Vec3::UnitY() * up.transpose();
+      const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Mat3 D = Mat3::Identity();
+      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
+      G = svd.matrixU() * D * svd.matrixV().transpose();
+    }
+  }
+  // a chain: its main joints (first to tip, then the tip's End Site) and the direction of each
+  // of its bones; side branches (twist, helper, toe, finger, face bones) keep their rest
+  // shape, turned with the main bone they leave
   auto limb = [&](int first, int tip, auto&& direction_of_bone) {
     std::vector<int> chain;
     for (int j = tip; j >= 0; j = s.joints[j].parent) {
@@ -387,19 +416,48 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, int leg_left, int arm
     std::vector<double> len;
     for (int j : chain) len.push_back(s.joints[j].offset.norm());
     len.push_back(s.joints[tip].has_end_site ? s.joints[tip].end_site.norm() : 0.0);
+    std::vector<Mat3> turn(chain.size(), Mat3::Identity());  // rest main bone -> its canonical direction
     for (std::size_t k = 0; k < chain.size(); ++k) {
       main[chain[k]] = 1;
       dir[chain[k]] = direction_of_bone(k, len);
-      out[chain[k]] = direction_of_bone(k + 1, len);
+      out[chain[k]] = end_dir[chain[k]] = direction_of_bone(k + 1, len);
+      Vec3 r;
+      const Vec3& next = k + 1 < chain.size() ? rest.position[chain[k + 1]] : rest.end_site[chain[k]];
+      turn[k] = G;
+      if (rest_dir(rest.position[chain[k]], next, r)) turn[k] = Quat::FromTwoVectors(G * r, out[chain[k]]).toRotationMatrix() * G;
     }
     const int base = s.depth(first);
     for (int j = first + 1; j < n && s.depth(j) > base; ++j) {
       if (main[j]) continue;
       int a = s.joints[j].parent;
       while (!main[a]) a = s.joints[a].parent;
-      dir[j] = out[j] = out[a];
+      const Mat3 R = turn[std::find(chain.begin(), chain.end(), a) - chain.begin()];
+      Vec3 r;
+      dir[j] = rest_dir(rest.position[s.joints[j].parent], rest.position[j], r) ? Vec3(R * r) : out[a];
+      out[j] = end_dir[j] = rest_dir(rest.position[j], rest.end_site[j], r) ? Vec3(R * r) : dir[j];
     }
   };
+  // the spine and head: straight up, following from the spine's first joint the largest branch
+  // outside the arms while it keeps rising (within 60 degrees of the spine's rest direction):
+  // the head, not a jaw or a tongue
+  if (L.spine >= 0) {
+    const std::vector<int> size = subtree_sizes(s);
+    Vec3 up;
+    const bool has_up = rest_dir(rest.position[L.hub], rest.position[L.head >= 0 ? L.head : L.spine], up);
+    int tip = L.spine;
+    for (;;) {
+      int next = -1;
+      for (int c : s.joints[tip].children) {
+        if (!L.arms.empty() && (c == L.arms[0] || c == L.arms[1])) continue;
+        if (next < 0 || size[c] > size[next]) next = c;
+      }
+      if (next < 0) break;
+      Vec3 d;
+      if (has_up && rest_dir(rest.position[tip], rest.position[next], d) && d.dot(up) < 0.5) break;
+      tip = next;
+    }
+    limb(L.spine, tip, [](std::size_t, const std::vector<double>&) { return Vec3::UnitY(); });
+  }
   for (std::size_t l = 0; l < L.legs.size(); ++l) {
     const double side = (l == 0 ? 1.0 : -1.0) * leg_left;
     limb(L.legs[l], L.leg_tips[l], [&](std::size_t k, const std::vector<double>& len) -> Vec3 {
@@ -427,7 +485,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, int leg_left, int arm
   for (int j = hub + 1; j < n && s.depth(j) > base; ++j)
     joints[j] = joints[s.joints[j].parent] + s.joints[j].offset.norm() * dir[j];
   for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j)
-    ends[j] = joints[j] + (s.joints[j].has_end_site ? s.joints[j].end_site.norm() : 0.0) * out[j];
+    ends[j] = joints[j] + (s.joints[j].has_end_site ? s.joints[j].end_site.norm() : 0.0) * end_dir[j];
   // joints above the hub (a ground-projected root, a scene node): under the hub, on the
   // ground; found once the ground is known
   double lo = 1e300;
@@ -462,8 +520,21 @@ Reference reference_pose(const Skeleton& skeleton, const Motion* motion, const s
     };
     ref.source = "canonical";
     ref.orient = found ? frame_to_canonical(up, forward) : Mat3::Identity();
+    // The shapes of side branches (face, fingers, toes) come from the rest pose where it is a
+    // real standing pose (upright, the legs hanging below the hub), else from the first frame
+    // of motion: a rest pose built from joint-orient frames (Reallusion's legs point up,
+    // Bandai Namco's and LaFAN1's bones all run along X) puts them anywhere.
+    double lo_rest = 1e300, hi_rest = -1e300;
+    for (const Vec3& p : rest.position) lo_rest = std::min(lo_rest, p.y()), hi_rest = std::max(hi_rest, p.y());
+    const double drop = 0.25 * (hi_rest - lo_rest);
+    const bool rest_stands = found && up.dot(Vec3::UnitY()) >= kUprightCos &&
+                             rest.position[L.leg_tips[0]].y() < rest.position[L.hub].y() - drop &&
+                             rest.position[L.leg_tips[1]].y() < rest.position[L.hub].y() - drop;
+    if (!rest_stands) ref.wants_motion = true;
+    const bool use_first = !rest_stands && motion && motion->frames > 0;
+    const Pose shape = use_first ? forward_kinematics(skeleton, motion->frame(0)) : rest;
     std::vector<Vec3> j, e;
-    canonical_pose(skeleton, L, side(L.legs), side(L.arms), j, e);
+    canonical_pose(skeleton, L, shape, side(L.legs), side(L.arms), j, e);
     double lo = 1e300, hi = -1e300;
     for (int k = 0; k < skeleton.size(); ++k) {
       lo = std::min({lo, j[k].y(), e[k].y()});

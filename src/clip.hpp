@@ -66,7 +66,9 @@ enum class ReferenceMode {
   /// §12): legs straight down with the feet forward, spine and head up, arms out to the
   /// sides, every bone its own length; the same pose for every rig whatever its rest pose
   /// or joint-orient convention, so that matching joints of different rigs land together.
-  /// Left and right from the names, else from the rest pose or the first frame of motion.
+  /// Left and right from the names, else from the rest pose or the first frame of motion;
+  /// side branches (face, fingers, toes, twist bones) keep their shape from the rest pose where
+  /// it stands, else from the first frame of motion.
   canonical,
 };
 const char* reference_mode_name(ReferenceMode mode);

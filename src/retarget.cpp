@@ -107,6 +107,17 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
   for (const Joint& j : s.joints) total += j.offset.norm();
   const double eps = 1e-6 * std::max(total, 1e-12);
   std::vector<Mat3> W(n, Mat3::Identity()), local(n, Mat3::Identity());
+  // The carried frame of each joint: with a canonical pose, the parent's rotation times the
+  // joint's local rotation in that pose (solved once, the same way, from the rest pose), so a
+  // bone starts from its T-pose direction relative to its parent; else the rest relation.
+  std::vector<Mat3> carried(n, Mat3::Identity());
+  if (canonical) carried = solve_rotations(s, L, *canonical, nullptr, nullptr);
+  // the torso: the hub and the joints on the way from it to the legs' and arms' first joints
+  // (pelvis, spine, chest), whose predicted hip and collar bones are short and noisy
+  std::vector<char> torso(n, 0);
+  for (const std::vector<int>* limbs : {&L.legs, &L.arms})
+    for (int r : *limbs)
+      for (int j = s.joints[r].parent; j >= 0 && in_subtree(s, L.hub, j); j = s.joints[j].parent) torso[j] = 1;
   std::vector<Vec3> a, b;
   std::vector<double> w;
   // Bones of joint j: (rest offset in j's frame, the joint whose target it points at), looking
@@ -123,11 +134,11 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
   };
   for (int j = 0; j < n; ++j) {
     const int p = s.joints[j].parent;
-    const Mat3 R0 = p >= 0 ? W[p] : Mat3::Identity();
     if (!in_subtree(s, L.hub, j)) {  // a ground-projected root or scene node: rest relation
-      W[j] = R0;
+      W[j] = p >= 0 ? W[p] : Mat3::Identity();
       continue;
     }
+    const Mat3 R0 = (p >= 0 ? W[p] : Mat3::Identity()) * carried[j];
     a.clear(), b.clear(), w.clear();
     auto add = [&](const Vec3& o, int target) {
       const Vec3 d = X[target] - X[j];
@@ -138,7 +149,7 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
     };
     bones(j, add);
     // Bones that all lie along one line (a limb bone and its twist or helper bones) fix no
-    // twist: point the longest and carry the twist from the parent.
+    // twist: point the longest and carry the twist.
     if (a.size() >= 2) {
       Mat3 spread = Mat3::Zero();
       double sw = 0;
@@ -149,28 +160,19 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
         a = {a[longest]}, b = {b[longest]}, w = {w[longest]};
       }
     }
-    // A branching joint (hub, pelvis, chest) leans on the canonical pose: the rotation that
-    // takes its rest bones to the canonical T-pose's (which faces +Z) is a strong prior, so a
-    // short or noisy predicted hip or collar bone cannot turn the body round.
-    Mat3 prior = Mat3::Identity();
-    double pull = 0.05;
-    if (a.size() >= 2 && canonical) {
-      Mat3 C = Mat3::Zero();
-      bones(j, [&](const Vec3& o, int target) {
-        const Vec3 d = (*canonical)[target] - (*canonical)[j];
-        if (o.norm() >= eps && d.norm() >= 1e-12) C += o.norm() * d.normalized() * (R0 * o).normalized().transpose();
-      });
-      prior = nearest_rotation(C);
-      pull = 0.5;
-    }
-    Mat3 Q = prior;
+    Mat3 Q = Mat3::Identity();
     if (a.size() == 1) {
       Q = Quat::FromTwoVectors(a[0], b[0]).toRotationMatrix();
     } else if (a.size() >= 2) {
+      // The best fit over the bones, pulled towards the carried frame: weakly on the rest
+      // relation (it only fixes a free twist); on the canonical one firmly in the torso (the
+      // hub, pelvis and chest keep facing forward: a short or noisy hip or collar bone cannot
+      // turn the body round), lightly elsewhere (a hand or a head follows its own bones).
+      const double pull = !canonical ? 0.05 : (torso[j] ? 0.5 : 0.15);
       Mat3 M = Mat3::Zero();
       double sw = 0;
       for (std::size_t i = 0; i < a.size(); ++i) M += w[i] * b[i] * a[i].transpose(), sw += w[i];
-      M += pull * sw * prior;  // the pull to the prior (the carried frame) fixes a free twist
+      M += pull * sw * Mat3::Identity();
       Q = nearest_rotation(M);
     }
     W[j] = Q * R0;

@@ -39,14 +39,18 @@ void from_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int
                           const std::vector<Vec3>& hub_path);
 
 /// Local rotations of every joint that point each bone of `rig` at the `targets` (world
-/// positions of every joint, rig units): a joint with one child bone turns by the smallest
-/// rotation from where its parent carries it (so the twist is the parent's); with several,
-/// the best fit over them (weighted by bone length) with a weak pull to the carried frame;
-/// zero-length bones are looked through to the bones below them; leaves and the joints above
-/// the hub keep their rest relation to the parent. Where `canonical` (the reference pose's
-/// joints) is given, a joint of several bones (hub, pelvis, chest) is pulled firmly towards
-/// the rotation that takes its rest bones to the reference's (upright, facing +Z), so a short
-/// or noisy hip or collar bone cannot turn the body round. `world` receives the world rotations.
+/// positions of every joint, rig units). Each joint starts from its carried frame: the parent's
+/// world rotation times, where `canonical` (the reference pose's joints) is given, the joint's
+/// local rotation in that pose (solved once from the rest pose the same way), else the rest
+/// relation. A joint with one bone (or several along one line: a limb bone with its twist
+/// bones) turns by the smallest rotation from there to the predicted direction, so the twist
+/// is the carried one; a joint of several bones takes the best fit over them (weighted by bone
+/// length) pulled towards the carried frame: weakly (0.05 of the bones' weight) without a
+/// canonical pose; with one firmly (0.5) in the torso (hub, pelvis, spine and chest: the joints
+/// from the hub to the legs' and arms' first joints), so the body keeps facing forward, and
+/// lightly (0.15) elsewhere (hands, head). Zero-length
+/// bones are looked through to the bones below them; leaves keep the carried relation; joints
+/// above the hub keep their rest relation. `world` receives the world rotations.
 std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, const std::vector<Vec3>& targets,
                                   const std::vector<Vec3>* canonical = nullptr, std::vector<Mat3>* world = nullptr);
 

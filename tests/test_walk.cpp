@@ -1,0 +1,494 @@
+// The walk method on real rigs (issue 5): the layouts find_layout finds, the canonical
+// reference pose, the quality targets of walks transferred from the CMU walks to rigs of other
+// families, the learned stance schedule and the cross-validated choice of solver and ridge.
+// Real data comes from the shared data folder (ANYRIG_DATA, else ANYRIG_DEFAULT_DATA); tests
+// that need it are skipped with a message when it is absent.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bvh.hpp"
+#include "clip.hpp"
+#include "compute.hpp"
+#include "evaluate_walk.hpp"
+#include "fileio.hpp"
+#include "gait.hpp"
+#include "model.hpp"
+#include "select.hpp"
+#include "synth.hpp"
+
+using namespace anyrig;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path data_dir() {
+  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
+  return ANYRIG_DEFAULT_DATA;
+}
+
+#define SKIP_WITHOUT(path)                                                                       \
+  do {                                                                                           \
+    if (!fs::exists(path)) GTEST_SKIP() << "no real data at " << (path) << " (set ANYRIG_DATA)"; \
+  } while (0)
+
+std::vector<fs::path> family_files(const std::string& family) {
+  return list_bvh_files({(data_dir() / family).string()});
+}
+
+std::vector<Clip> load_family(const std::string& family, ReferenceMode mode) {
+  std::vector<std::string> paths;
+  for (const fs::path& p : family_files(family)) paths.push_back(p.string());
+  ClipOptions o;
+  o.reference = mode;
+  return load_clips(paths, o);
+}
+
+bool in_subtree(const Skeleton& s, int top, int j) {
+  for (; j >= 0; j = s.joints[j].parent)
+    if (j == top) return true;
+  return false;
+}
+
+std::string name_of(const Skeleton& s, int j) { return j >= 0 && j < s.size() ? s.joints[j].name : "(none)"; }
+
+// Name tokens, split at non-letters and lower-to-upper changes: "mixamorig:LeftUpLeg" ->
+// mixamorig, left, up, leg; "thigh_l" -> thigh, l.
+std::vector<std::string> tokens(const std::string& raw) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const unsigned char c = raw[i];
+    const bool cut =
+        !std::isalpha(c) || (i > 0 && std::isupper(c) && std::islower(static_cast<unsigned char>(raw[i - 1])));
+    if (cut && !cur.empty()) out.push_back(cur), cur.clear();
+    if (std::isalpha(c)) cur += static_cast<char>(std::tolower(c));
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+// +1 for a name on the left ("Left...", "_l", "l_", "LHipJoint"), -1 on the right, 0 neither.
+int side_of(const std::string& name) {
+  for (const std::string& t : tokens(name)) {
+    if (t == "left" || t == "l") return 1;
+    if (t == "right" || t == "r") return -1;
+  }
+  if (name.size() > 1 && std::isupper(static_cast<unsigned char>(name[1]))) {
+    if (name[0] == 'L') return 1;
+    if (name[0] == 'R') return -1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// 4. find_layout on the real rigs and on procedural ones
+
+TEST(WalkLayout, ReallusionHubIsTheHipWithThighLegsToeBaseTipsAndClavicleArms) {
+  const std::string fam = "other-rigs/reallusion-cc-dragonforged";
+  SKIP_WITHOUT(data_dir() / fam);
+  for (const fs::path& f : family_files(fam)) {
+    const Skeleton s = read_bvh(f).skeleton;
+    const RigLayout L = find_layout(s);
+    // the hub is where the legs (below the pelvis) and the spine meet, not the pelvis
+    EXPECT_EQ(name_of(s, L.hub), "CC_Base_Hip") << f;
+    ASSERT_EQ(L.legs.size(), 2u) << f;
+    ASSERT_EQ(L.leg_tips.size(), 2u) << f;
+    EXPECT_EQ(name_of(s, L.legs[0]), "CC_Base_L_Thigh") << f;
+    EXPECT_EQ(name_of(s, L.legs[1]), "CC_Base_R_Thigh") << f;
+    // the tip is the joint carrying the toes, not a toe or a twist bone
+    EXPECT_EQ(name_of(s, L.leg_tips[0]), "CC_Base_L_ToeBase") << f;
+    EXPECT_EQ(name_of(s, L.leg_tips[1]), "CC_Base_R_ToeBase") << f;
+    ASSERT_EQ(L.arms.size(), 2u) << f;
+    EXPECT_EQ(name_of(s, L.arms[0]), "CC_Base_L_Clavicle") << f;
+    EXPECT_EQ(name_of(s, L.arms[1]), "CC_Base_R_Clavicle") << f;
+    EXPECT_TRUE(in_subtree(s, L.hub, L.legs[0]) && in_subtree(s, L.hub, L.arms[0])) << f;
+  }
+}
+
+TEST(WalkLayout, BandaiNamcoLegsAndArmsLeftFirst) {
+  const std::string fam = "other-rigs/bandai-namco";
+  SKIP_WITHOUT(data_dir() / fam);
+  for (const fs::path& f : family_files(fam)) {
+    const Skeleton s = read_bvh(f).skeleton;
+    const RigLayout L = find_layout(s);
+    EXPECT_EQ(name_of(s, L.hub), "Hips") << f;  // not joint_Root, the ground helper above it
+    ASSERT_EQ(L.legs.size(), 2u) << f;
+    EXPECT_EQ(name_of(s, L.legs[0]), "UpperLeg_L") << f;
+    EXPECT_EQ(name_of(s, L.legs[1]), "UpperLeg_R") << f;
+    ASSERT_EQ(L.arms.size(), 2u) << f;
+    EXPECT_EQ(name_of(s, L.arms[0]), "Shoulder_L") << f;
+    EXPECT_EQ(name_of(s, L.arms[1]), "Shoulder_R") << f;
+  }
+}
+
+TEST(WalkLayout, Lafan1HubIsHipsNotTheSimulationBone) {
+  const std::string fam = "other-rigs/lafan1-karstm";
+  SKIP_WITHOUT(data_dir() / fam);
+  for (const fs::path& f : family_files(fam)) {
+    const Skeleton s = read_bvh(f).skeleton;
+    ASSERT_EQ(s.joints[0].name, "SimulationBone") << f;
+    const RigLayout L = find_layout(s);
+    EXPECT_EQ(name_of(s, L.hub), "Hips") << f;
+    ASSERT_EQ(L.legs.size(), 2u) << f;
+    EXPECT_EQ(name_of(s, L.legs[0]), "LeftUpLeg") << f;
+    EXPECT_EQ(name_of(s, L.legs[1]), "RightUpLeg") << f;
+  }
+}
+
+TEST(WalkLayout, CmuHubIsHipsWithTheLeftLegFirst) {
+  const std::string fam = "cmu-walk";
+  SKIP_WITHOUT(data_dir() / fam);
+  for (const fs::path& f : family_files(fam)) {
+    const Skeleton s = read_bvh(f).skeleton;
+    const RigLayout L = find_layout(s);
+    EXPECT_EQ(name_of(s, L.hub), "Hips") << f;
+    ASSERT_EQ(L.legs.size(), 2u) << f;
+    // the legs start at the zero-length LHipJoint / RHipJoint: the LeftUpLeg side first
+    EXPECT_TRUE(in_subtree(s, L.legs[0], s.find("LeftUpLeg"))) << f << ": " << name_of(s, L.legs[0]);
+    EXPECT_TRUE(in_subtree(s, L.legs[1], s.find("RightUpLeg"))) << f << ": " << name_of(s, L.legs[1]);
+    ASSERT_EQ(L.arms.size(), 2u) << f;
+    EXPECT_TRUE(in_subtree(s, L.arms[0], s.find("LeftHand"))) << f;
+  }
+}
+
+TEST(WalkLayout, TwoHundredProceduralRigsHaveTwoLegsLeftFirst) {
+  int named = 0;
+  for (int i = 0; i < 200; ++i) {
+    const SynthClip c = synth_clip(1, i, 4);
+    const Skeleton& s = c.bvh.skeleton;
+    const RigLayout L = find_layout(s);
+    ASSERT_EQ(L.legs.size(), 2u) << c.name;
+    ASSERT_EQ(L.leg_tips.size(), 2u) << c.name;
+    for (int l = 0; l < 2; ++l) {
+      EXPECT_TRUE(in_subtree(s, L.legs[l], L.leg_tips[l])) << c.name;  // each tip on its own leg
+      EXPECT_TRUE(in_subtree(s, L.hub, L.legs[l])) << c.name;
+    }
+    // the procedural rigs name their sides (Left/Right, l_/r_, _l/_r, LHip...): left first
+    const int a = side_of(s.joints[L.legs[0]].name), b = side_of(s.joints[L.legs[1]].name);
+    EXPECT_EQ(a, 1) << c.name << ": " << s.joints[L.legs[0]].name << " / " << s.joints[L.legs[1]].name;
+    EXPECT_EQ(b, -1) << c.name << ": " << s.joints[L.legs[0]].name << " / " << s.joints[L.legs[1]].name;
+    named += a == 1 && b == -1;
+  }
+  EXPECT_EQ(named, 200);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. The canonical reference pose stands upright on every family
+
+namespace {
+
+// The checks of one canonical reference, in normalised units (height 1, feet on y = 0).
+void expect_upright(const Skeleton& s, const Reference& r, const std::string& what) {
+  const RigLayout L = find_layout(s);
+  EXPECT_EQ(r.source, "canonical") << what;
+  ASSERT_EQ(L.legs.size(), 2u) << what;
+  ASSERT_EQ(L.arm_tips.size(), 2u) << what;
+  ASSERT_GE(L.head, 0) << what;
+  const Vec3& hub = r.joints[L.hub];
+  EXPECT_NEAR(hub.x(), 0, 1e-12) << what;
+  EXPECT_NEAR(hub.z(), 0, 1e-12) << what;
+  // hips at 0.5 to 0.7 of the height (legs straight down; a human's hip joint is at about 0.53
+  // of the stature, and the height here runs to the highest joint or End Site, often the head
+  // joint rather than the crown, which makes it a little more)
+  EXPECT_GT(hub.y(), 0.5) << what;
+  EXPECT_LT(hub.y(), 0.7) << what;
+  // the feet on the ground (within 5% of the height: the tip joint sits above its toe's End
+  // Site on some rigs), the left foot on +X (left = up x forward with the body facing +Z)
+  const Vec3 &lf = r.joints[L.leg_tips[0]], &rf = r.joints[L.leg_tips[1]];
+  EXPECT_LT(lf.y(), 0.05) << what << ": " << name_of(s, L.leg_tips[0]);
+  EXPECT_LT(rf.y(), 0.05) << what << ": " << name_of(s, L.leg_tips[1]);
+  EXPECT_GT(lf.x(), 0) << what;
+  EXPECT_LT(rf.x(), 0) << what;
+  // arms out to the sides (T-pose: the hands a third of the height or more from the middle)
+  const Vec3 &la = r.joints[L.arm_tips[0]], &ra = r.joints[L.arm_tips[1]];
+  EXPECT_GT(la.x(), 0.3) << what << ": " << name_of(s, L.arm_tips[0]);
+  EXPECT_LT(ra.x(), -0.3) << what << ": " << name_of(s, L.arm_tips[1]);
+  // the head at the top
+  EXPECT_GT(r.joints[L.head].y(), 0.85) << what << ": " << name_of(s, L.head);
+  // and the whole pose spans y = 0 to 1
+  double lo = 1e300, hi = -1e300;
+  for (int j = 0; j < s.size(); ++j)
+    lo = std::min({lo, r.joints[j].y(), r.end_sites[j].y()}), hi = std::max({hi, r.joints[j].y(), r.end_sites[j].y()});
+  EXPECT_NEAR(lo, 0, 1e-12) << what;
+  EXPECT_NEAR(hi, 1, 1e-12) << what;
+  std::printf("[reference] %-48s hub y %.3f, feet y %.4f %.4f x %+.3f %+.3f, hands x %+.3f %+.3f, head y %.3f\n",
+              what.c_str(), hub.y(), lf.y(), rf.y(), lf.x(), rf.x(), la.x(), ra.x(), r.joints[L.head].y());
+}
+
+}  // namespace
+
+TEST(CanonicalReference, StandsUprightOnOneFileOfEachFamily) {
+  int done = 0;
+  for (const char* fam : {"cmu-walk", "other-rigs/bandai-namco", "other-rigs/lafan1-karstm",
+                          "other-rigs/reallusion-cc-dragonforged", "other-rigs/cmu-3dsmax-friendly"}) {
+    if (!fs::is_directory(data_dir() / fam)) continue;
+    const fs::path f = family_files(fam).front();
+    const BvhFile b = read_bvh(f);
+    expect_upright(b.skeleton, reference_pose(b.skeleton, &b.motion, f.string(), ReferenceMode::canonical),
+                   f.filename().string() + " (" + fam + ")");
+    ++done;
+  }
+  if (done < 5) GTEST_SKIP() << "checked " << done << " of 5 families; the others are missing under " << data_dir();
+}
+
+TEST(CanonicalReference, StandsUprightWithoutMotionWhereTheRestPoseLiesOnItsSide) {
+  int done = 0;
+  for (const char* fam : {"other-rigs/bandai-namco", "other-rigs/lafan1-karstm"}) {
+    if (!fs::is_directory(data_dir() / fam)) continue;
+    const fs::path f = family_files(fam).front();
+    const BvhFile b = read_bvh(f);
+    // the premise: the paper's reference finds no upright rest pose on these rigs
+    EXPECT_NE(reference_pose(b.skeleton, nullptr, f.string(), ReferenceMode::paper).source, "rest") << f;
+    const Reference without = reference_pose(b.skeleton, nullptr, f.string(), ReferenceMode::canonical);
+    expect_upright(b.skeleton, without, f.filename().string() + " without motion");
+    // the names tell left from right, but a rest pose that does not stand would take the
+    // shapes of side branches (face, fingers) from the first frame: these rigs have none, so
+    // the motion changes nothing
+    EXPECT_TRUE(without.wants_motion) << f;
+    const Reference with = reference_pose(b.skeleton, &b.motion, f.string(), ReferenceMode::canonical);
+    for (int j = 0; j < b.skeleton.size(); ++j) EXPECT_LT((with.joints[j] - without.joints[j]).norm(), 1e-12) << f;
+    ++done;
+  }
+  if (done == 0) GTEST_SKIP() << "no real data at " << data_dir() << " (set ANYRIG_DATA)";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The CMU walks, read once for the tests below (canonical reference and the paper's)
+
+class CmuWalks : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::is_directory(data_dir() / "cmu-walk")) return;
+    canonical_ = new std::vector<Clip>(load_family("cmu-walk", ReferenceMode::canonical));
+    paper_ = new std::vector<Clip>(load_family("cmu-walk", ReferenceMode::paper));
+    compute_ = make_compute("cpu").release();
+  }
+  static void TearDownTestSuite() {
+    delete canonical_;
+    delete paper_;
+    delete compute_;
+    canonical_ = paper_ = nullptr;
+    compute_ = nullptr;
+  }
+  void SetUp() override {
+    if (!canonical_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
+  }
+
+  // The options `anyrig evaluate` uses by default (tools/cli.cpp TrainArgs::options): the walk
+  // method with position,offset features and the exact solve (ridge kWalkRidge where
+  // cross-validation does not choose), and the paper's method for the "paper" row.
+  static TrainOptions walk_options() {
+    TrainOptions o;
+    o.method = Method::walk;
+    o.clip.reference = ReferenceMode::canonical;
+    o.features = FeatureSet::parse("position,offset");
+    o.regression.solver = "exact";
+    o.regression.ridge = kWalkRidge;
+    o.check();
+    return o;
+  }
+  static TrainOptions paper_options() {
+    TrainOptions o;
+    o.method = Method::paper;
+    o.clip.reference = ReferenceMode::paper;
+    o.features = FeatureSet::parse("position,offset,depth,children");
+    o.regression.solver = "gd";
+    o.regression.ridge = 0.0;
+    o.check();
+    return o;
+  }
+  // cmd_evaluate_walk's: split 0.8 by subject, seed 1, and (neither --solver nor --ridge given)
+  // solver and ridge chosen by cross-validation on the training side
+  static WalkEvaluateOptions evaluate_options(std::uint64_t seed = 1) {
+    WalkEvaluateOptions w;
+    w.split.split = 0.8;
+    w.split.seed = seed;
+    w.by_subject = true;
+    w.select = true;
+    w.check();
+    return w;
+  }
+
+  static std::vector<Clip>* canonical_;
+  static std::vector<Clip>* paper_;
+  static Compute* compute_;
+};
+
+std::vector<Clip>* CmuWalks::canonical_ = nullptr;
+std::vector<Clip>* CmuWalks::paper_ = nullptr;
+Compute* CmuWalks::compute_ = nullptr;
+
+namespace {
+
+void print_rows(const std::string& title, const WalkEvaluation& ev) {
+  std::printf("[quality] %s: %d train clips, %d test clips (%d cycles), solver %s ridge %g\n", title.c_str(),
+              ev.train_clips, ev.test_clips, ev.test_cycles, ev.solver.c_str(), ev.ridge);
+  for (const auto& [row, q] : ev.rows)
+    std::printf("[quality]   %-24s pose %8.3f cm  stride %6.3f  skate %7.3f cm/s  penetration %7.3f cm  (%d clips)\n",
+                row.c_str(), q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm,
+                ev.scored.count(row) ? ev.scored.at(row) : 0);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// 6. Quality targets (issue 5): trained on every CMU walk, tested on each other family
+
+class TransferQuality : public CmuWalks, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(TransferQuality, MethodMeetsTheIssueTargets) {
+  const std::string fam = GetParam();
+  SKIP_WITHOUT(data_dir() / fam);
+  const std::vector<Clip> test = load_family(fam, ReferenceMode::canonical);
+  const std::vector<Clip> paper_test = load_family(fam, ReferenceMode::paper);
+  const WalkEvaluation ev = evaluate_walk_transfer(*canonical_, *paper_, test, paper_test, walk_options(),
+                                                   paper_options(), evaluate_options(), *compute_);
+  print_rows(fam + " (trained on every CMU walk)", ev);
+  ASSERT_TRUE(ev.rows.count("method") && ev.rows.count("real_walk") && ev.rows.count("nearest_joint")) << fam;
+  EXPECT_GT(ev.scored.at("method"), 0) << fam;
+  const WalkQuality& m = ev.rows.at("method");
+  const WalkQuality& real = ev.rows.at("real_walk");
+  const WalkQuality& nearest = ev.rows.at("nearest_joint");
+  RecordProperty("pose_error_cm", std::to_string(m.pose_error_cm));
+  RecordProperty("stride_ratio", std::to_string(m.stride_ratio));
+  RecordProperty("foot_skate_cm_per_s", std::to_string(m.foot_skate_cm_per_s));
+  RecordProperty("penetration_cm", std::to_string(m.penetration_cm));
+  std::printf(
+      "[quality] %s targets: pose %.2f <= 18 and <= 0.6 x nearest joint %.2f = %.2f; stride %.3f in [0.8, 1.2]; "
+      "penetration %.3f <= 1; skate %.2f <= 1.5 x real walk %.2f = %.2f\n",
+      fam.c_str(), m.pose_error_cm, nearest.pose_error_cm, 0.6 * nearest.pose_error_cm, m.stride_ratio,
+      m.penetration_cm, m.foot_skate_cm_per_s, real.foot_skate_cm_per_s, 1.5 * real.foot_skate_cm_per_s);
+  // NaN fails every comparison below, so a row that was not computed fails too
+  EXPECT_LE(m.pose_error_cm, 18.0) << fam;
+  EXPECT_GE(m.stride_ratio, 0.8) << fam;
+  EXPECT_LE(m.stride_ratio, 1.2) << fam;
+  EXPECT_LE(m.penetration_cm, 1.0) << fam;
+  EXPECT_LE(m.foot_skate_cm_per_s, 1.5 * real.foot_skate_cm_per_s) << fam;
+  EXPECT_LE(m.pose_error_cm, 0.6 * nearest.pose_error_cm) << fam;
+}
+
+INSTANTIATE_TEST_SUITE_P(OtherRigs, TransferQuality,
+                         ::testing::Values("other-rigs/bandai-namco", "other-rigs/lafan1-karstm",
+                                           "other-rigs/reallusion-cc-dragonforged"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           std::string n = fs::path(info.param).filename().string();
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+TEST_F(CmuWalks, SplitBySubjectMeanPoseErrorOverFiveSeeds) {
+  double sum = 0;
+  int n = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const WalkEvaluation ev =
+        evaluate_walk_split(*canonical_, *paper_, walk_options(), paper_options(), evaluate_options(seed), *compute_);
+    print_rows("cmu-walk split by subject, seed " + std::to_string(seed), ev);
+    ASSERT_TRUE(ev.rows.count("method")) << "seed " << seed;
+    const double e = ev.rows.at("method").pose_error_cm;
+    EXPECT_TRUE(std::isfinite(e)) << "seed " << seed;
+    sum += e, ++n;
+  }
+  const double mean = sum / n;
+  RecordProperty("mean_pose_error_cm", std::to_string(mean));
+  std::printf("[quality] cmu-walk split by subject, seeds 1-5: mean method pose error %.3f cm (target <= 12)\n", mean);
+  EXPECT_LE(mean, 12.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. The stance schedule of the CMU walks
+
+TEST_F(CmuWalks, StanceScheduleHasTheLeftFootDownFirstAndTheRightHalfACycleLater) {
+  const int T = kWalkFrames;
+  const std::vector<double> s = stance_schedule(*canonical_, T, GaitOptions{});
+  ASSERT_EQ(s.size(), 2u * T);
+  auto left = [&](int t) { return s[((t % T) + T) % T]; };
+  auto right = [&](int t) { return s[T + ((t % T) + T) % T]; };
+  for (double v : s) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+  }
+  // phase 0 is the left foot's contact: planted through the first quarter of the cycle, in the
+  // air around three quarters
+  for (int t = 0; t <= T / 4; ++t) EXPECT_GT(left(t), 0.9) << "left, phase " << t;
+  for (int t = 7 * T / 10; t <= 8 * T / 10; ++t) EXPECT_LT(left(t), 0.2) << "left, phase " << t;
+  // the right foot the reverse, half a cycle later: in the air around a quarter, planted from
+  // its contact near T/2 to three quarters. Its contact is not exactly at T/2 in every cycle (the
+  // left's defines phase 0 and is exact), so its share rises over a few frames: planted in more
+  // than 90% of the cycles from T/2 + T/10 on, and over 90% on average from T/2.
+  for (int t = 2 * T / 10; t <= 3 * T / 10; ++t) EXPECT_LT(right(t), 0.2) << "right, phase " << t;
+  double mean = 0;
+  for (int t = T / 2; t <= 3 * T / 4; ++t) mean += right(t) / (3 * T / 4 - T / 2 + 1);
+  EXPECT_GT(mean, 0.9);
+  for (int t = T / 2 + T / 10; t <= 3 * T / 4; ++t) EXPECT_GT(right(t), 0.9) << "right, phase " << t;
+  // the right foot comes down within a tenth of a cycle of T/2 (its share crosses one half)
+  int rise = -1;
+  for (int t = T / 4; t < T && rise < 0; ++t)
+    if (right(t) >= 0.5) rise = t;
+  EXPECT_NEAR(rise, T / 2, T / 10);
+  // walking, not running: in nearly every cycle some foot is down at every phase
+  for (int t = 0; t < T; ++t) EXPECT_GT(left(t) + right(t), 0.95) << "phase " << t;
+  std::printf(
+      "[stance] T = %d: left at 0, T/4, T/2, 3T/4: %.2f %.2f %.2f %.2f; right: %.2f %.2f %.2f %.2f; right "
+      "crosses 0.5 at %d\n",
+      T, left(0), left(T / 4), left(T / 2), left(3 * T / 4), right(0), right(T / 4), right(T / 2), right(3 * T / 4),
+      rise);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8. Cross-validated solver and ridge on the CMU walks
+
+TEST_F(CmuWalks, SelectSolverReturnsTheBestOfWhatItTried) {
+  for (bool try_gd : {true, false}) {
+    SelectionOptions so;
+    so.try_gd = try_gd;
+    Selection sel;
+    const TrainOptions out = select_solver(*canonical_, walk_options(), so, *compute_, &sel);
+    std::printf("[select] try_gd %d: %d %s folds, gradient descent %.6g ->", try_gd, sel.folds, sel.split.c_str(),
+                sel.gd_error);
+    for (std::size_t r = 0; r < sel.ridges.size(); ++r) std::printf(" %g:%.6g", sel.ridges[r], sel.cv_error[r]);
+    std::printf(" -> %s (ridge %g)\n", sel.solver.c_str(), sel.ridge);
+    EXPECT_EQ(sel.ridges, so.ridges);
+    ASSERT_EQ(sel.cv_error.size(), so.ridges.size());
+    for (double e : sel.cv_error) {
+      EXPECT_TRUE(std::isfinite(e));
+      EXPECT_GT(e, 0.0);
+    }
+    EXPECT_EQ(sel.split, "subject");  // eight subjects
+    EXPECT_EQ(sel.folds, 5);
+    const double best = *std::min_element(sel.cv_error.begin(), sel.cv_error.end());
+    ASSERT_TRUE(sel.solver == "exact" || sel.solver == "gd") << sel.solver;
+    EXPECT_EQ(out.regression.solver, sel.solver);
+    EXPECT_EQ(out.method, Method::walk);
+    if (!try_gd) {
+      EXPECT_TRUE(std::isnan(sel.gd_error));
+    }
+    if (sel.solver == "gd") {
+      // gradient descent won: it was tried and beat every ridge
+      EXPECT_TRUE(try_gd);
+      EXPECT_TRUE(std::isfinite(sel.gd_error));
+      EXPECT_LE(sel.gd_error, best);
+    } else {
+      // the exact solve with the ridge of the least error, ahead of gradient descent
+      ASSERT_NE(std::find(so.ridges.begin(), so.ridges.end(), sel.ridge), so.ridges.end()) << sel.ridge;
+      const std::size_t k = std::find(so.ridges.begin(), so.ridges.end(), sel.ridge) - so.ridges.begin();
+      EXPECT_EQ(sel.cv_error[k], best);
+      EXPECT_EQ(out.regression.ridge, sel.ridge);
+      if (std::isfinite(sel.gd_error)) {
+        EXPECT_GE(sel.gd_error, best);
+      }
+    }
+  }
+}
