@@ -254,12 +254,6 @@ int limb_tip(const Skeleton& s, int top) {
   return tip;
 }
 
-bool in_subtree(const Skeleton& s, int top, int j) {
-  for (; j >= 0; j = s.joints[j].parent)
-    if (j == top) return true;
-  return false;
-}
-
 }  // namespace
 
 RigLayout find_layout(const Skeleton& s) {
@@ -328,7 +322,7 @@ RigLayout find_layout(const Skeleton& s) {
     const int base = s.depth(L.spine);
     for (int j = L.spine; j < s.size(); ++j) {
       if (j != L.spine && s.depth(j) <= base) break;
-      if (!L.arms.empty() && (in_subtree(s, L.arms[0], j) || in_subtree(s, L.arms[1], j))) continue;
+      if (!L.arms.empty() && (s.in_subtree(L.arms[0], j) || s.in_subtree(L.arms[1], j))) continue;
       if (s.depth(j) > best_depth) best_depth = s.depth(j), L.head = j;
     }
   }
@@ -396,11 +390,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
     const int top = L.head >= 0 ? L.head : L.spine;
     if (rest_dir(root_of(L.legs[1]), root_of(L.legs[0]), lateral) && rest_dir(rest.position[L.hub], rest.position[top], up)) {
       const Vec3 want_lateral(leg_left, 0, 0);
-      Mat3 M = want_lateral * lateral.transpose() + Vec3::UnitY() * up.transpose();
-      const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Mat3 D = Mat3::Identity();
-      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
-      G = svd.matrixU() * D * svd.matrixV().transpose();
+      G = nearest_rotation(want_lateral * lateral.transpose() + Vec3::UnitY() * up.transpose());
     }
   }
   // a chain: its main joints (first to tip, then the tip's End Site) and the direction of each
@@ -424,7 +414,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
       Vec3 r;
       const Vec3& next = k + 1 < chain.size() ? rest.position[chain[k + 1]] : rest.end_site[chain[k]];
       turn[k] = G;
-      if (rest_dir(rest.position[chain[k]], next, r)) turn[k] = Quat::FromTwoVectors(G * r, out[chain[k]]).toRotationMatrix() * G;
+      if (rest_dir(rest.position[chain[k]], next, r)) turn[k] = rotation_between(G * r, out[chain[k]]) * G;
     }
     const int base = s.depth(first);
     for (int j = first + 1; j < n && s.depth(j) > base; ++j) {
@@ -491,7 +481,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   double lo = 1e300;
   for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j) lo = std::min({lo, joints[j].y(), ends[j].y()});
   for (int j = 0; j < n; ++j)
-    if (!in_subtree(s, hub, j)) joints[j] = ends[j] = Vec3(0, lo, 0);
+    if (!s.in_subtree(hub, j)) joints[j] = ends[j] = Vec3(0, lo, 0);
 }
 
 }  // namespace

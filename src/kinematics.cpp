@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/SVD>
+
 namespace anyrig {
 
 namespace {
@@ -143,6 +145,13 @@ Pose forward_kinematics(const Skeleton& skeleton, const double* frame) {
 Mat3 slerp(const Mat3& a, const Mat3& b, double t) {
   const Quat qa(a), qb(b);
   return qa.slerp(t, qb).toRotationMatrix();
+}
+
+Mat3 nearest_rotation(const Mat3& M) {
+  const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
 }
 
 }  // namespace anyrig

@@ -49,4 +49,8 @@ Pose forward_kinematics(const Skeleton& skeleton, const double* frame);
 /// Spherical interpolation between two rotation matrices, t in [0,1].
 Mat3 slerp(const Mat3& a, const Mat3& b, double t);
 
+/// The rotation R maximising trace(R^T M): for M = sum w b a^T the best fit taking each a to its
+/// b (Kabsch, an SVD), a reflection turned into a rotation.
+Mat3 nearest_rotation(const Mat3& M);
+
 }  // namespace anyrig

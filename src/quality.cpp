@@ -104,11 +104,8 @@ double pose_error_cm(const Clip& pred, const Clip& truth, const QualityOptions& 
   const Skeleton& sk = pred.skeleton;
   const int hub = find_layout(sk).hub;
   std::vector<int> body;
-  for (int k = 0; k < n; ++k) {
-    int j = k;
-    while (j >= 0 && j != hub) j = sk.joints[j].parent;
-    if (j == hub) body.push_back(k);
-  }
+  for (int k = 0; k < n; ++k)
+    if (sk.in_subtree(hub, k)) body.push_back(k);
   auto cost = [&](int i, int j) {
     double s = 0;
     for (int k : body) s += (a[static_cast<std::size_t>(i) * n + k] - b[static_cast<std::size_t>(j) * n + k]).norm();

@@ -5,26 +5,10 @@
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 
 namespace anyrig {
 
 namespace {
-
-bool in_subtree(const Skeleton& s, int top, int j) {
-  for (; j >= 0; j = s.joints[j].parent)
-    if (j == top) return true;
-  return false;
-}
-
-// The rotation R maximising trace(R^T M): for M = sum w b a^T, the best fit taking each a to
-// its b (Kabsch), a reflection turned into a rotation.
-Mat3 nearest_rotation(const Mat3& M) {
-  const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 D = Mat3::Identity();
-  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
-  return svd.matrixU() * D * svd.matrixV().transpose();
-}
 
 bool has_position_channels(const Joint& j) {
   return std::any_of(j.channels.begin(), j.channels.end(), [](ChannelType c) { return !is_rotation(c); });
@@ -70,7 +54,7 @@ void to_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, std
     for (int j = n - 1; j >= 0; --j) {  // children before parents: parents still absolute
       if (j == hub) continue;
       const int p = s.joints[j].parent;
-      row[j] -= in_subtree(s, hub, j) ? row[p] : row[hub];
+      row[j] -= s.in_subtree(hub, j) ? row[p] : row[hub];
     }
     if (hub_path) (*hub_path)[f] = row[hub];
     row[hub] = Vec3::Zero();
@@ -86,11 +70,13 @@ void from_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, c
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     row[hub] = hub_path[f];
     for (int j = 0; j < n; ++j)  // parents before children
-      if (j != hub && in_subtree(s, hub, j)) row[j] += row[s.joints[j].parent];
+      if (j != hub && s.in_subtree(hub, j)) row[j] += row[s.joints[j].parent];
     for (int j = 0; j < n; ++j)
-      if (!in_subtree(s, hub, j)) row[j] += row[hub];
+      if (!s.in_subtree(hub, j)) row[j] += row[hub];
   }
 }
+
+int WalkOptions::cycle_frames() const { return std::max(2, static_cast<int>(std::lround(cycle_seconds * fps))); }
 
 void WalkOptions::check() const {
   if (cycles < 1) throw std::invalid_argument("--cycles must be at least 1");
@@ -99,25 +85,26 @@ void WalkOptions::check() const {
   if (!(stance_height > 0)) throw std::invalid_argument("stance height must be positive");
 }
 
-std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& X,
-                                  const std::vector<Vec3>* canonical, std::vector<Mat3>* world_out) {
+namespace {
+
+// solve_rotations with the carried local rotations given (null: the rest relation).
+std::vector<Mat3> solve_carried(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& X,
+                                const std::vector<Mat3>* carried_local, std::vector<Mat3>* world_out) {
   const int n = s.size();
   if (static_cast<int>(X.size()) != n) throw std::invalid_argument("solve_rotations: one target per joint");
   double total = 0;
   for (const Joint& j : s.joints) total += j.offset.norm();
   const double eps = 1e-6 * std::max(total, 1e-12);
   std::vector<Mat3> W(n, Mat3::Identity()), local(n, Mat3::Identity());
-  // The carried frame of each joint: with a canonical pose, the parent's rotation times the
-  // joint's local rotation in that pose (solved once, the same way, from the rest pose), so a
-  // bone starts from its T-pose direction relative to its parent; else the rest relation.
-  std::vector<Mat3> carried(n, Mat3::Identity());
-  if (canonical) carried = solve_rotations(s, L, *canonical, nullptr, nullptr);
+  const bool canonical = carried_local != nullptr;
+  const std::vector<Mat3> rest_relation(canonical ? 0 : n, Mat3::Identity());
+  const std::vector<Mat3>& carried = canonical ? *carried_local : rest_relation;
   // the torso: the hub and the joints on the way from it to the legs' and arms' first joints
   // (pelvis, spine, chest), whose predicted hip and collar bones are short and noisy
   std::vector<char> torso(n, 0);
   for (const std::vector<int>* limbs : {&L.legs, &L.arms})
     for (int r : *limbs)
-      for (int j = s.joints[r].parent; j >= 0 && in_subtree(s, L.hub, j); j = s.joints[j].parent) torso[j] = 1;
+      for (int j = s.joints[r].parent; j >= 0 && s.in_subtree(L.hub, j); j = s.joints[j].parent) torso[j] = 1;
   std::vector<Vec3> a, b;
   std::vector<double> w;
   // Bones of joint j: (rest offset in j's frame, the joint whose target it points at), looking
@@ -134,7 +121,7 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
   };
   for (int j = 0; j < n; ++j) {
     const int p = s.joints[j].parent;
-    if (!in_subtree(s, L.hub, j)) {  // a ground-projected root or scene node: rest relation
+    if (!s.in_subtree(L.hub, j)) {  // a ground-projected root or scene node: rest relation
       W[j] = p >= 0 ? W[p] : Mat3::Identity();
       continue;
     }
@@ -182,6 +169,21 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
   return local;
 }
 
+// The carried frames of a canonical pose: each joint's local rotation in it, solved from the
+// rest relation (a bone then starts from its T-pose direction relative to its parent).
+std::vector<Mat3> canonical_locals(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& canonical) {
+  return solve_carried(s, L, canonical, nullptr, nullptr);
+}
+
+}  // namespace
+
+std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& X,
+                                  const std::vector<Vec3>* canonical, std::vector<Mat3>* world_out) {
+  if (!canonical) return solve_carried(s, L, X, nullptr, world_out);
+  const std::vector<Mat3> carried = canonical_locals(s, L, *canonical);
+  return solve_carried(s, L, X, &carried, world_out);
+}
+
 Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<Vec3>& P, int T,
                   const WalkOptions& o) {
   o.check();
@@ -206,7 +208,7 @@ Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<V
   close_loop(hub_path, drift);
 
   // 2. Per output frame, the rotations that point the rig's bones at the targets.
-  const int per = std::max(2, static_cast<int>(std::lround(o.cycle_seconds * o.fps)));
+  const int per = o.cycle_frames();
   const double inv = 1.0 / ref.scale;  // normalised -> rig units
   const int parent_of_hub = rig.joints[hub].parent;
   const bool hub_moves = hub != 0 && has_position_channels(rig.joints[hub]);
@@ -216,11 +218,12 @@ Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<V
   };
   std::vector<Frame> frames(per);
   std::vector<Vec3> X(n);
+  const std::vector<Mat3> carried = canonical_locals(rig, L, ref.joints);  // once, not per frame
   for (int i = 0; i < per; ++i) {
     const double u = static_cast<double>(i) * T / per;
     const Vec3 h = periodic_at(hub_path, u, drift) * inv;
     for (int j = 0; j < n; ++j) X[j] = h + periodic_at(rel[j], u, Vec3::Zero()) * inv;
-    frames[i].local = solve_rotations(rig, L, X, &ref.joints);
+    frames[i].local = solve_carried(rig, L, X, &carried, nullptr);
     frames[i].hub = h;
   }
 

@@ -23,6 +23,8 @@ struct WalkOptions {
   /// first, over the T input phases); empty: from the feet's heights alone.
   std::vector<double> stance;
   void check() const;          ///< throws std::invalid_argument
+  /// Frames of one written cycle: cycle_seconds at fps, at least 2.
+  int cycle_frames() const;
 };
 
 /// The walk method's position targets: every joint below the hub relative to its parent

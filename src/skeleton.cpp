@@ -56,6 +56,14 @@ static void check_index(const Skeleton& s, int j, const char* what) {
                             " out of range (" + std::to_string(s.size()) + " joints)");
 }
 
+bool Skeleton::in_subtree(int top, int j) const {
+  if (j >= 0) check_index(*this, j, "in_subtree");  // j = -1 (no joint) is below nothing
+  // Bounded by the joint count, as depth() is.
+  for (int steps = 0; j >= 0 && steps <= size(); j = joints[j].parent, ++steps)
+    if (j == top) return true;
+  return false;
+}
+
 int Skeleton::depth(int j) const {
   check_index(*this, j, "depth");
   int d = 0;

@@ -46,6 +46,8 @@ struct Skeleton {
   int size() const { return static_cast<int>(joints.size()); }
   int channel_count() const;
   int depth(int j) const;  ///< root = 0
+  /// Whether joint j is `top` or lies below it (false for j = -1).
+  bool in_subtree(int top, int j) const;
   /// Slash-separated names from the root, e.g. "Hips/LeftUpLeg/LeftLeg".
   std::string path(int j) const;
   int find(const std::string& name) const;  ///< -1 when absent

@@ -260,11 +260,10 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     w.fps = model.fps;
     w.cycle_seconds = model.cycle_seconds;
     w.check();
+    const int per = w.cycle_frames();
+    if (a.frames > 0) w.cycles = (a.frames + per - 1) / per;  // exactly this many frames: enough cycles, then cut
     Motion motion = generate_walk(model, rig.skeleton, ref, w);
-    if (a.frames > 0) {  // exactly this many frames: more cycles, then cut
-      const int per = motion.frames / w.cycles;
-      w.cycles = (a.frames + per - 1) / per;
-      motion = generate_walk(model, rig.skeleton, ref, w);
+    if (a.frames > 0) {
       motion.frames = a.frames;
       motion.values.resize(static_cast<std::size_t>(a.frames) * motion.channels);
     }
