@@ -13,8 +13,10 @@
 #include "error.hpp"
 #include "fileio.hpp"
 #include "skeleton.hpp"
+#include "test_support.hpp"
 
 using namespace anyrig;
+using anyrig::testing::data_dir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -41,11 +43,6 @@ std::string parse_error(const std::string& text, const std::string& source = "te
     EXPECT_EQ(msg_.rfind("test.bvh", 0), 0u) << msg_;                               \
     for (const char* part_ : {__VA_ARGS__}) EXPECT_NE(msg_.find(part_), std::string::npos) << msg_ << "\n  lacks: " << part_; \
   } while (0)
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
 
 struct TempDir {
   fs::path path;

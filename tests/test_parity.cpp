@@ -30,9 +30,11 @@
 #include "synth.hpp"
 #ifdef ANYRIG_HAVE_VULKAN
 #include "vulkan_compute.hpp"
+#include "test_support.hpp"
 #endif
 
 using namespace anyrig;
+using anyrig::testing::data_dir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -66,11 +68,6 @@ const bool kValidationSet = [] {
   setenv("ANYRIG_VALIDATION", "1", 0);
   return true;
 }();
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
 
 /// "" when a Vulkan device answers, else why not.
 std::string no_vulkan_reason() {

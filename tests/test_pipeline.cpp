@@ -18,15 +18,11 @@
 #include "test_support.hpp"
 
 using namespace anyrig;
+using anyrig::testing::data_dir;
 using anyrig::testing::temp_dir;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA")) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
 
 std::vector<Clip> synth_set(std::uint64_t seed, int rigs) {
   std::vector<Clip> clips;

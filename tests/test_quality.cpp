@@ -8,8 +8,10 @@
 
 #include "bvh.hpp"
 #include "quality.hpp"
+#include "test_support.hpp"
 
 using namespace anyrig;
+using anyrig::testing::data_dir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -88,11 +90,6 @@ double unaligned_error_cm(const Clip& a, const Clip& b) {
   for (int f = 0; f < a.frames; ++f)
     for (int j = 0; j < kJoints; ++j) s += ((a.pos(f, j) - a.pos(f, kHub)) - (b.pos(f, j) - b.pos(f, kHub))).norm();
   return s / (a.frames * kJoints) * 170;
-}
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
 }
 
 }  // namespace

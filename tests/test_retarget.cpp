@@ -27,31 +27,16 @@
 #include "test_support.hpp"
 
 using namespace anyrig;
+using anyrig::testing::data_dir;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
-
-#define SKIP_WITHOUT(path)                                                                       \
-  do {                                                                                           \
-    if (!fs::exists(path)) GTEST_SKIP() << "no real data at " << (path) << " (set ANYRIG_DATA)"; \
-  } while (0)
 
 const char* kBandai = "other-rigs/bandai-namco/dataset-1_walk_active_001.bvh";
 const char* kReallusionA = "other-rigs/reallusion-cc-dragonforged/002_01.bvh";
 const char* kReallusionB = "other-rigs/reallusion-cc-dragonforged/005_01.bvh";
 const char* kLafan = "other-rigs/lafan1-karstm/walk2_subject1_walk2.bvh";
 const char* kCmu = "cmu-walk/07_01.bvh";
-
-bool in_subtree(const Skeleton& s, int top, int j) {
-  for (; j >= 0; j = s.joints[j].parent)
-    if (j == top) return true;
-  return false;
-}
 
 double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
@@ -102,7 +87,7 @@ std::vector<double> frame_on_offsets(const Skeleton& s, const Motion& m, int f) 
   const int hub = find_layout(s).hub;
   std::vector<double> fr(m.frame(f), m.frame(f) + m.channels);
   for (int j = 0; j < s.size(); ++j) {
-    if (j == hub || !in_subtree(s, hub, j)) continue;
+    if (j == hub || !s.in_subtree(hub, j)) continue;
     const Joint& J = s.joints[j];
     for (std::size_t c = 0; c < J.channels.size(); ++c)
       if (is_position(J.channels[c])) fr[J.first_channel + c] = J.offset[channel_axis(J.channels[c])];
@@ -134,7 +119,7 @@ Rebuilt solve_and_rebuild(const Skeleton& s, const std::vector<Vec3>& X, const s
   }
   r.position[L.hub] = X[L.hub];
   for (int j = L.hub + 1; j < n; ++j)
-    if (in_subtree(s, L.hub, j))
+    if (s.in_subtree(L.hub, j))
       r.position[j] = r.position[s.joints[j].parent] + r.world[s.joints[j].parent] * s.joints[j].offset;
   return r;
 }
@@ -201,7 +186,7 @@ TEST(SolveRotations, EveryBoneDecidedByOneBonePointsAtItsTargetExactly) {
         double worst = 0;
         std::string where;
         for (int j = 0; j < s.size(); ++j) {
-          if (!in_subtree(s, L.hub, j)) continue;
+          if (!s.in_subtree(L.hub, j)) continue;
           const int t = deciding_bone(s, j);
           if (t < 0) continue;
           // the bone from j to t: a joint with one bone turns by the smallest rotation onto it
@@ -258,7 +243,7 @@ TEST(SolveRotations, BranchingJointsWithoutThePriorStayNearTheirTargets) {
       int n = 0;
       std::string where;
       for (int j = 0; j < s.size(); ++j) {
-        if (!in_subtree(s, L.hub, j)) continue;
+        if (!s.in_subtree(L.hub, j)) continue;
         const double e = (b.position[j] - X[j]).norm() / h;
         if (e > worst) worst = e, where = s.joints[j].name;
         sum += e, ++n;
@@ -296,7 +281,7 @@ std::vector<char> torso_and_legs(const Skeleton& s, const RigLayout& L) {
   std::vector<int> ends = L.leg_tips;
   ends.insert(ends.end(), L.arms.begin(), L.arms.end());
   for (int e : ends)
-    for (int j = e; j >= 0 && in_subtree(s, L.hub, j); j = s.joints[j].parent) mask[j] = 1;
+    for (int j = e; j >= 0 && s.in_subtree(L.hub, j); j = s.joints[j].parent) mask[j] = 1;
   return mask;
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -9,6 +10,20 @@
 #include "compute.hpp"
 
 namespace anyrig::testing {
+
+/// The real data folder: $ANYRIG_DATA where set and not empty, else ../shared/data beside the
+/// project (ANYRIG_DEFAULT_DATA, from CMake).
+inline std::filesystem::path data_dir() {
+  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
+  return ANYRIG_DEFAULT_DATA;
+}
+
+/// Skips the test, saying where it looked, when `path` (under data_dir()) is absent.
+#define SKIP_WITHOUT(path)                                                                       \
+  do {                                                                                           \
+    if (!std::filesystem::exists(path))                                                          \
+      GTEST_SKIP() << "no real data at " << (path) << " (set ANYRIG_DATA)";                      \
+  } while (0)
 
 /// A fresh, empty folder under the system temp dir, unique to this process and `name`.
 inline std::filesystem::path temp_dir(const std::string& name) {

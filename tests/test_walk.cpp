@@ -25,21 +25,13 @@
 #include "model.hpp"
 #include "select.hpp"
 #include "synth.hpp"
+#include "test_support.hpp"
 
 using namespace anyrig;
+using anyrig::testing::data_dir;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
-
-#define SKIP_WITHOUT(path)                                                                       \
-  do {                                                                                           \
-    if (!fs::exists(path)) GTEST_SKIP() << "no real data at " << (path) << " (set ANYRIG_DATA)"; \
-  } while (0)
 
 std::vector<fs::path> family_files(const std::string& family) {
   return list_bvh_files({(data_dir() / family).string()});
@@ -51,12 +43,6 @@ std::vector<Clip> load_family(const std::string& family, ReferenceMode mode) {
   ClipOptions o;
   o.reference = mode;
   return load_clips(paths, o);
-}
-
-bool in_subtree(const Skeleton& s, int top, int j) {
-  for (; j >= 0; j = s.joints[j].parent)
-    if (j == top) return true;
-  return false;
 }
 
 std::string name_of(const Skeleton& s, int j) { return j >= 0 && j < s.size() ? s.joints[j].name : "(none)"; }
@@ -113,7 +99,7 @@ TEST(WalkLayout, ReallusionHubIsTheHipWithThighLegsToeBaseTipsAndClavicleArms) {
     ASSERT_EQ(L.arms.size(), 2u) << f;
     EXPECT_EQ(name_of(s, L.arms[0]), "CC_Base_L_Clavicle") << f;
     EXPECT_EQ(name_of(s, L.arms[1]), "CC_Base_R_Clavicle") << f;
-    EXPECT_TRUE(in_subtree(s, L.hub, L.legs[0]) && in_subtree(s, L.hub, L.arms[0])) << f;
+    EXPECT_TRUE(s.in_subtree(L.hub, L.legs[0]) && s.in_subtree(L.hub, L.arms[0])) << f;
   }
 }
 
@@ -156,10 +142,10 @@ TEST(WalkLayout, CmuHubIsHipsWithTheLeftLegFirst) {
     EXPECT_EQ(name_of(s, L.hub), "Hips") << f;
     ASSERT_EQ(L.legs.size(), 2u) << f;
     // the legs start at the zero-length LHipJoint / RHipJoint: the LeftUpLeg side first
-    EXPECT_TRUE(in_subtree(s, L.legs[0], s.find("LeftUpLeg"))) << f << ": " << name_of(s, L.legs[0]);
-    EXPECT_TRUE(in_subtree(s, L.legs[1], s.find("RightUpLeg"))) << f << ": " << name_of(s, L.legs[1]);
+    EXPECT_TRUE(s.in_subtree(L.legs[0], s.find("LeftUpLeg"))) << f << ": " << name_of(s, L.legs[0]);
+    EXPECT_TRUE(s.in_subtree(L.legs[1], s.find("RightUpLeg"))) << f << ": " << name_of(s, L.legs[1]);
     ASSERT_EQ(L.arms.size(), 2u) << f;
-    EXPECT_TRUE(in_subtree(s, L.arms[0], s.find("LeftHand"))) << f;
+    EXPECT_TRUE(s.in_subtree(L.arms[0], s.find("LeftHand"))) << f;
   }
 }
 
@@ -172,8 +158,8 @@ TEST(WalkLayout, TwoHundredProceduralRigsHaveTwoLegsLeftFirst) {
     ASSERT_EQ(L.legs.size(), 2u) << c.name;
     ASSERT_EQ(L.leg_tips.size(), 2u) << c.name;
     for (int l = 0; l < 2; ++l) {
-      EXPECT_TRUE(in_subtree(s, L.legs[l], L.leg_tips[l])) << c.name;  // each tip on its own leg
-      EXPECT_TRUE(in_subtree(s, L.hub, L.legs[l])) << c.name;
+      EXPECT_TRUE(s.in_subtree(L.legs[l], L.leg_tips[l])) << c.name;  // each tip on its own leg
+      EXPECT_TRUE(s.in_subtree(L.hub, L.legs[l])) << c.name;
     }
     // the procedural rigs name their sides (Left/Right, l_/r_, _l/_r, LHip...): left first
     const int a = side_of(s.joints[L.legs[0]].name), b = side_of(s.joints[L.legs[1]].name);
