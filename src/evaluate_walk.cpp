@@ -261,10 +261,12 @@ WalkEvaluation evaluate_walk_transfer(const std::vector<Clip>& train, const std:
   ev.solver = chosen.regression.solver;
   ev.ridge = chosen.regression.ridge;
   const Model all = train_all_points(train, chosen, compute);
-  const JointTable table =
-      build_joint_table(walk_cycles(train, model.frames, walk.gait), model.features, model.frames);
-  const JointTable table_world =
-      build_joint_table(walking_cycles(train, model.frames, walk.gait), model.features, model.frames);
+  // the training cycles, cut once: in world positions for the paper's copy, in the walk
+  // method's own targets for the relative copy
+  std::vector<Clip> train_cycles = walking_cycles(train, model.frames, walk.gait);
+  const JointTable table_world = build_joint_table(train_cycles, model.features, model.frames);
+  to_walk_targets(train_cycles);
+  const JointTable table = build_joint_table(train_cycles, model.features, model.frames);
   Model paper_model;
   const bool with_paper = !paper_train.empty() && !paper_test.empty();
   if (with_paper) paper_model = train_model(paper_train, paper, compute);

@@ -360,8 +360,15 @@ std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const 
                               std::vector<std::string>* skipped, std::vector<double>* seconds,
                               std::vector<Vec3>* hub_path) {
   std::vector<Clip> cycles = walking_cycles(clips, frames, options, skipped, seconds);
+  to_walk_targets(cycles, hub_path);
+  return cycles;
+}
+
+void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path) {
+  const int frames = cycles.empty() ? 0 : cycles.front().frames;
   std::vector<Vec3> sum(frames, Vec3::Zero()), one;
   for (Clip& c : cycles) {
+    if (c.frames != frames) throw std::invalid_argument("to_walk_targets: cycles of one length");
     to_parent_relative(c.skeleton, c.position, c.frames, &one);
     for (int t = 0; t < frames; ++t) sum[t] += one[t];
   }
@@ -369,7 +376,6 @@ std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const 
     *hub_path = sum;
     for (Vec3& p : *hub_path) p /= std::max<std::size_t>(cycles.size(), 1);
   }
-  return cycles;
 }
 
 Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,

@@ -102,6 +102,9 @@ struct Model {
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr,
                               std::vector<Vec3>* hub_path = nullptr);
+/// The second half of walk_cycles: cycles already cut (walking_cycles) given the walk method's
+/// parent-relative targets, in place.
+void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr);
 
 /// Trains on prepared clips (for Method::walk, prepared with the reference mode the options
 /// name: their walking cycles are cut here; InputError when there are none). `report` and
