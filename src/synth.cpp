@@ -695,8 +695,8 @@ inline void place_joint(const Design& d, std::size_t j, const Mat3& R, PoseOut& 
     world[j] = R;
     pos[j] = Vec3::Zero();
   } else {
-    world[j] = world[q.parent] * R;
-    pos[j] = pos[q.parent] + world[q.parent] * q.offset;
+    world[j].noalias() = world[q.parent] * R;
+    pos[j].noalias() = pos[q.parent] + world[q.parent] * q.offset;
   }
   out.points.push_back(pos[j]);
   if (q.end) out.points.push_back(pos[j] + world[j] * q.end_offset);
@@ -707,6 +707,12 @@ inline void place_joint(const Design& d, std::size_t j, const Mat3& R, PoseOut& 
 inline void skip_joint(const Part& q, PoseOut& out) {
   const int count = 1 + q.end + (q.role == Role::Foot);
   for (int c = 0; c < count; ++c) out.points.push_back(Vec3::Zero());
+}
+
+/// Which of a side's 8 shared hand rotations a Hand or Finger joint takes (0-15): the hand, or
+/// the thumb's or the other fingers' segment 0, 1 or 2+.
+int hand_slot(const Part& q) {
+  return (q.side > 0 ? 8 : 0) + (q.role == Role::Hand ? 0 : 1 + (q.index == 0 ? 0 : 3) + std::min(q.seg, 2));
 }
 
 /// Local rotations of every joint at cycle phase p (0: left heel strike) and the world points
@@ -795,7 +801,7 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
       case Role::Finger: {
         // A side's hand and fingers of one kind (the thumb or not, segment 0-2) share one
         // rotation at a phase: computed once a pose (the same numbers, made once).
-        const int slot = (s > 0 ? 8 : 0) + (q.role == Role::Hand ? 0 : 1 + (q.index == 0 ? 0 : 3) + std::min(q.seg, 2));
+        const int slot = hand_slot(q);
         if (hand_done[slot]) {
           R = hand_rot[slot];
           break;
@@ -918,11 +924,14 @@ struct LegTable {
   bool usable = false;        // every joint computed is a leg joint
 };
 
-LegTable leg_table(const Design& d, const std::vector<char>& legs) {
-  LegTable t;
+/// Fills `t` (its vectors' storage reused: a table is 0.6 MB, and allocating it afresh for
+/// every clip cost as much in page faults as a travel table does).
+void leg_table(const Design& d, const std::vector<char>& legs, LegTable& t) {
+  t.joints.clear();
+  t.usable = false;
   for (std::size_t j = 0; j < legs.size(); ++j) {
     if (!legs[j]) continue;
-    if (!is_leg_role(d.parts[j].role)) return t;
+    if (!is_leg_role(d.parts[j].role)) return;
     t.joints.push_back(static_cast<int>(j));
   }
   const std::size_t K = t.joints.size();
@@ -930,18 +939,18 @@ LegTable leg_table(const Design& d, const std::vector<char>& legs) {
   // a leg's phase is the pose's (left) or half a cycle on (right): on this grid, phase i of the
   // left leg and phase i + N/2 of the right are the same number (exact halves), so each leg
   // phase's scalars are computed once for both legs
-  std::vector<LegScalars> sc(kTravelPhases);
+  LegScalars sc[kTravelPhases];
   for (int i = 0; i < kTravelPhases; ++i) sc[i] = leg_scalars(d, static_cast<double>(i) / kTravelPhases);
   for (int i = 0; i < kTravelPhases; ++i) {
     const GaitPhase g = gait_phase(d, static_cast<double>(i) / kTravelPhases);
     for (std::size_t k = 0; k < K; ++k) {
       const Part& q = d.parts[t.joints[k]];
       const int leg_i = q.side > 0 ? i : (i + kTravelPhases / 2) % kTravelPhases;
+      t.f[i * K + k] = LegFactors{};
       leg_factors(d, q, g, 0.0, sc[leg_i], t.f[i * K + k]);
     }
   }
   t.usable = true;
-  return t;
 }
 
 /// Where travel_table keeps the points of each leg joint of a table (pos, End Site, heel):
@@ -990,8 +999,8 @@ void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, st
       world[j] = R;
       pos[j] = Vec3::Zero();
     } else {
-      world[j] = world[q.parent] * R;
-      pos[j] = pos[q.parent] + world[q.parent] * q.offset;
+      world[j].noalias() = world[q.parent] * R;
+      pos[j].noalias() = pos[q.parent] + world[q.parent] * q.offset;
     }
     if (lp.pos[k] >= 0) block[lp.pos[k]] = pos[j];
     if (lp.end[k] >= 0) block[lp.end[k]] = pos[j] + world[j] * q.end_offset;
@@ -1013,8 +1022,15 @@ std::vector<double> foot_weights(const Feet& fp) {
   return w;
 }
 
+/// travel_table's buffers, kept from call to call (per thread: one design at a time).
+struct TravelScratch {
+  std::vector<Vec3> pts;
+  std::vector<Mat3> world;
+  std::vector<Vec3> pos;
+};
+
 Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table,
-                    const std::vector<double>& weights) {
+                    const std::vector<double>& weights, TravelScratch& scratch) {
   constexpr int N = kTravelPhases;
   const Feet fp = foot_points(d);
   const auto& feet = fp.points;
@@ -1023,12 +1039,13 @@ Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTab
   std::vector<std::size_t> first(feet.size() + 1, 0);
   for (std::size_t f = 0; f < feet.size(); ++f) first[f + 1] = first[f] + feet[f].size();
   const std::size_t per = first.back();
-  std::vector<Vec3> pts(per * N);
+  std::vector<Vec3>& pts = scratch.pts;
+  pts.resize(per * N);
   if (table) {
     const LegPoints lp = leg_points(d, *table, fp, first);
-    std::vector<Mat3> world(d.parts.size());
-    std::vector<Vec3> pos(d.parts.size());
-    for (int i = 0; i < N; ++i) leg_pose(d, *table, lp, i, world, pos, &pts[per * i]);
+    scratch.world.resize(d.parts.size());
+    scratch.pos.resize(d.parts.size());
+    for (int i = 0; i < N; ++i) leg_pose(d, *table, lp, i, scratch.world, scratch.pos, &pts[per * i]);
   } else {
     PoseOut pose;
     for (int i = 0; i < N; ++i) {
@@ -1069,14 +1086,18 @@ Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTab
 Travel calibrate_stride(Design& d) {
   const double target = d.stride_ratio * d.leg_m * d.units;
   const std::vector<char> legs = leg_joints(d);
-  const LegTable table = leg_table(d, legs);  // hip_amp is not in it
+  thread_local LegTable table;  // storage kept from clip to clip
+  thread_local TravelScratch scratch;
+  leg_table(d, legs, table);  // hip_amp is not in it
   const LegTable* tab = table.usable ? &table : nullptr;
   const std::vector<double> weights = foot_weights(foot_points(d));  // nor in these
-  Travel t = travel_table(d, legs, tab, weights);
+  Travel t = travel_table(d, legs, tab, weights, scratch);
   for (int it = 0; it < 3; ++it) {
     if (!(t.stride() > 0)) break;
-    d.hip_amp = std::clamp(d.hip_amp * target / t.stride(), 12.0, 32.0);
-    t = travel_table(d, legs, tab, weights);
+    const double amp = std::clamp(d.hip_amp * target / t.stride(), 12.0, 32.0);
+    if (amp == d.hip_amp) break;  // the same table again (a clamped amplitude): no change left
+    d.hip_amp = amp;
+    t = travel_table(d, legs, tab, weights, scratch);
   }
   return t;
 }
@@ -1275,6 +1296,18 @@ bool synth_prepared_clip(std::uint64_t seed, int index, double seconds, const Cl
   thread_local PoseOut pose;
   ends.resize(cells);
   root_rot.resize(kept);
+  // Joints that gait_pose gives one shared rotation (a side's fingers of one kind) get the
+  // same angles frame after frame (the same matrix, the same previous angles): converted once.
+  int slot_joint[16];
+  std::fill_n(slot_joint, 16, -1);
+  std::vector<int> same_as(n, -1);
+  for (int j = 1; j < n; ++j) {
+    const Part& q = d.parts[j];
+    if (q.role != Role::Hand && q.role != Role::Finger) continue;
+    int& first = slot_joint[hand_slot(q)];
+    if (first < 0) first = j;
+    else same_as[j] = first;
+  }
   walk_poses(d, travel, kept, step, pose, [&](int k, const Vec3& root) {
     // what the file holds and prepare_clip's forward kinematics makes of it, less the
     // round trip of each rotation through quantised channel values: the root's translation
@@ -1289,7 +1322,8 @@ bool synth_prepared_clip(std::uint64_t seed, int index, double seconds, const Cl
       const Part& q = d.parts[j];
       pos[j] = r0 + pose.pos[j];
       end[j] = q.end ? Vec3(pos[j] + pose.world[j] * q.end_offset) : pos[j];
-      if (j > 0)
+      if (same_as[j] >= 0) rot[j] = rot[same_as[j]];
+      else if (j > 0)
         matrix_to_euler(pose.local[j], canonical_order(), rot[j].data(), prev ? prev[j].data() : nullptr);
     }
   });
