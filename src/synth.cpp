@@ -941,13 +941,31 @@ void leg_table(const Design& d, const std::vector<char>& legs, LegTable& t) {
   // phase's scalars are computed once for both legs
   LegScalars sc[kTravelPhases];
   for (int i = 0; i < kTravelPhases; ++i) sc[i] = leg_scalars(d, static_cast<double>(i) / kTravelPhases);
+  // The knee's, the foot's and the toes' factors depend on the leg's phase alone (and the
+  // foot's b on its side, the same at every phase here, heading 0): a left joint's at phase i
+  // are the right one's at i + N/2, computed once and copied. first[r][L]: the entry of t.f
+  // that has role r's factors at leg phase L, or -1.
+  int first[3][kTravelPhases];
+  std::fill_n(&first[0][0], 3 * kTravelPhases, -1);
+  int foot_b[2] = {-1, -1};  // the entry that has each side's foot b
   for (int i = 0; i < kTravelPhases; ++i) {
     const GaitPhase g = gait_phase(d, static_cast<double>(i) / kTravelPhases);
     for (std::size_t k = 0; k < K; ++k) {
       const Part& q = d.parts[t.joints[k]];
       const int leg_i = q.side > 0 ? i : (i + kTravelPhases / 2) % kTravelPhases;
-      t.f[i * K + k] = LegFactors{};
-      leg_factors(d, q, g, 0.0, sc[leg_i], t.f[i * K + k]);
+      const int r = q.role == Role::Leg ? 0 : q.role == Role::Foot ? 1 : q.role == Role::Toe ? 2 : -1;
+      const int at = static_cast<int>(i * K + k);
+      LegFactors& f = t.f[at];
+      const bool foot_side_known = r != 1 || foot_b[q.side > 0] >= 0;
+      if (r >= 0 && first[r][leg_i] >= 0 && foot_side_known) {
+        f = t.f[first[r][leg_i]];
+        if (r == 1) f.b = t.f[foot_b[q.side > 0]].b;
+        continue;
+      }
+      f = LegFactors{};
+      leg_factors(d, q, g, 0.0, sc[leg_i], f);
+      if (r >= 0 && first[r][leg_i] < 0) first[r][leg_i] = at;
+      if (r == 1 && foot_b[q.side > 0] < 0) foot_b[q.side > 0] = at;
     }
   }
   t.usable = true;
