@@ -603,6 +603,7 @@ struct LegFactors {
   Mat3 a = Mat3::Identity(), b = Mat3::Identity(), c = Mat3::Identity();
   Quat qa = Quat::Identity();  // the foot's: Quat(a), for the slerp
   double x = 0;
+  int leg_phase = -1;  // the thigh's, in the leg table: the phase of its leg on the table's grid
 };
 
 /// What a leg's joints take of the gait at one phase of that leg (leg_p: 0 = its heel strike),
@@ -664,14 +665,17 @@ void leg_factors(const Design& d, const Part& q, const GaitPhase& g, double head
   }
 }
 
+/// The thigh's flexion, the one factor with the hip amplitude in it; x: hip_curve at its leg's phase.
+Mat3 thigh_flex(const Design& d, double x) {
+  const double flex = d.hip_mean + d.hip_amp * x;
+  return rx(-flex);
+}
+
 /// A leg joint's local rotation from its factors; `world_parent`: its parent's world rotation
 /// in this pose (the foot follows the ground).
 Mat3 leg_rotation(const Design& d, Role role, const LegFactors& f, const Mat3* world_parent) {
   switch (role) {
-    case Role::UpLeg: {
-      const double flex = d.hip_mean + d.hip_amp * f.x;
-      return f.a * rx(-flex) * f.c;
-    }
+    case Role::UpLeg: return f.a * thigh_flex(d, f.x) * f.c;
     case Role::Foot: {
       const Mat3 ground = world_parent->transpose() * f.b * f.c;
       // slerp(a, ground, x); at x = 0 (swing) and x = 1 (stance, the clamped stance weight:
@@ -743,6 +747,10 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
   for (const auto& q : parts) spines += q.role == Role::Spine;
   Mat3 hand_rot[16];
   bool hand_done[16] = {};
+  Mat3 spine_rot;
+  bool spine_done = false;
+  double hand_wave[2];  // 2 cos(w leg_p) of each side's hand, once a pose
+  bool wave_done[2] = {};
   LegScalars leg_sc[2];  // right, left: once a pose
   bool leg_done[2] = {};
 
@@ -774,8 +782,14 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
         break;
       }
       case Role::Spine: {
-        const double k = 1.0 / spines;
-        R = ry(-pyaw * d.spine_counter * k) * rz(-0.7 * plist * k) * rx((d.spine_lean + 0.6 * std::cos(2 * w * p)) * k);
+        // every spine segment takes the same share of the pelvis' counter-motion: made once a pose
+        if (!spine_done) {
+          const double k = 1.0 / spines;
+          spine_rot = ry(-pyaw * d.spine_counter * k) * rz(-0.7 * plist * k) *
+                      rx((d.spine_lean + 0.6 * std::cos(2 * w * p)) * k);
+          spine_done = true;
+        }
+        R = spine_rot;
         break;
       }
       case Role::Neck:
@@ -811,7 +825,11 @@ void gait_pose(const Design& d, double p, double heading_deg, PoseOut& out,
         const Vec3 axis = dir.cross(palm.normalized());
         double a = q.role == Role::Hand ? d.wrist : d.finger_curl * (1.0 + 0.3 * q.seg);
         if (q.role == Role::Finger && q.index == 0) a *= 0.4;
-        a += 2.0 * std::cos(w * leg_p);
+        if (!wave_done[s > 0]) {
+          hand_wave[s > 0] = 2.0 * std::cos(w * leg_p);
+          wave_done[s > 0] = true;
+        }
+        a += hand_wave[s > 0];
         R = about(axis, a);
         hand_rot[slot] = R;
         hand_done[slot] = true;
@@ -964,6 +982,7 @@ void leg_table(const Design& d, const std::vector<char>& legs, LegTable& t) {
       }
       f = LegFactors{};
       leg_factors(d, q, g, 0.0, sc[leg_i], f);
+      if (q.role == Role::UpLeg) f.leg_phase = leg_i;
       if (r >= 0 && first[r][leg_i] < 0) first[r][leg_i] = at;
       if (r == 1 && foot_b[q.side > 0] < 0) foot_b[q.side > 0] = at;
     }
@@ -1006,13 +1025,32 @@ LegPoints leg_points(const Design& d, const LegTable& t, const Feet& feet, const
 /// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table, for the feet's points alone,
 /// written into `block` (travel_table's layout): the same numbers, place_joint's expressions,
 /// for the leg joints only. `world`, `pos`: scratch of d.parts.size().
+/// thigh_flex() at each leg phase of one table: the left thigh's at phase i is the right's at
+/// i + N/2 (the same x), made once. Reset for every table (the hip amplitude changes).
+struct FlexCache {
+  double x[kTravelPhases];
+  Mat3 r[kTravelPhases];
+  bool have[kTravelPhases];
+  void reset() { std::fill_n(have, kTravelPhases, false); }
+  const Mat3& at(const Design& d, const LegFactors& f) {
+    const int L = f.leg_phase;
+    if (!have[L] || x[L] != f.x) {  // (x is the same number for both legs; checked all the same)
+      x[L] = f.x;
+      r[L] = thigh_flex(d, f.x);
+      have[L] = true;
+    }
+    return r[L];
+  }
+};
+
 void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, std::vector<Mat3>& world,
-              std::vector<Vec3>& pos, Vec3* block) {
+              std::vector<Vec3>& pos, Vec3* block, FlexCache& flex) {
   const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
   for (std::size_t k = 0; k < t.joints.size(); ++k) {
     const int j = t.joints[k];
     const Part& q = d.parts[j];
-    const Mat3 R = leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
+    const Mat3 R = q.role == Role::UpLeg ? Mat3(f[k].a * flex.at(d, f[k]) * f[k].c)
+                                          : leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
     if (q.parent < 0) {
       world[j] = R;
       pos[j] = Vec3::Zero();
@@ -1045,6 +1083,7 @@ struct TravelScratch {
   std::vector<Vec3> pts;
   std::vector<Mat3> world;
   std::vector<Vec3> pos;
+  FlexCache flex;
 };
 
 Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTable* table,
@@ -1063,7 +1102,8 @@ Travel travel_table(const Design& d, const std::vector<char>& legs, const LegTab
     const LegPoints lp = leg_points(d, *table, fp, first);
     scratch.world.resize(d.parts.size());
     scratch.pos.resize(d.parts.size());
-    for (int i = 0; i < N; ++i) leg_pose(d, *table, lp, i, scratch.world, scratch.pos, &pts[per * i]);
+    scratch.flex.reset();
+    for (int i = 0; i < N; ++i) leg_pose(d, *table, lp, i, scratch.world, scratch.pos, &pts[per * i], scratch.flex);
   } else {
     PoseOut pose;
     for (int i = 0; i < N; ++i) {
