@@ -324,7 +324,9 @@ class VulkanComputeImpl final : public VulkanCompute {
     Kernel& update = ctx_.kernel("kmeans_update", 2, 4, {K, D});
     // The last assignment of a run (iteration max_iterations, or max_iterations = 0) needs
     // labels only: no sums (fused: the ACC = 0 variant; generic: no reduction).
-    Kernel& assign = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 1, kmeans_points()}, 1u << 2) : ctx_.kernel("kmeans_assign_generic", 4, 4, {K, D});
+    const int32_t accumulate = static_cast<int64_t>(S) > opt_.kmeans_indexed_above_slots ? 2 : 1;
+    Kernel& assign = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, accumulate, kmeans_points()}, 1u << 2)
+                           : ctx_.kernel("kmeans_assign_generic", 4, 4, {K, D});
     Kernel& assign_labels = fused ? ctx_.kernel("kmeans_assign", 5, 8, {K, D, 0, kmeans_points()}, 1u << 2) : assign;
     Kernel* reduce = fused ? nullptr : &ctx_.kernel("kmeans_reduce", 3, 12, {K, D});
 

@@ -25,6 +25,12 @@ struct VulkanOptions {
   int dtw_rows = env_int("ANYRIG_VK_DTW_ROWS", 4);
   /// k-means: fused register kernel when k*(d+1) (d rounded up to a multiple of 4) is at most this.
   int kmeans_fused_max_slots = 512;
+  /// k-means, fused kernel: where k*(d+1) is above this, each point is added into its own
+  /// cluster's sums by index; at or below it, by a one-hot pass over every cluster (unrolled,
+  /// no dynamic indexing). The sums are the same to the bit either way. llvmpipe, 2.9M points,
+  /// d = 6: one-hot 54 / 58 / 91 / 115 ms an iteration at k = 24 / 31 / 40 / 56, indexed
+  /// 56 / 57 / 82 / 73 ms.
+  int kmeans_indexed_above_slots = env_int("ANYRIG_VK_KM_INDEXED", 288);
   /// k-means: force the generic (any k, d) kernels.
   bool kmeans_force_generic = false;
 };

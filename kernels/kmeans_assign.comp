@@ -18,7 +18,11 @@
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;  // a multiple of 4: the host pads with zeros
-// 0: labels only (the last assignment of a run, whose sums nobody reads: no partials written).
+// 0: labels only (the last assignment of a run, whose sums nobody reads: no partials written);
+// 1: one-hot accumulation (every cluster's accumulators, unrolled: best for small k*(d+1));
+// 2: indexed (each point into its own cluster's accumulators: best for large k*(d+1), where
+// the accumulators are spilled anyway). The sums are the same either way: fma(1, x, a) = a + x
+// and fma(0, x, a) = a.
 layout(constant_id = 2) const int ACC = 1;
 layout(constant_id = 3) const int P = 2;  // points per loop trip
 const int S = K * (D + 1);
@@ -93,7 +97,15 @@ void main() {
         label[i] = -1;  // past the end: no cluster gets it
       }
     }
-    if (ACC != 0) [[unroll]] for (int c = 0; c < K; ++c) {
+    if (ACC == 2) {
+      [[unroll]] for (int i = 0; i < P; ++i) {
+        if (label[i] >= 0) {
+          const int b = label[i] * (D + 1);
+          [[unroll]] for (int j = 0; j < D; ++j) acc[b + j] += x[i * D + j];
+          acc[b + D] += 1.0;
+        }
+      }
+    } else if (ACC != 0) [[unroll]] for (int c = 0; c < K; ++c) {
       float m[P];
       [[unroll]] for (int i = 0; i < P; ++i) m[i] = label[i] == c ? 1.0 : 0.0;
       [[unroll]] for (int j = 0; j < D; ++j) {

@@ -324,6 +324,36 @@ TEST(VulkanKMeans, MatchesCpuAcrossSizesFused) {
   kmeans_parity(*gpu, *cpu, 0, 8, 31, 5, 8);
 }
 
+// The fused kernel's two accumulations (one-hot over every cluster for small k*(d+1), each
+// point into its own cluster by index for large): the same labels and centroids as the CPU,
+// and the same sums to the bit as each other, on sizes off the workgroup size and with a
+// cluster no point reaches.
+TEST(VulkanKMeans, IndexedAndOneHotAccumulationAgree) {
+  REQUIRE_VULKAN();
+  auto cpu = anyrig::make_cpu_compute();
+  anyrig::VulkanOptions indexed, one_hot;
+  indexed.kmeans_indexed_above_slots = 0;
+  one_hot.kmeans_indexed_above_slots = 1 << 20;
+  auto gi = make_gpu(indexed);
+  auto go = make_gpu(one_hot);
+  auto gd = make_gpu();  // the default picks indexed for k = 56, d = 6 (56 x 9 slots)
+  for (const auto& [n, d, k, seed] : std::vector<std::tuple<int, int, int, unsigned>>{
+           {70001, 6, 56, 31}, {4099, 8, 31, 32}, {129, 3, 5, 33}}) {
+    SCOPED_TRACE("n " + std::to_string(n) + " d " + std::to_string(d) + " k " + std::to_string(k));
+    auto in = kmeans_input(n, d, k, seed);
+    in.init.row(k - 1).setConstant(1e4);  // far from every point: an empty cluster
+    const auto want = cpu->kmeans(in.points, in.init, 100);
+    const auto a = gi->kmeans(in.points, in.init, 100);
+    const auto b = go->kmeans(in.points, in.init, 100);
+    expect_kmeans_same(a, want);
+    expect_kmeans_same(b, want);
+    EXPECT_EQ(a.labels, b.labels);
+    EXPECT_EQ(a.centroids, b.centroids);
+    EXPECT_EQ(a.centroids.row(k - 1), in.init.row(k - 1));  // the empty cluster kept its centroid
+    EXPECT_EQ(gd->kmeans(in.points, in.init, 100).centroids, a.centroids);
+  }
+}
+
 TEST(VulkanKMeans, MatchesCpuGenericKernels) {
   REQUIRE_VULKAN();
   anyrig::VulkanOptions o;
