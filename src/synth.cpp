@@ -604,6 +604,7 @@ struct LegFactors {
   Quat qa = Quat::Identity();  // the foot's: Quat(a), for the slerp
   double x = 0;
   int leg_phase = -1;  // the thigh's, in the leg table: the phase of its leg on the table's grid
+  Mat3 swing = Mat3::Identity();  // the foot's, in the leg table: qa's matrix (its rotation at x = 0)
 };
 
 /// What a leg's joints take of the gait at one phase of that leg (leg_p: 0 = its heel strike),
@@ -983,6 +984,7 @@ void leg_table(const Design& d, const std::vector<char>& legs, LegTable& t) {
       f = LegFactors{};
       leg_factors(d, q, g, 0.0, sc[leg_i], f);
       if (q.role == Role::UpLeg) f.leg_phase = leg_i;
+      if (q.role == Role::Foot) f.swing = f.qa.toRotationMatrix();
       if (r >= 0 && first[r][leg_i] < 0) first[r][leg_i] = at;
       if (r == 1 && foot_b[q.side > 0] < 0) foot_b[q.side > 0] = at;
     }
@@ -1049,8 +1051,11 @@ void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, st
   for (std::size_t k = 0; k < t.joints.size(); ++k) {
     const int j = t.joints[k];
     const Part& q = d.parts[j];
-    const Mat3 R = q.role == Role::UpLeg ? Mat3(f[k].a * flex.at(d, f[k]) * f[k].c)
-                                          : leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
+    // leg_rotation(), with what the table holds: the thigh's flexion made once for both legs,
+    // the swinging foot's matrix made once for the four tables
+    const Mat3 R = q.role == Role::UpLeg                     ? Mat3(f[k].a * flex.at(d, f[k]) * f[k].c)
+                   : q.role == Role::Foot && f[k].x == 0.0 ? f[k].swing
+                                                           : leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
     if (q.parent < 0) {
       world[j] = R;
       pos[j] = Vec3::Zero();
