@@ -605,6 +605,7 @@ struct LegFactors {
   double x = 0;
   int leg_phase = -1;  // the thigh's, in the leg table: the phase of its leg on the table's grid
   Mat3 swing = Mat3::Identity();  // the foot's, in the leg table: qa's matrix (its rotation at x = 0)
+  Mat3 planted = Mat3::Identity();  // the foot's, in the leg table: its world rotation at x = 1, b c
 };
 
 /// What a leg's joints take of the gait at one phase of that leg (leg_p: 0 = its heel strike),
@@ -984,7 +985,10 @@ void leg_table(const Design& d, const std::vector<char>& legs, LegTable& t) {
       f = LegFactors{};
       leg_factors(d, q, g, 0.0, sc[leg_i], f);
       if (q.role == Role::UpLeg) f.leg_phase = leg_i;
-      if (q.role == Role::Foot) f.swing = f.qa.toRotationMatrix();
+      if (q.role == Role::Foot) {
+        f.swing = f.qa.toRotationMatrix();
+        f.planted = f.b * f.c;
+      }
       if (r >= 0 && first[r][leg_i] < 0) first[r][leg_i] = at;
       if (r == 1 && foot_b[q.side > 0] < 0) foot_b[q.side > 0] = at;
     }
@@ -1024,9 +1028,6 @@ LegPoints leg_points(const Design& d, const LegTable& t, const Feet& feet, const
   return lp;
 }
 
-/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table, for the feet's points alone,
-/// written into `block` (travel_table's layout): the same numbers, place_joint's expressions,
-/// for the leg joints only. `world`, `pos`: scratch of d.parts.size().
 /// thigh_flex() at each leg phase of one table: the left thigh's at phase i is the right's at
 /// i + N/2 (the same x), made once. Reset for every table (the hip amplitude changes).
 struct FlexCache {
@@ -1045,21 +1046,32 @@ struct FlexCache {
   }
 };
 
+/// gait_pose(d, i / kTravelPhases, 0, out, &legs) from the table, for the feet's points alone,
+/// written into `block` (travel_table's layout): place_joint's expressions, for the leg joints
+/// only; the same numbers but for the planted foot's rotation (below). `world`, `pos`: scratch
+/// of d.parts.size().
 void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, std::vector<Mat3>& world,
               std::vector<Vec3>& pos, Vec3* block, FlexCache& flex) {
   const LegFactors* f = &t.f[static_cast<std::size_t>(i) * t.joints.size()];
   for (std::size_t k = 0; k < t.joints.size(); ++k) {
     const int j = t.joints[k];
     const Part& q = d.parts[j];
-    // leg_rotation(), with what the table holds: the thigh's flexion made once for both legs,
-    // the swinging foot's matrix made once for the four tables
-    const Mat3 R = q.role == Role::UpLeg                     ? Mat3(f[k].a * flex.at(d, f[k]) * f[k].c)
-                   : q.role == Role::Foot && f[k].x == 0.0 ? f[k].swing
-                                                           : leg_rotation(d, q.role, f[k], q.parent < 0 ? nullptr : &world[q.parent]);
     if (q.parent < 0) {
-      world[j] = R;
+      world[j] = leg_rotation(d, q.role, f[k], nullptr);
       pos[j] = Vec3::Zero();
+    } else if (q.role == Role::Foot && f[k].x == 1.0) {
+      // A planted foot lies on the ground whatever the leg above does: its world rotation,
+      // W (W^T b c) through leg_rotation(), is b c to rounding, made once for the four tables.
+      // Only the root travel sees the rounding (up to 5e-14 body heights or degrees in the
+      // clips, and the same bytes in the files written); the poses come from gait_pose().
+      world[j] = f[k].planted;
+      pos[j].noalias() = pos[q.parent] + world[q.parent] * q.offset;
     } else {
+      // leg_rotation(), with what the table holds: the thigh's flexion made once for both
+      // legs, the swinging foot's matrix once for the four tables
+      const Mat3 R = q.role == Role::UpLeg                     ? Mat3(f[k].a * flex.at(d, f[k]) * f[k].c)
+                     : q.role == Role::Foot && f[k].x == 0.0 ? f[k].swing
+                                                             : leg_rotation(d, q.role, f[k], &world[q.parent]);
       world[j].noalias() = world[q.parent] * R;
       pos[j].noalias() = pos[q.parent] + world[q.parent] * q.offset;
     }
