@@ -11,12 +11,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The lowest of a foot's two joints (the leg tip and its parent) at a frame.
-int lowest_foot_joint(const Clip& c, int tip, int frame) {
-  const int above = c.skeleton.joints[tip].parent;
-  return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
-}
-
 void check_pair(const Clip& pred, const Clip& truth, const char* what) {
   if (pred.skeleton.size() != truth.skeleton.size())
     throw std::invalid_argument(std::string(what) + ": predicted walk '" + pred.source + "' has " +
@@ -50,6 +44,11 @@ void QualityOptions::check() const {
   if (!(body_cm > 0) || !std::isfinite(body_cm))
     throw std::invalid_argument("QualityOptions: body_cm must be positive and finite, got " + std::to_string(body_cm));
   gait.check();
+}
+
+int lowest_foot_joint(const Clip& c, int tip, int frame) {
+  const int above = c.skeleton.joints[tip].parent;
+  return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
 }
 
 double foot_skate_cm_per_s(const Clip& walk, const QualityOptions& options) {

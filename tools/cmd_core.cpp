@@ -202,9 +202,9 @@ std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int coun
   const RigLayout L = find_layout(c.skeleton);
   std::vector<std::vector<double>> h(2);
   for (int l = 0; l < 2 && l < static_cast<int>(L.leg_tips.size()); ++l) {
-    const int tip = L.leg_tips[l], up = c.skeleton.joints[tip].parent;
+    const int tip = L.leg_tips[l];
     for (int f = first; f < std::min(c.frames, first + count); ++f)
-      h[l].push_back(170.0 * std::min(c.pos(f, tip).y(), up >= 0 ? c.pos(f, up).y() : c.pos(f, tip).y()));
+      h[l].push_back(170.0 * c.pos(f, lowest_foot_joint(c, tip, f)).y());
   }
   return h;
 }
