@@ -154,8 +154,9 @@ std::vector<Mat3> solve_carried(const Skeleton& s, const RigLayout& L, const std
       // The best fit over the bones, pulled towards the carried frame: weakly on the rest
       // relation (it only fixes a free twist); on the canonical one firmly in the torso (the
       // hub, pelvis and chest keep facing forward: a short or noisy hip or collar bone cannot
-      // turn the body round), lightly elsewhere (a hand or a head follows its own bones).
-      const double pull = !canonical ? 0.05 : (torso[j] ? 0.5 : 0.15);
+      // turn the body round), lightly elsewhere (a hand or a head follows its own bones: 0.15
+      // turned a real face 0.38 rad and a hand 0.49 rad away from its bones).
+      const double pull = !canonical ? 0.05 : (torso[j] ? 0.5 : 0.05);
       Mat3 M = Mat3::Zero();
       double sw = 0;
       for (std::size_t i = 0; i < a.size(); ++i) M += w[i] * b[i] * a[i].transpose(), sw += w[i];

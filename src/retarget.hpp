@@ -50,7 +50,7 @@ void from_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int
 /// length) pulled towards the carried frame: weakly (0.05 of the bones' weight) without a
 /// canonical pose; with one firmly (0.5) in the torso (hub, pelvis, spine and chest: the joints
 /// from the hub to the legs' and arms' first joints), so the body keeps facing forward, and
-/// lightly (0.15) elsewhere (hands, head). Zero-length
+/// lightly (0.05) elsewhere (hands, head: they follow their own bones). Zero-length
 /// bones are looked through to the bones below them; leaves keep the carried relation; joints
 /// above the hub keep their rest relation. `world` receives the world rotations.
 std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, const std::vector<Vec3>& targets,

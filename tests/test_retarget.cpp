@@ -348,29 +348,34 @@ TEST(SolveRotations, CanonicalPriorKeepsReallusionsPelvisTheRightWayUp) {
   }
 }
 
-TEST(SolveRotations, DISABLED_CanonicalPriorKeepsFaceAndHandsOnAForwardFacingPose) {
-  // Disabled: still fails, by less. A head or hand is pulled (0.15 of its bones' weight)
-  // towards its canonical local rotation, which faces the T-pose; on a real forward-facing
-  // Reallusion 002_01 pose the eyes' left-right axis comes out up to 0.38 rad off and the
-  // index-pinky axis up to 0.49 rad (before the canonical carried frame: 1.8 and 2.6 rad; the
-  // face and finger shapes now come from the first frame where the rest pose does not stand).
-  // Asserted: within 0.35 rad (20 deg).
+TEST(SolveRotations, CanonicalPriorKeepsFaceAndHandsOnAForwardFacingPose) {
+  // A head or hand is pulled lightly (0.05 of its bones' weight, as on the rest relation)
+  // towards its canonical local rotation, which faces the T-pose. At 0.15 this failed: on a
+  // real forward-facing Reallusion 002_01 pose the eyes' left-right axis came out up to 0.38
+  // rad off and the index-pinky axis up to 0.49 rad (before the canonical carried frame: 1.8
+  // and 2.6 rad). Asserted: within 0.35 rad (20 deg).
   const fs::path p = data_dir() / kReallusionA;
   SKIP_WITHOUT(p);
   const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
   const Skeleton& s = c.skeleton;
   const std::vector<std::pair<std::string, std::string>> axes = {{"CC_Base_L_Eye", "CC_Base_R_Eye"},
                                                                  {"CC_Base_L_Index1", "CC_Base_L_Pinky1"}};
+  double worst[2] = {0, 0};
   for (int f = 0; f < c.frames; f += 10) {
     const std::vector<Vec3> X = facing_forward(c, f);
     const Rebuilt b = solve_and_rebuild(s, X, &c.reference.joints);
-    for (const auto& [a, z] : axes) {
+    for (std::size_t k = 0; k < axes.size(); ++k) {
+      const auto& [a, z] = axes[k];
       const int ia = s.find(a), iz = s.find(z);
       ASSERT_GE(ia, 0);
       ASSERT_GE(iz, 0);
-      EXPECT_LT(angle_between(b.position[ia] - b.position[iz], X[ia] - X[iz]), 0.35) << a << "-" << z << " frame " << f;
+      const double angle = angle_between(b.position[ia] - b.position[iz], X[ia] - X[iz]);
+      worst[k] = std::max(worst[k], angle);
+      EXPECT_LT(angle, 0.35) << a << "-" << z << " frame " << f;
     }
   }
+  std::printf("[solve] reallusion 002_01: eye axis within %.3f rad, index-pinky axis within %.3f rad\n", worst[0],
+              worst[1]);
 }
 
 TEST(SolveRotations, RejectsATargetCountThatIsNotTheJointCount) {
