@@ -979,7 +979,10 @@ void leg_table(const Design& d, const std::vector<char>& legs, LegTable& t) {
       const bool foot_side_known = r != 1 || foot_b[q.side > 0] >= 0;
       if (r >= 0 && first[r][leg_i] >= 0 && foot_side_known) {
         f = t.f[first[r][leg_i]];
-        if (r == 1) f.b = t.f[foot_b[q.side > 0]].b;
+        if (r == 1) {  // this side's b, and what is made of it
+          f.b = t.f[foot_b[q.side > 0]].b;
+          f.planted = f.b * f.c;
+        }
         continue;
       }
       f = LegFactors{};
