@@ -673,11 +673,14 @@ Mat3 thigh_flex(const Design& d, double x) {
   return rx(-flex);
 }
 
+/// The thigh's local rotation from its factors and its flexion (thigh_flex()).
+Mat3 thigh_rotation(const LegFactors& f, const Mat3& flex) { return f.a * flex * f.c; }
+
 /// A leg joint's local rotation from its factors; `world_parent`: its parent's world rotation
 /// in this pose (the foot follows the ground).
 Mat3 leg_rotation(const Design& d, Role role, const LegFactors& f, const Mat3* world_parent) {
   switch (role) {
-    case Role::UpLeg: return f.a * thigh_flex(d, f.x) * f.c;
+    case Role::UpLeg: return thigh_rotation(f, thigh_flex(d, f.x));
     case Role::Foot: {
       const Mat3 ground = world_parent->transpose() * f.b * f.c;
       // slerp(a, ground, x); at x = 0 (swing) and x = 1 (stance, the clamped stance weight:
@@ -1072,7 +1075,7 @@ void leg_pose(const Design& d, const LegTable& t, const LegPoints& lp, int i, st
     } else {
       // leg_rotation(), with what the table holds: the thigh's flexion made once for both
       // legs, the swinging foot's matrix once for the four tables
-      const Mat3 R = q.role == Role::UpLeg                     ? Mat3(f[k].a * flex.at(d, f[k]) * f[k].c)
+      const Mat3 R = q.role == Role::UpLeg                     ? thigh_rotation(f[k], flex.at(d, f[k]))
                      : q.role == Role::Foot && f[k].x == 0.0 ? f[k].swing
                                                              : leg_rotation(d, q.role, f[k], &world[q.parent]);
       world[j].noalias() = world[q.parent] * R;
