@@ -171,6 +171,28 @@ Motion resample(const Skeleton& skeleton, const Motion& motion, double fps) {
   return out;
 }
 
+int name_side(const std::string& raw) {
+  std::vector<std::string> tokens;
+  std::string cur;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const unsigned char c = raw[i];
+    const bool boundary = !std::isalpha(c) ||
+                          (i > 0 && std::isupper(c) && std::islower(static_cast<unsigned char>(raw[i - 1])));
+    if (boundary && !cur.empty()) tokens.push_back(cur), cur.clear();
+    if (std::isalpha(c)) cur += static_cast<char>(std::tolower(c));
+  }
+  if (!cur.empty()) tokens.push_back(cur);
+  for (const std::string& t : tokens) {
+    if (t == "left" || t == "l") return 1;
+    if (t == "right" || t == "r") return -1;
+  }
+  if (raw.size() > 1 && std::isupper(static_cast<unsigned char>(raw[1]))) {
+    if (raw[0] == 'L') return 1;
+    if (raw[0] == 'R') return -1;
+  }
+  return 0;
+}
+
 namespace {
 
 // Bone lengths down the main chain of the subtree at `top` (its deepest path).
@@ -195,30 +217,6 @@ double mirror_mismatch(const Skeleton& s, const std::vector<int>& size, int a, i
   return total > 0 ? diff / total : 0.0;
 }
 
-// Side of a joint from its name: +1 left, -1 right, 0 unknown. Tokens split at
-// non-letters and lower-to-upper case changes: "LeftUpLeg", "l_thigh", "CC_Base_L_Thigh",
-// "UpperLeg_L", "LHipJoint" (a leading capital L or R before another capital).
-int name_side(const std::string& raw) {
-  std::vector<std::string> tokens;
-  std::string cur;
-  for (std::size_t i = 0; i < raw.size(); ++i) {
-    const unsigned char c = raw[i];
-    const bool boundary = !std::isalpha(c) ||
-                          (i > 0 && std::isupper(c) && std::islower(static_cast<unsigned char>(raw[i - 1])));
-    if (boundary && !cur.empty()) tokens.push_back(cur), cur.clear();
-    if (std::isalpha(c)) cur += static_cast<char>(std::tolower(c));
-  }
-  if (!cur.empty()) tokens.push_back(cur);
-  for (const std::string& t : tokens) {
-    if (t == "left" || t == "l") return 1;
-    if (t == "right" || t == "r") return -1;
-  }
-  if (raw.size() > 1 && std::isupper(static_cast<unsigned char>(raw[1]))) {
-    if (raw[0] == 'L') return 1;
-    if (raw[0] == 'R') return -1;
-  }
-  return 0;
-}
 
 // The mirror pair of sibling branches at the shallowest joint of the subtree of `top` that
 // has one (see find_layout); false if none.

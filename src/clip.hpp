@@ -40,6 +40,11 @@ struct RigLayout {
 /// Rigs with no mirror pair fall back to the first joint with three or more children.
 RigLayout find_layout(const Skeleton& skeleton);
 
+/// Side of a joint from its name: +1 left, -1 right, 0 unknown. Tokens split at non-letters
+/// and lower-to-upper case changes ("LeftUpLeg", "l_thigh", "CC_Base_L_Thigh", "UpperLeg_L"),
+/// or a leading capital L or R before another capital ("LHipJoint").
+int name_side(const std::string& name);
+
 /// The upright reference pose of a rig and the map from rig units to normalised units.
 struct Reference {
   /// "rest" (the all-zero pose stands upright), "first-frame" (it does not, and the first

@@ -47,39 +47,20 @@ std::vector<Clip> load_family(const std::string& family, ReferenceMode mode) {
 
 std::string name_of(const Skeleton& s, int j) { return j >= 0 && j < s.size() ? s.joints[j].name : "(none)"; }
 
-// Name tokens, split at non-letters and lower-to-upper changes: "mixamorig:LeftUpLeg" ->
-// mixamorig, left, up, leg; "thigh_l" -> thigh, l.
-std::vector<std::string> tokens(const std::string& raw) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (std::size_t i = 0; i < raw.size(); ++i) {
-    const unsigned char c = raw[i];
-    const bool cut =
-        !std::isalpha(c) || (i > 0 && std::isupper(c) && std::islower(static_cast<unsigned char>(raw[i - 1])));
-    if (cut && !cur.empty()) out.push_back(cur), cur.clear();
-    if (std::isalpha(c)) cur += static_cast<char>(std::tolower(c));
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
-
-// +1 for a name on the left ("Left...", "_l", "l_", "LHipJoint"), -1 on the right, 0 neither.
-int side_of(const std::string& name) {
-  for (const std::string& t : tokens(name)) {
-    if (t == "left" || t == "l") return 1;
-    if (t == "right" || t == "r") return -1;
-  }
-  if (name.size() > 1 && std::isupper(static_cast<unsigned char>(name[1]))) {
-    if (name[0] == 'L') return 1;
-    if (name[0] == 'R') return -1;
-  }
-  return 0;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // 4. find_layout on the real rigs and on procedural ones
+
+TEST(WalkLayout, NameSideReadsEachNamingStyle) {
+  for (const char* left : {"LeftUpLeg", "mixamorig:LeftHand", "l_thigh", "thigh_l", "CC_Base_L_Thigh", "UpperLeg_L",
+                           "LHipJoint", "hand_l"})
+    EXPECT_EQ(name_side(left), 1) << left;
+  for (const char* right : {"RightUpLeg", "r_thigh", "CC_Base_R_Thigh", "UpperLeg_R", "RHipJoint", "calf_r"})
+    EXPECT_EQ(name_side(right), -1) << right;
+  for (const char* neither : {"Hips", "Spine1", "LowerBack", "Root", "Lhip", ""})
+    EXPECT_EQ(name_side(neither), 0) << neither;
+}
 
 TEST(WalkLayout, ReallusionHubIsTheHipWithThighLegsToeBaseTipsAndClavicleArms) {
   const std::string fam = "other-rigs/reallusion-cc-dragonforged";
@@ -162,7 +143,7 @@ TEST(WalkLayout, TwoHundredProceduralRigsHaveTwoLegsLeftFirst) {
       EXPECT_TRUE(s.in_subtree(L.hub, L.legs[l])) << c.name;
     }
     // the procedural rigs name their sides (Left/Right, l_/r_, _l/_r, LHip...): left first
-    const int a = side_of(s.joints[L.legs[0]].name), b = side_of(s.joints[L.legs[1]].name);
+    const int a = name_side(s.joints[L.legs[0]].name), b = name_side(s.joints[L.legs[1]].name);
     EXPECT_EQ(a, 1) << c.name << ": " << s.joints[L.legs[0]].name << " / " << s.joints[L.legs[1]].name;
     EXPECT_EQ(b, -1) << c.name << ": " << s.joints[L.legs[0]].name << " / " << s.joints[L.legs[1]].name;
     named += a == 1 && b == -1;
