@@ -89,6 +89,17 @@ Method parse_method(const std::string& name) {
   throw std::invalid_argument("unknown method '" + name + "' (paper or walk)");
 }
 
+TrainOptions default_train_options(Method method) {
+  TrainOptions o;
+  o.method = method;
+  const bool paper = method == Method::paper;
+  o.clip.reference = paper ? ReferenceMode::paper : ReferenceMode::canonical;
+  o.features = FeatureSet::parse(paper ? "position,offset,depth,children" : "position,offset");
+  o.regression.solver = paper ? "gd" : "exact";
+  o.regression.ridge = paper ? 0.0 : kWalkRidge;
+  return o;
+}
+
 void TrainOptions::check() const {
   clip.check();
   gait.check();

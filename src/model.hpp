@@ -51,6 +51,12 @@ struct TrainOptions {
   void check() const;            ///< throws std::invalid_argument
 };
 
+/// What `anyrig train` uses for a method where no option says otherwise: walk: position,offset
+/// features, the exact solve with ridge kWalkRidge (select_solver() may choose another), the
+/// canonical reference; paper: the four rig features, gradient descent, no ridge, the paper's
+/// reference. Everything else is TrainOptions' own default.
+TrainOptions default_train_options(Method method);
+
 struct TrainReport {
   int clips = 0, joints = 0, k = 0, frames = 0, kmeans_iterations = 0;
   bool kmeans_converged = false;

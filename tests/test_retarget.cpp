@@ -451,12 +451,7 @@ class GeneratedWalk : public ::testing::Test {
     std::vector<std::string> paths;
     for (const fs::path& p : list_bvh_files({cmu.string()})) paths.push_back(p.string());
     const std::vector<Clip> clips = load_clips(paths, ClipOptions{.reference = ReferenceMode::canonical});
-    TrainOptions o;
-    o.method = Method::walk;
-    o.clip.reference = ReferenceMode::canonical;
-    o.features = FeatureSet::parse("position,offset");
-    o.regression.solver = "exact";
-    o.regression.ridge = 0.1;
+    const TrainOptions o = default_train_options(Method::walk);  // ridge kWalkRidge = 0.1
     auto compute = make_compute("cpu");
     model_ = new Model(train_model(clips, o, *compute));
     rigs_ = new std::vector<WalkRig>();

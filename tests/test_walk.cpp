@@ -253,29 +253,11 @@ class CmuWalks : public ::testing::Test {
     if (!canonical_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
   }
 
-  // The options `anyrig evaluate` uses by default (tools/cli.cpp TrainArgs::options): the walk
+  // The options `anyrig evaluate` uses by default (default_train_options, as TrainArgs::options): the walk
   // method with position,offset features and the exact solve (ridge kWalkRidge where
   // cross-validation does not choose), and the paper's method for the "paper" row.
-  static TrainOptions walk_options() {
-    TrainOptions o;
-    o.method = Method::walk;
-    o.clip.reference = ReferenceMode::canonical;
-    o.features = FeatureSet::parse("position,offset");
-    o.regression.solver = "exact";
-    o.regression.ridge = kWalkRidge;
-    o.check();
-    return o;
-  }
-  static TrainOptions paper_options() {
-    TrainOptions o;
-    o.method = Method::paper;
-    o.clip.reference = ReferenceMode::paper;
-    o.features = FeatureSet::parse("position,offset,depth,children");
-    o.regression.solver = "gd";
-    o.regression.ridge = 0.0;
-    o.check();
-    return o;
-  }
+  static TrainOptions walk_options() { return default_train_options(Method::walk); }
+  static TrainOptions paper_options() { return default_train_options(Method::paper); }
   // cmd_evaluate_walk's: split 0.8 by subject, seed 1, and (neither --solver nor --ridge given)
   // solver and ridge chosen by cross-validation on the training side
   static WalkEvaluateOptions evaluate_options(std::uint64_t seed = 1) {

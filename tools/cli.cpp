@@ -55,26 +55,21 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
 }
 
 TrainOptions TrainArgs::options() const {
-  TrainOptions o;
+  TrainOptions o = default_train_options(paper ? Method::paper : Method::walk);
   o.clip.fps = fps;
   o.clip.heading = !no_heading;
   o.frames = frames;
-  o.features = FeatureSet::parse(features == "auto" ? (paper ? "position,offset,depth,children" : "position,offset")
-                                                   : features);
+  if (features != "auto") o.features = FeatureSet::parse(features);
   o.kmeans.k = k;
-  o.regression.solver = solver == "auto" ? (paper ? "gd" : "exact") : solver;
+  if (solver != "auto") o.regression.solver = solver;
   o.regression.alpha = alpha;
   o.regression.iterations = iters;
-  o.regression.ridge = ridge >= 0 ? ridge : (paper ? 0.0 : kWalkRidge);  // select() may choose another
+  if (ridge >= 0) o.regression.ridge = ridge;  // else the method's; select() may choose another
   if (gait_cycles < 0 || gait_cycles == 1) throw std::invalid_argument("--gait-cycles needs at least 2 frames");
   if (gait_cycles > 0) o.frames = gait_cycles;
   if (align != "none" && !paper) throw std::invalid_argument("--align is for --paper (the walk method aligns gait cycles)");
   if (align != "none" && gait_cycles > 0) throw std::invalid_argument("--align and --gait-cycles are two ways to align: choose one");
   if (turns) o.gait.max_turn_degrees = 180;
-  if (!paper) {
-    o.method = Method::walk;
-    o.clip.reference = ReferenceMode::canonical;
-  }
   o.check();
   return o;
 }
