@@ -230,6 +230,10 @@ class Parser {
             fail(tok_line_, "CHANNELS " + std::to_string(n) + " of joint " + show(jp->name) +
                                 ": expected a channel name (Xposition ... Zrotation), found " +
                                 (c.empty() ? std::string("end of file") : show(c)));
+          for (ChannelType seen : jp->channels)
+            if (seen == ct)
+              fail(tok_line_, "CHANNELS of joint " + show(jp->name) + " repeats " + channel_name(ct) +
+                                  ": a joint has at most one channel per axis (3 positions, 3 rotations)");
           jp->channels.push_back(ct);
         }
         if (channel > std::numeric_limits<int>::max() - static_cast<int>(n)) fail(line, "too many channels");

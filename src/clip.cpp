@@ -155,17 +155,9 @@ Motion resample(const Skeleton& skeleton, const Motion& motion, double fps) {
     double* o = out.frame(f);
     for (int c = 0; c < out.channels; ++c) o[c] = a[c] + t * (b[c] - a[c]);  // positions; rotations overwritten
     for (const Joint& joint : skeleton.joints) {
-      const std::vector<int> axes = joint.rotation_axes();
-      if (axes.empty()) continue;
+      if (joint.rotation_channel_count() == 0) continue;
       const Mat3 r = slerp(local_rotation(joint, a), local_rotation(joint, b), t);
-      double hint[3], angles[3];
-      int n = 0;
-      for (std::size_t c = 0; c < joint.channels.size(); ++c)
-        if (is_rotation(joint.channels[c])) hint[n++] = o[joint.first_channel + c];
-      matrix_to_euler(r, axes, angles, hint);
-      n = 0;
-      for (std::size_t c = 0; c < joint.channels.size(); ++c)
-        if (is_rotation(joint.channels[c])) o[joint.first_channel + c] = angles[n++];
+      set_local_rotation(joint, r, o, o);  // nearest to the linear blend written above
     }
   }
   return out;

@@ -38,22 +38,15 @@ Motion curves_to_motion(const Skeleton& rig, const Reference& ref, const RowMatr
         for (int a = 0; a < 3; ++a) pos[a] = (at(0, a, t) - at(0, a, 0) * (a != 1)) / ref.scale;
         pos += cycle * per_cycle / ref.scale;
       }
-      const std::vector<int> axes = joint.rotation_axes();
-      double angles[3] = {0, 0, 0};
-      if (!axes.empty()) {
+      if (joint.rotation_channel_count() > 0) {
         const double e[3] = {at(j, 3, t), at(j, 4, t), at(j, 5, t)};
         Mat3 R = euler_to_matrix(e, canonical_order());
         if (j == 0) R = R * ref.orient;
-        double hint[3];
-        int n = 0;
-        for (std::size_t c = 0; c < joint.channels.size(); ++c)
-          if (is_rotation(joint.channels[c])) hint[n++] = prev[joint.first_channel + c];
-        matrix_to_euler(R, axes, angles, f > 0 ? hint : nullptr);
+        set_local_rotation(joint, R, out, f > 0 ? prev.data() : nullptr);
       }
-      int n = 0;
       for (std::size_t c = 0; c < joint.channels.size(); ++c) {
         const ChannelType ch = joint.channels[c];
-        out[joint.first_channel + c] = is_rotation(ch) ? angles[n++] : pos[channel_axis(ch)];
+        if (is_position(ch)) out[joint.first_channel + c] = pos[channel_axis(ch)];
       }
     }
     std::copy_n(out, m.channels, prev.begin());

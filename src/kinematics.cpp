@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include <Eigen/SVD>
 
@@ -58,17 +59,16 @@ void matrix_to_euler(const Mat3& R, const std::vector<int>& axes, double* degree
                      const double* hint) {
   const int count = static_cast<int>(axes.size());
   if (count == 0) return;
-  // The full order: the declared axes, then the missing ones in X, Y, Z order. Repeated axes
-  // (not seen in practice) keep their first occurrence; the repeats get zero.
+  // The full order: the declared axes, then the missing ones in X, Y, Z order. The reader
+  // refuses a repeated axis; a skeleton built in code must not have one either.
+  if (count > 3) throw std::invalid_argument("matrix_to_euler: more than three rotation axes");
   int full[3];
-  int slot_of_declared[3] = {-1, -1, -1};
   bool used[3] = {false, false, false};
   int n = 0;
-  for (int d = 0; d < count && n < 3; ++d) {
+  for (int d = 0; d < count; ++d) {
     const int a = axes[d];
-    if (used[a]) continue;
+    if (a < 0 || a > 2 || used[a]) throw std::invalid_argument("matrix_to_euler: a repeated or unknown axis");
     used[a] = true;
-    slot_of_declared[d] = n;
     full[n++] = a;
   }
   for (int a = 0; a < 3; ++a)
@@ -76,7 +76,7 @@ void matrix_to_euler(const Mat3& R, const std::vector<int>& axes, double* degree
   double angles[3];
   tait_bryan(R, full[0], full[1], full[2], angles);
   for (int d = 0; d < count; ++d) {
-    double v = slot_of_declared[d] >= 0 ? angles[slot_of_declared[d]] : 0.0;
+    double v = angles[d];
     if (hint) v = nearest_equivalent(v, hint[d]);
     degrees_out[d] = v;
   }
@@ -101,6 +101,24 @@ Mat3 local_rotation(const Joint& joint, const double* frame) {
     first = false;
   }
   return m;
+}
+
+void set_local_rotation(const Joint& joint, const Mat3& R, double* frame, const double* hint_frame) {
+  int slot[3], axes_n = 0;
+  std::vector<int> axes;
+  axes.reserve(3);
+  for (std::size_t c = 0; c < joint.channels.size(); ++c) {
+    if (!is_rotation(joint.channels[c])) continue;
+    if (axes_n == 3) throw std::invalid_argument("joint '" + joint.name + "' has more than three rotation channels");
+    slot[axes_n++] = joint.first_channel + static_cast<int>(c);
+    axes.push_back(channel_axis(joint.channels[c]));
+  }
+  if (axes_n == 0) return;
+  double hint[3], angles[3];
+  if (hint_frame)
+    for (int k = 0; k < axes_n; ++k) hint[k] = hint_frame[slot[k]];
+  matrix_to_euler(R, axes, angles, hint_frame ? hint : nullptr);
+  for (int k = 0; k < axes_n; ++k) frame[slot[k]] = angles[k];
 }
 
 Vec3 local_translation(const Joint& joint, const double* frame) {

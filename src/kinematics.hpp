@@ -31,6 +31,12 @@ const std::vector<int>& canonical_order();
 
 /// Local rotation of joint `j` at a motion frame (nullptr: rest pose, identity).
 Mat3 local_rotation(const Joint& joint, const double* frame);
+/// Writes R into the joint's rotation channels of one motion frame, in the joint's declared
+/// order; with `hint_frame` (may be `frame` itself), each angle is the +-360 equivalent nearest
+/// to the same channel there. Position channels are left as they are. Throws
+/// std::invalid_argument for a joint with more than three rotation channels or a repeated axis
+/// (the reader refuses such files).
+void set_local_rotation(const Joint& joint, const Mat3& R, double* frame, const double* hint_frame = nullptr);
 /// Local translation: the OFFSET, with any position channel replacing its component.
 Vec3 local_translation(const Joint& joint, const double* frame);
 

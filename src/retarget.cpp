@@ -242,18 +242,10 @@ Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<V
     for (int j = 0; j < n; ++j) {
       const Joint& joint = rig.joints[j];
       Vec3 pos = j == 0 ? root_pos : (j == hub && hub_moves ? hub_trans : joint.offset);
-      double angles[3] = {0, 0, 0}, h[3];
-      const std::vector<int> axes = joint.rotation_axes();
-      if (!axes.empty()) {
-        int k = 0;
-        for (std::size_t c = 0; c < joint.channels.size(); ++c)
-          if (is_rotation(joint.channels[c])) h[k++] = hint ? hint[joint.first_channel + c] : 0.0;
-        matrix_to_euler(f.local[j], axes, angles, hint ? h : nullptr);
-      }
-      int k = 0;
+      set_local_rotation(joint, f.local[j], out, hint);
       for (std::size_t c = 0; c < joint.channels.size(); ++c) {
         const ChannelType ch = joint.channels[c];
-        out[joint.first_channel + c] = is_rotation(ch) ? angles[k++] : pos[channel_axis(ch)];
+        if (is_position(ch)) out[joint.first_channel + c] = pos[channel_axis(ch)];
       }
     }
   };

@@ -482,6 +482,23 @@ TEST(Bvh, HierarchyErrors) {
   EXPECT_PARSE_ERROR("HIERARCHY\nROOT A\n{\n}\nGARBAGE\n", "test.bvh:5:", "expected MOTION");
 }
 
+TEST(Bvh, RepeatedChannelsAreRefused) {
+  // Four rotation channels, a repeated axis or hundreds of channels on one joint have no
+  // meaning as Euler angles; the reader refuses them, naming the line and the joint.
+  auto rig = [](const std::string& channels) {
+    return "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\nJOINT Arm\n{\n"
+           "OFFSET 0 1 0\nCHANNELS " + channels + "\n}\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n";
+  };
+  EXPECT_PARSE_ERROR(rig("4 Zrotation Xrotation Yrotation Zrotation"), "test.bvh:9:", "'Arm'", "repeats Zrotation");
+  EXPECT_PARSE_ERROR(rig("4 Zrotation Zrotation Zrotation Xrotation"), "test.bvh:9:", "'Arm'", "repeats Zrotation");
+  EXPECT_PARSE_ERROR(rig("2 Xposition Xposition"), "test.bvh:9:", "repeats Xposition");
+  std::string many = "600";
+  for (int i = 0; i < 600; ++i) many += i % 2 ? " Xrotation" : " Yrotation";
+  EXPECT_PARSE_ERROR(rig(many), "test.bvh:9:", "'Arm'", "repeats Yrotation");
+  // six distinct channels in any order remain fine
+  EXPECT_EQ(parse(rig("6 Yrotation Xposition Zrotation Zposition Xrotation Yposition")).skeleton.joints[1].channels.size(), 6u);
+}
+
 // ---- motion pitfalls ----
 
 TEST(Bvh, CrlfCrOnlyTabsBlankLinesTrailingSpaces) {

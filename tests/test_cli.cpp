@@ -123,6 +123,12 @@ TEST_F(Cli, BadInputIsOneLineNamingTheFileWithExitCodeOne) {
   fs::create_directories(d / "nobvh");
   write(d / "nobvh" / "readme.txt", "no clips here");
   write(d / "foreign.json", "{\"weights\": [1, 2, 3]}");
+  // four rotation channels on one joint: once a stack buffer overflow in the Euler conversion
+  std::string four = kTinyRig;
+  four.replace(four.find("CHANNELS 3 Zrotation Xrotation Yrotation"), 40, "CHANNELS 4 Zrotation Xrotation Yrotation Zrotation");
+  four.replace(four.find("0 0 0 0 0 0 0 0 0\n"), 18, "0 0 0 0 0 0 0 0 0 0\n");
+  four.replace(four.find("0 0 1 0 0 0 0 0 0\n"), 18, "0 0 1 0 0 0 0 0 0 0\n");
+  write(d / "fourrot.bvh", four);
   struct Case {
     std::string args, needle;
   };
@@ -133,6 +139,10 @@ TEST_F(Cli, BadInputIsOneLineNamingTheFileWithExitCodeOne) {
       {"info " + (d / "short.bvh").string(), "short.bvh:"},
       {"train --backend cpu -o " + (d / "m.json").string() + " --data " + (d / "nobvh").string(), "nobvh"},
       {"train --backend cpu -o " + (d / "m.json").string() + " --data " + (d / "one.bvh").string(), "one.bvh"},
+      {"info " + (d / "fourrot.bvh").string(), "fourrot.bvh:9:"},
+      {"train --backend cpu -o " + (d / "m.json").string() + " --data " + (d / "fourrot.bvh").string() + " " +
+           (scratch() / "walks").string(),
+       "fourrot.bvh:9:"},
       {"generate --model " + (d / "foreign.json").string() + " --rig " + (d / "one.bvh").string() + " -o " +
            (d / "out.bvh").string(),
        "foreign.json"},

@@ -161,3 +161,38 @@ TEST(Kinematics, SlerpHalfwayIsHalfTheAngle) {
   const Mat3 m = slerp(Mat3::Identity(), Rz(80), 0.5);
   EXPECT_TRUE(m.isApprox(Rz(40), 1e-12));
 }
+
+TEST(Kinematics, SetLocalRotationWritesOnlyTheJointsRotationSlots) {
+  Joint j;
+  j.channels = {ChannelType::Xposition, ChannelType::Yrotation, ChannelType::Zposition, ChannelType::Xrotation,
+                ChannelType::Zrotation};
+  j.first_channel = 2;
+  const double e[3] = {30.0, -20.0, 45.0};  // Y, X, Z as declared
+  const Mat3 R = euler_to_matrix(e, {1, 0, 2});
+  std::vector<double> frame(9, 7.0);
+  set_local_rotation(j, R, frame.data());
+  EXPECT_EQ(frame[0], 7.0);
+  EXPECT_EQ(frame[1], 7.0);
+  EXPECT_EQ(frame[2], 7.0);  // Xposition untouched
+  EXPECT_EQ(frame[4], 7.0);  // Zposition untouched
+  EXPECT_EQ(frame[7], 7.0);
+  EXPECT_NEAR(frame[3], 30.0, 1e-9);
+  EXPECT_NEAR(frame[5], -20.0, 1e-9);
+  EXPECT_NEAR(frame[6], 45.0, 1e-9);
+  // the hint picks the +-360 equivalent
+  std::vector<double> hint(9, 0.0);
+  hint[3] = 700.0;
+  set_local_rotation(j, R, frame.data(), hint.data());
+  EXPECT_NEAR(frame[3], 750.0, 1e-9);
+}
+
+TEST(Kinematics, MoreThanThreeRotationAxesThrowInsteadOfWritingPastTheAngles) {
+  Joint j;
+  j.name = "Arm";
+  for (int i = 0; i < 600; ++i) j.channels.push_back(i % 2 ? ChannelType::Xrotation : ChannelType::Zrotation);
+  std::vector<double> frame(600, 0.0);
+  EXPECT_THROW(set_local_rotation(j, Mat3::Identity(), frame.data(), frame.data()), std::invalid_argument);
+  double out[4];
+  EXPECT_THROW(matrix_to_euler(Mat3::Identity(), {2, 0, 1, 2}, out), std::invalid_argument);
+  EXPECT_THROW(matrix_to_euler(Mat3::Identity(), {2, 2}, out), std::invalid_argument);
+}
