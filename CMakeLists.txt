@@ -28,12 +28,35 @@ if(ANYRIG_NATIVE)
   add_compile_options(-march=native)
 endif()
 
-# The library: one noun a file, in the order data flows (see README "Layout").
-file(GLOB ANYRIG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-add_library(anyrig_lib STATIC ${ANYRIG_SOURCES})
-target_include_directories(anyrig_lib PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(anyrig_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PkgConfig::CAIRO)
-target_compile_definitions(anyrig_lib PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
+# The library: a folder per stage of the data flow, each its own static library whose
+# dependencies run one way (docs/ARCHITECTURE.md; tests/test_architecture.cpp checks the
+# includes against this order).
+function(anyrig_stage name)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(anyrig_${name} STATIC ${sources})
+  target_include_directories(anyrig_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  foreach(dep ${ARGN})
+    if(TARGET anyrig_${dep})
+      target_link_libraries(anyrig_${name} PUBLIC anyrig_${dep})
+    else()
+      target_link_libraries(anyrig_${name} PUBLIC ${dep})
+    endif()
+  endforeach()
+endfunction()
+
+anyrig_stage(core Eigen3::Eigen Threads::Threads)
+anyrig_stage(rig core)
+anyrig_stage(compute core)
+anyrig_stage(motion rig)
+anyrig_stage(synthesis motion)
+anyrig_stage(learning motion compute nlohmann_json::nlohmann_json)
+anyrig_stage(generation learning)
+anyrig_stage(evaluation generation PkgConfig::CAIRO)
+target_compile_definitions(anyrig_core PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
+
+# Everything the programs link: every stage, and the Vulkan backend where it is built.
+add_library(anyrig_lib INTERFACE)
+target_link_libraries(anyrig_lib INTERFACE anyrig_evaluation anyrig_synthesis)
 
 # The Vulkan backend (host/ and kernels/), built when the loader and glslang are there.
 if(ANYRIG_VULKAN)
@@ -41,6 +64,7 @@ if(ANYRIG_VULKAN)
   find_program(GLSLANG_VALIDATOR glslangValidator)
   if(Vulkan_FOUND AND GLSLANG_VALIDATOR)
     include(${PROJECT_SOURCE_DIR}/host/vulkan.cmake)
+    target_link_libraries(anyrig_lib INTERFACE anyrig_vulkan)
   else()
     message(WARNING "Vulkan loader or glslangValidator not found: building the CPU backend only")
     set(ANYRIG_VULKAN OFF)

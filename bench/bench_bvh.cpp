@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <string>
 
-#include "bvh.hpp"
-#include "fileio.hpp"
+#include "rig/bvh.hpp"
+#include "core/fileio.hpp"
 
 namespace {
 namespace fs = std::filesystem;

@@ -4,8 +4,8 @@
 #include <random>
 #include <vector>
 
-#include "compute.hpp"
-#include "workloads.hpp"
+#include "compute/compute.hpp"
+#include "compute/workloads.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "compute.hpp"
-#include "workloads.hpp"
+#include "compute/compute.hpp"
+#include "compute/workloads.hpp"
 #include "vulkan_compute.hpp"
 
 namespace {

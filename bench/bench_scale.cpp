@@ -16,8 +16,9 @@
 #include <map>
 #include <string>
 
-#include "model.hpp"
-#include "stream.hpp"
+#include "learning/model.hpp"
+#include "learning/train.hpp"
+#include "synthesis/synth_source.hpp"
 
 using namespace anyrig;
 

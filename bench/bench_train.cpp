@@ -5,10 +5,11 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "clip.hpp"
-#include "fileio.hpp"
-#include "model.hpp"
-#include "synth.hpp"
+#include "motion/clip.hpp"
+#include "core/fileio.hpp"
+#include "learning/model.hpp"
+#include "synthesis/synth.hpp"
+#include "learning/train.hpp"
 
 using namespace anyrig;
 

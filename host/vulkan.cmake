@@ -1,10 +1,13 @@
-# The Vulkan backend: kernels/*.comp compiled to SPIR-V at build time and embedded in the
-# library as uint32_t arrays (an installed anyrig needs no shader files), host/*.cpp added to
-# anyrig_lib. Included by the top-level CMakeLists.txt when Vulkan and glslangValidator exist.
+# The Vulkan backend: kernels/*.comp compiled to SPIR-V at build time and embedded as uint32_t
+# arrays (an installed anyrig needs no shader files), with host/*.cpp, in the library
+# anyrig_vulkan. It depends on the compute interface and never the other way round: every
+# program that links it compiles host/vulkan_register.cpp, which registers the backend.
+# Included by the top-level CMakeLists.txt when Vulkan and glslangValidator exist.
 
 file(GLOB ANYRIG_KERNEL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.comp)
 file(GLOB ANYRIG_KERNEL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.glsl)
 file(GLOB ANYRIG_HOST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/*.cpp)
+list(REMOVE_ITEM ANYRIG_HOST_SOURCES ${PROJECT_SOURCE_DIR}/host/vulkan_register.cpp)
 
 set(ANYRIG_KERNEL_OUT ${CMAKE_CURRENT_BINARY_DIR}/kernels)
 file(MAKE_DIRECTORY ${ANYRIG_KERNEL_OUT})
@@ -51,7 +54,8 @@ const std::vector<KernelBinary>& kernel_binaries() {
 }  // namespace anyrig::vkc
 " @ONLY)
 
-target_sources(anyrig_lib PRIVATE ${ANYRIG_HOST_SOURCES} ${ANYRIG_KERNEL_GENERATED}
-                                  ${ANYRIG_KERNEL_TABLE})
-target_link_libraries(anyrig_lib PUBLIC Vulkan::Vulkan)
-target_compile_definitions(anyrig_lib PUBLIC ANYRIG_HAVE_VULKAN)
+add_library(anyrig_vulkan STATIC ${ANYRIG_HOST_SOURCES} ${ANYRIG_KERNEL_GENERATED} ${ANYRIG_KERNEL_TABLE})
+target_include_directories(anyrig_vulkan PUBLIC ${PROJECT_SOURCE_DIR}/host)
+target_link_libraries(anyrig_vulkan PUBLIC anyrig_compute Vulkan::Vulkan)
+target_compile_definitions(anyrig_vulkan PUBLIC ANYRIG_HAVE_VULKAN)
+target_sources(anyrig_vulkan INTERFACE ${PROJECT_SOURCE_DIR}/host/vulkan_register.cpp)

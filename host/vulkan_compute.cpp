@@ -12,7 +12,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "error.hpp"
+#include "core/error.hpp"
 #include "vulkan_context.hpp"
 
 namespace anyrig {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "compute.hpp"
+#include "compute/compute.hpp"
 
 namespace anyrig {
 

@@ -12,7 +12,7 @@
 #include <iterator>
 #include <unistd.h>
 
-#include "error.hpp"
+#include "core/error.hpp"
 #include "vulkan_kernels.hpp"
 
 namespace anyrig::vkc {

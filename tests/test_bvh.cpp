@@ -9,10 +9,10 @@
 #include <fstream>
 #include <string>
 
-#include "bvh.hpp"
-#include "error.hpp"
-#include "fileio.hpp"
-#include "skeleton.hpp"
+#include "rig/bvh.hpp"
+#include "core/error.hpp"
+#include "core/fileio.hpp"
+#include "rig/skeleton.hpp"
 #include "test_support.hpp"
 
 using namespace anyrig;

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "clip.hpp"
-#include "error.hpp"
+#include "motion/clip.hpp"
+#include "core/error.hpp"
 
 using namespace anyrig;
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "test_support.hpp"
-#include "compute.hpp"
+#include "compute/compute.hpp"
 
 namespace anyrig {
 namespace {

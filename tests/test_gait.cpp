@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "gait.hpp"
-#include "synth.hpp"
+#include "motion/gait.hpp"
+#include "synthesis/synth.hpp"
 
 using namespace anyrig;
 

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "kinematics.hpp"
+#include "rig/kinematics.hpp"
 
 using namespace anyrig;
 

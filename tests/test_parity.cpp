@@ -18,19 +18,20 @@
 #include <string>
 #include <vector>
 
-#include "bvh.hpp"
-#include "clip.hpp"
-#include "compute.hpp"
-#include "dtw.hpp"
-#include "evaluate.hpp"
-#include "features.hpp"
-#include "fileio.hpp"
-#include "generate.hpp"
-#include "model.hpp"
-#include "synth.hpp"
+#include "rig/bvh.hpp"
+#include "motion/clip.hpp"
+#include "compute/compute.hpp"
+#include "evaluation/dtw.hpp"
+#include "evaluation/evaluate.hpp"
+#include "learning/features.hpp"
+#include "core/fileio.hpp"
+#include "generation/generate.hpp"
+#include "learning/model.hpp"
+#include "synthesis/synth.hpp"
 #ifdef ANYRIG_HAVE_VULKAN
 #include "vulkan_compute.hpp"
 #include "test_support.hpp"
+#include "learning/train.hpp"
 #endif
 
 using namespace anyrig;

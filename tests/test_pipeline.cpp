@@ -8,14 +8,15 @@
 #include <fstream>
 #include <random>
 
-#include "bvh.hpp"
-#include "error.hpp"
-#include "evaluate.hpp"
-#include "fileio.hpp"
-#include "generate.hpp"
-#include "model.hpp"
-#include "synth.hpp"
+#include "rig/bvh.hpp"
+#include "core/error.hpp"
+#include "evaluation/evaluate.hpp"
+#include "core/fileio.hpp"
+#include "generation/generate.hpp"
+#include "learning/model.hpp"
+#include "synthesis/synth.hpp"
 #include "test_support.hpp"
+#include "learning/train.hpp"
 
 using namespace anyrig;
 using anyrig::testing::data_dir;

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "bvh.hpp"
-#include "quality.hpp"
+#include "rig/bvh.hpp"
+#include "evaluation/quality.hpp"
 #include "test_support.hpp"
 
 using namespace anyrig;

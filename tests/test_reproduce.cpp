@@ -13,9 +13,9 @@
 #include <string>
 
 #include "test_support.hpp"
-#include "fileio.hpp"
-#include "regression.hpp"
-#include "reproduce.hpp"
+#include "core/fileio.hpp"
+#include "learning/regression.hpp"
+#include "evaluation/reproduce.hpp"
 
 using namespace anyrig;
 using anyrig::testing::temp_dir;

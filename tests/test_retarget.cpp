@@ -15,16 +15,18 @@
 #include <string>
 #include <vector>
 
-#include "bvh.hpp"
-#include "clip.hpp"
-#include "compute.hpp"
-#include "fileio.hpp"
-#include "generate.hpp"
-#include "kinematics.hpp"
-#include "model.hpp"
-#include "retarget.hpp"
-#include "synth.hpp"
+#include "rig/bvh.hpp"
+#include "motion/clip.hpp"
+#include "compute/compute.hpp"
+#include "core/fileio.hpp"
+#include "generation/generate.hpp"
+#include "rig/kinematics.hpp"
+#include "learning/model.hpp"
+#include "generation/retarget.hpp"
+#include "synthesis/synth.hpp"
 #include "test_support.hpp"
+#include "learning/train.hpp"
+#include "learning/walk_targets.hpp"
 
 using namespace anyrig;
 using anyrig::testing::data_dir;

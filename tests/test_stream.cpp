@@ -11,11 +11,12 @@
 
 #include <unistd.h>
 
-#include "bvh.hpp"
-#include "error.hpp"
-#include "model.hpp"
-#include "stream.hpp"
-#include "synth.hpp"
+#include "rig/bvh.hpp"
+#include "core/error.hpp"
+#include "learning/model.hpp"
+#include "learning/train.hpp"
+#include "synthesis/synth_source.hpp"
+#include "synthesis/synth.hpp"
 #include "test_support.hpp"
 
 using namespace anyrig;

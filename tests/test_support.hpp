@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "compute.hpp"
+#include "compute/compute.hpp"
 
 namespace anyrig::testing {
 

@@ -10,9 +10,9 @@
 
 #include <unistd.h>
 
-#include "bvh.hpp"
-#include "kinematics.hpp"
-#include "synth.hpp"
+#include "rig/bvh.hpp"
+#include "rig/kinematics.hpp"
+#include "synthesis/synth.hpp"
 
 using namespace anyrig;
 

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "test_support.hpp"
-#include "compute.hpp"
-#include "error.hpp"
+#include "compute/compute.hpp"
+#include "core/error.hpp"
 #include "vulkan_compute.hpp"
 
 namespace {

@@ -16,16 +16,17 @@
 #include <string>
 #include <vector>
 
-#include "bvh.hpp"
-#include "clip.hpp"
-#include "compute.hpp"
-#include "evaluate_walk.hpp"
-#include "fileio.hpp"
-#include "gait.hpp"
-#include "model.hpp"
-#include "select.hpp"
-#include "synth.hpp"
+#include "rig/bvh.hpp"
+#include "motion/clip.hpp"
+#include "compute/compute.hpp"
+#include "evaluation/evaluate_walk.hpp"
+#include "core/fileio.hpp"
+#include "motion/gait.hpp"
+#include "learning/model.hpp"
+#include "learning/select.hpp"
+#include "synthesis/synth.hpp"
 #include "test_support.hpp"
+#include "learning/train.hpp"
 
 using namespace anyrig;
 using anyrig::testing::data_dir;

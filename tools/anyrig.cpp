@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "cli.hpp"
-#include "error.hpp"
+#include "core/error.hpp"
 
 using namespace anyrig;
 

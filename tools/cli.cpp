@@ -3,8 +3,8 @@
 #include <cmath>
 #include <iostream>
 
-#include "error.hpp"
-#include "fileio.hpp"
+#include "core/error.hpp"
+#include "core/fileio.hpp"
 
 namespace anyrig::cli {
 

@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "clip.hpp"
-#include "model.hpp"
+#include "motion/clip.hpp"
+#include "learning/model.hpp"
+#include "learning/train.hpp"
 
 namespace anyrig::cli {
 

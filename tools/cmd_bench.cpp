@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "compute.hpp"
-#include "workloads.hpp"
-#include "error.hpp"
+#include "compute/compute.hpp"
+#include "compute/workloads.hpp"
+#include "core/error.hpp"
 
 #ifdef ANYRIG_HAVE_VULKAN
 #include "vulkan_compute.hpp"

@@ -5,19 +5,19 @@
 #include <filesystem>
 #include <sstream>
 
-#include "bvh.hpp"
+#include "rig/bvh.hpp"
 #include "cli.hpp"
-#include "compute.hpp"
-#include "dtw.hpp"
-#include "error.hpp"
-#include "evaluate.hpp"
-#include "evaluate_walk.hpp"
-#include "fileio.hpp"
-#include "gait.hpp"
-#include "generate.hpp"
-#include "plot.hpp"
-#include "select.hpp"
-#include "synth.hpp"
+#include "compute/compute.hpp"
+#include "evaluation/dtw.hpp"
+#include "core/error.hpp"
+#include "evaluation/evaluate.hpp"
+#include "evaluation/evaluate_walk.hpp"
+#include "core/fileio.hpp"
+#include "motion/gait.hpp"
+#include "generation/generate.hpp"
+#include "evaluation/plot.hpp"
+#include "learning/select.hpp"
+#include "synthesis/synth.hpp"
 
 namespace anyrig::cli {
 

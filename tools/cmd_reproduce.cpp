@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "compute.hpp"
-#include "reproduce.hpp"
+#include "compute/compute.hpp"
+#include "evaluation/reproduce.hpp"
 
 namespace anyrig::cli {
 

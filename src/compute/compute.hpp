@@ -1,0 +1,101 @@
+// The compute interface: the data-parallel steps of training and evaluation. The algorithms
+// (kmeans.cpp, regression.cpp, dtw.cpp, evaluate.cpp) call it and never know which backend
+// runs: CpuCompute (Eigen, this folder) is the reference; VulkanCompute (host/, kernels/)
+// runs the same steps as GLSL compute shaders.
+#pragma once
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace anyrig {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Lloyd's k-means from given initial centroids.
+/// Assignment: nearest centroid by squared Euclidean distance, ties to the lowest index.
+/// Update: each cluster's mean; an empty cluster keeps its centroid.
+/// Stops when no label changes (converged) or after max_iterations updates.
+struct KMeansResult {
+  std::vector<int> labels;  ///< one per point
+  RowMatrix centroids;      ///< k x d
+  int iterations = 0;       ///< assignment+update rounds run
+  bool converged = false;   ///< true when the last assignment changed no label
+};
+
+/// One least-squares problem in Gram form: G = X^T X / m (n x n), B = X^T Y / m (n x targets).
+struct GramProblem {
+  RowMatrix G;
+  RowMatrix B;
+};
+
+/// Batched gradient descent: for each problem, theta (n x targets) starts at zero and runs
+/// `iterations` steps of theta <- theta - alpha * (G theta - B).
+struct GdParams {
+  double alpha = 0.01;    ///< learning rate (the paper's default)
+  int iterations = 1000;  ///< iterations (the paper's default)
+};
+
+/// A batch of DTW problems: `pairs` pairs of curves, curve a of length_a frames and curve b of
+/// length_b frames, `channels` values per frame, row-major: a[(p*length_a + i)*channels + c].
+/// Local cost = Euclidean distance of the two frame vectors; D(i,j) = cost(i,j) +
+/// min(D(i-1,j), D(i,j-1), D(i-1,j-1)); the result of a pair is D(length_a, length_b).
+struct DtwBatch {
+  int pairs = 0;
+  int length_a = 0;
+  int length_b = 0;
+  int channels = 3;
+  std::vector<double> a;
+  std::vector<double> b;
+};
+
+class Compute {
+ public:
+  virtual ~Compute() = default;
+  /// "cpu" or "vulkan", with the device in words after a colon: "vulkan: llvmpipe (LLVM 15)".
+  virtual std::string name() const = 0;
+
+  /// points: n x d, init: k x d. Throws std::invalid_argument on mismatched shapes.
+  virtual KMeansResult kmeans(const RowMatrix& points, const RowMatrix& init,
+                              int max_iterations) = 0;
+
+  /// All problems share the coefficient count n (rows of B); target counts may differ.
+  /// Returns theta per problem (n x targets of that problem).
+  virtual std::vector<RowMatrix> gradient_descent(const std::vector<GramProblem>& problems,
+                                                  const GdParams& params) = 0;
+
+  /// One distance per pair.
+  virtual std::vector<double> dtw(const DtwBatch& batch) = 0;
+};
+
+/// The argument checks every backend makes, with the same messages: std::invalid_argument for
+/// mismatched shapes (d differs, k = 0, problems of different n, curve arrays of the wrong size)
+/// and negative counts.
+void check_kmeans_arguments(const RowMatrix& points, const RowMatrix& init, int max_iterations);
+void check_gd_arguments(const std::vector<GramProblem>& problems, const GdParams& params);
+void check_dtw_arguments(const DtwBatch& batch);
+
+/// The Eigen reference backend.
+std::unique_ptr<Compute> make_cpu_compute();
+
+/// A backend other than the CPU reference, built as its own target (host/: Vulkan) and
+/// registered with register_backend() when that target is linked in, so that the library never
+/// includes it (docs/ARCHITECTURE.md).
+struct BackendFactory {
+  std::string name;                                        ///< as --backend spells it: "vulkan"
+  std::function<std::unique_ptr<Compute>(int device)> make;  ///< device -1: the best one
+  std::function<std::vector<std::string>()> devices;       ///< one line a device; never throws
+};
+void register_backend(BackendFactory factory);
+/// The registered backend of that name, or nullptr.
+const BackendFactory* find_backend(const std::string& name);
+
+/// "cpu", "vulkan" or "auto" (Vulkan where a device answers, else the CPU). `device` picks a
+/// Vulkan device by index (-1: the best one). `chosen`, when given, receives a line saying
+/// which backend runs and why. Throws UsageError for an unknown name and BackendError when
+/// "vulkan" is asked for and no device answers.
+std::unique_ptr<Compute> make_compute(const std::string& backend, int device = -1,
+                                      std::string* chosen = nullptr);
+
+}  // namespace anyrig

@@ -1,0 +1,309 @@
+#include "generation/retarget.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+namespace anyrig {
+
+namespace {
+
+bool has_position_channels(const Joint& j) {
+  return std::any_of(j.channels.begin(), j.channels.end(), [](ChannelType c) { return !is_rotation(c); });
+}
+
+// Sum of the OFFSETs from the root (excluded) down to j (included): where j is when every
+// joint above it keeps its rest rotation.
+Vec3 path_offset(const Skeleton& s, int j) {
+  Vec3 sum = Vec3::Zero();
+  for (; j > 0; j = s.joints[j].parent) sum += s.joints[j].offset;
+  return sum;
+}
+
+// Periodic linear interpolation of a series of T values at phase u in [0, T): value T is
+// value 0 plus `drift`.
+Vec3 periodic_at(const std::vector<Vec3>& x, double u, const Vec3& drift) {
+  const int T = static_cast<int>(x.size());
+  const int i0 = std::clamp(static_cast<int>(std::floor(u)), 0, T - 1);
+  const double t = u - i0;
+  const Vec3 b = i0 + 1 < T ? x[i0 + 1] : x[0] + drift;
+  return (1 - t) * x[i0] + t * b;
+}
+
+// Removes the jump from the last value to the first: the value one step past the end
+// (extrapolated) is made to equal the first plus `keep` (the drift to keep).
+void close_loop(std::vector<Vec3>& x, const Vec3& keep) {
+  const int T = static_cast<int>(x.size());
+  if (T < 3) return;
+  const Vec3 end = x[T - 1] + (x[T - 1] - x[T - 2]);
+  const Vec3 gap = end - x[0] - keep;
+  for (int t = 0; t < T; ++t) x[t] -= (static_cast<double>(t) / T) * gap;
+}
+
+}  // namespace
+
+int WalkOptions::cycle_frames() const { return std::max(2, static_cast<int>(std::lround(cycle_seconds * fps))); }
+
+void WalkOptions::check() const {
+  if (cycles < 1) throw std::invalid_argument("--cycles must be at least 1");
+  if (!(cycle_seconds > 0) || !std::isfinite(cycle_seconds)) throw std::invalid_argument("cycle duration must be positive");
+  if (!(fps > 0) || !std::isfinite(fps)) throw std::invalid_argument("fps must be positive");
+  if (!(stance_height > 0)) throw std::invalid_argument("stance height must be positive");
+}
+
+namespace {
+
+// solve_rotations with the carried local rotations given (null: the rest relation).
+std::vector<Mat3> solve_carried(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& X,
+                                const std::vector<Mat3>* carried_local, std::vector<Mat3>* world_out) {
+  const int n = s.size();
+  if (static_cast<int>(X.size()) != n) throw std::invalid_argument("solve_rotations: one target per joint");
+  double total = 0;
+  for (const Joint& j : s.joints) total += j.offset.norm();
+  const double eps = 1e-6 * std::max(total, 1e-12);
+  std::vector<Mat3> W(n, Mat3::Identity()), local(n, Mat3::Identity());
+  const bool canonical = carried_local != nullptr;
+  const std::vector<Mat3> rest_relation(canonical ? 0 : n, Mat3::Identity());
+  const std::vector<Mat3>& carried = canonical ? *carried_local : rest_relation;
+  // the torso: the hub and the joints on the way from it to the legs' and arms' first joints
+  // (pelvis, spine, chest), whose predicted hip and collar bones are short and noisy
+  std::vector<char> torso(n, 0);
+  for (const std::vector<int>* limbs : {&L.legs, &L.arms})
+    for (int r : *limbs)
+      for (int j = s.joints[r].parent; j >= 0 && s.in_subtree(L.hub, j); j = s.joints[j].parent) torso[j] = 1;
+  std::vector<Vec3> a, b;
+  std::vector<double> w;
+  // Bones of joint j: (rest offset in j's frame, the joint whose target it points at), looking
+  // through zero-length bones.
+  auto bones = [&](int j, auto&& visit) {
+    for (int c : s.joints[j].children) {
+      const Vec3& o = s.joints[c].offset;
+      if (o.norm() >= eps) {
+        visit(o, c);
+      } else {
+        for (int g : s.joints[c].children) visit(o + s.joints[g].offset, g);
+      }
+    }
+  };
+  for (int j = 0; j < n; ++j) {
+    const int p = s.joints[j].parent;
+    if (!s.in_subtree(L.hub, j)) {  // a ground-projected root or scene node: rest relation
+      W[j] = p >= 0 ? W[p] : Mat3::Identity();
+      continue;
+    }
+    const Mat3 R0 = (p >= 0 ? W[p] : Mat3::Identity()) * carried[j];
+    a.clear(), b.clear(), w.clear();
+    auto add = [&](const Vec3& o, int target) {
+      const Vec3 d = X[target] - X[j];
+      if (o.norm() < eps || d.norm() < eps) return;
+      a.push_back((R0 * o).normalized());
+      b.push_back(d.normalized());
+      w.push_back(o.norm());
+    };
+    bones(j, add);
+    // Bones that all lie along one line (a limb bone and its twist or helper bones) fix no
+    // twist: point the longest and carry the twist.
+    if (a.size() >= 2) {
+      Mat3 spread = Mat3::Zero();
+      double sw = 0;
+      for (std::size_t i = 0; i < a.size(); ++i) spread += w[i] * a[i] * a[i].transpose(), sw += w[i];
+      const Eigen::SelfAdjointEigenSolver<Mat3> es(spread / sw);
+      if (es.eigenvalues()(1) < 0.03 * es.eigenvalues()(2)) {
+        const std::size_t longest = std::max_element(w.begin(), w.end()) - w.begin();
+        a = {a[longest]}, b = {b[longest]}, w = {w[longest]};
+      }
+    }
+    Mat3 Q = Mat3::Identity();
+    if (a.size() == 1) {
+      Q = Quat::FromTwoVectors(a[0], b[0]).toRotationMatrix();
+    } else if (a.size() >= 2) {
+      // The best fit over the bones, pulled towards the carried frame: weakly on the rest
+      // relation (it only fixes a free twist); on the canonical one firmly in the torso (the
+      // hub, pelvis and chest keep facing forward: a short or noisy hip or collar bone cannot
+      // turn the body round), lightly elsewhere (a hand or a head follows its own bones: 0.15
+      // turned a real face 0.38 rad and a hand 0.49 rad away from its bones).
+      const double pull = !canonical ? 0.05 : (torso[j] ? 0.5 : 0.05);
+      Mat3 M = Mat3::Zero();
+      double sw = 0;
+      for (std::size_t i = 0; i < a.size(); ++i) M += w[i] * b[i] * a[i].transpose(), sw += w[i];
+      M += pull * sw * Mat3::Identity();
+      Q = nearest_rotation(M);
+    }
+    W[j] = Q * R0;
+    local[j] = p >= 0 ? W[p].transpose() * W[j] : W[j];
+  }
+  if (world_out) *world_out = W;
+  return local;
+}
+
+// The carried frames of a canonical pose: each joint's local rotation in it, solved from the
+// rest relation (a bone then starts from its T-pose direction relative to its parent).
+std::vector<Mat3> canonical_locals(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& canonical) {
+  return solve_carried(s, L, canonical, nullptr, nullptr);
+}
+
+}  // namespace
+
+std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& X,
+                                  const std::vector<Vec3>* canonical, std::vector<Mat3>* world_out) {
+  if (!canonical) return solve_carried(s, L, X, nullptr, world_out);
+  const std::vector<Mat3> carried = canonical_locals(s, L, *canonical);
+  return solve_carried(s, L, X, &carried, world_out);
+}
+
+Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<Vec3>& P, int T,
+                  const WalkOptions& o) {
+  o.check();
+  const int n = rig.size();
+  if (T < 2 || P.size() != static_cast<std::size_t>(T) * n)
+    throw std::invalid_argument("solve_walk: positions must be T >= 2 frames x the rig's joints");
+  if (!(ref.scale > 0)) throw std::invalid_argument("solve_walk: reference without a scale");
+  const RigLayout L = find_layout(rig);
+  const int hub = L.hub;
+
+  // 1. One closed cycle: every joint relative to the hub, and the hub's height, loop without a
+  // jump; the hub's predicted ground travel keeps its drift (used without plant_feet).
+  std::vector<std::vector<Vec3>> rel(n, std::vector<Vec3>(T));
+  std::vector<Vec3> hub_path(T);
+  for (int t = 0; t < T; ++t) {
+    hub_path[t] = P[static_cast<std::size_t>(t) * n + hub];
+    for (int j = 0; j < n; ++j) rel[j][t] = P[static_cast<std::size_t>(t) * n + j] - hub_path[t];
+  }
+  for (auto& r : rel) close_loop(r, Vec3::Zero());
+  Vec3 drift = hub_path[T - 1] + (hub_path[T - 1] - hub_path[T - 2]) - hub_path[0];
+  drift.y() = 0;
+  close_loop(hub_path, drift);
+
+  // 2. Per output frame, the rotations that point the rig's bones at the targets.
+  const int per = o.cycle_frames();
+  const double inv = 1.0 / ref.scale;  // normalised -> rig units
+  const int parent_of_hub = rig.joints[hub].parent;
+  const bool hub_moves = hub != 0 && has_position_channels(rig.joints[hub]);
+  struct Frame {
+    std::vector<Mat3> local;
+    Vec3 hub;          // hub position, rig units (ground travel: the prediction's)
+  };
+  std::vector<Frame> frames(per);
+  std::vector<Vec3> X(n);
+  const std::vector<Mat3> carried = canonical_locals(rig, L, ref.joints);  // once, not per frame
+  for (int i = 0; i < per; ++i) {
+    const double u = static_cast<double>(i) * T / per;
+    const Vec3 h = periodic_at(hub_path, u, drift) * inv;
+    for (int j = 0; j < n; ++j) X[j] = h + periodic_at(rel[j], u, Vec3::Zero()) * inv;
+    frames[i].local = solve_carried(rig, L, X, &carried, nullptr);
+    frames[i].hub = h;
+  }
+
+  // Channel values of one frame with the hub at `hub_at` (rig units).
+  auto write_frame = [&](const Frame& f, const Vec3& hub_at, double* out, const double* hint) {
+    Vec3 root_pos, hub_trans = Vec3::Zero();
+    if (hub == 0) {
+      root_pos = hub_at;
+    } else if (hub_moves) {  // root on the ground under the hub; the hub carries the rest
+      root_pos = Vec3(hub_at.x(), 0, hub_at.z());
+      hub_trans = hub_at - (root_pos + path_offset(rig, parent_of_hub));
+    } else {
+      root_pos = hub_at - path_offset(rig, hub);
+    }
+    for (int j = 0; j < n; ++j) {
+      const Joint& joint = rig.joints[j];
+      Vec3 pos = j == 0 ? root_pos : (j == hub && hub_moves ? hub_trans : joint.offset);
+      set_local_rotation(joint, f.local[j], out, hint);
+      for (std::size_t c = 0; c < joint.channels.size(); ++c) {
+        const ChannelType ch = joint.channels[c];
+        if (is_position(ch)) out[joint.first_channel + c] = pos[channel_axis(ch)];
+      }
+    }
+  };
+
+  // 3. Feet: ground the lowest foot point, and move the body by what the stance feet push.
+  std::vector<Vec3> hub_at(per);
+  Vec3 per_cycle = Vec3::Zero();
+  for (int i = 0; i < per; ++i) hub_at[i] = frames[i].hub;
+  if (o.plant_feet && L.leg_tips.size() == 2) {
+    const int channels = rig.channel_count();
+    std::vector<double> buf(channels);
+    Pose pose;
+    // foot points of each leg: the tip, its End Site and its parent
+    std::vector<std::vector<std::vector<Vec3>>> pts(2, std::vector<std::vector<Vec3>>(per));
+    for (int i = 0; i < per; ++i) {
+      const Vec3 at(0, frames[i].hub.y(), 0);  // hub over the origin: feet relative to it
+      write_frame(frames[i], at, buf.data(), nullptr);
+      forward_kinematics(rig, buf.data(), pose);
+      for (int l = 0; l < 2; ++l) {
+        const int tip = L.leg_tips[l];
+        pts[l][i] = {pose.position[tip], pose.end_site[tip]};
+        if (rig.joints[tip].parent >= 0) pts[l][i].push_back(pose.position[rig.joints[tip].parent]);
+      }
+    }
+    const double lift = o.stance_height * ref.height;
+    const bool scheduled = o.stance.size() == 2 * static_cast<std::size_t>(T);
+    // stance weight of leg l at output frame i: the learned schedule (a share of planted
+    // training cycles, 0.25 or less counts as swing, 0.75 or more as stance), else how near
+    // the ground the foot is
+    auto scheduled_weight = [&](int l, int i) {
+      const double u = static_cast<double>(i) * T / per;
+      const int i0 = std::min(static_cast<int>(std::floor(u)), T - 1), i1 = (i0 + 1) % T;
+      const double t = u - i0;
+      const double share = (1 - t) * o.stance[static_cast<std::size_t>(l) * T + i0] + t * o.stance[static_cast<std::size_t>(l) * T + i1];
+      return std::clamp((share - 0.25) / 0.5, 0.0, 1.0);
+    };
+    std::vector<double> dy(per);
+    std::vector<Vec3> step(per, Vec3::Zero());
+    for (int i = 0; i < per; ++i) {
+      double low = 1e300;
+      double foot_low[2];
+      std::size_t lowest[2];
+      for (int l = 0; l < 2; ++l) {
+        lowest[l] = 0;
+        for (std::size_t q = 1; q < pts[l][i].size(); ++q)
+          if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
+        foot_low[l] = pts[l][i][lowest[l]].y();
+        low = std::min(low, foot_low[l]);
+      }
+      double w[2], wsum = 0;
+      for (int l = 0; l < 2; ++l) {
+        w[l] = scheduled ? scheduled_weight(l, i) : std::pow(std::clamp(1.0 - (foot_low[l] - low) / lift, 0.0, 1.0), 2);
+        wsum += w[l];
+      }
+      // height: the lowest foot point touches y = 0 (walking always has a foot down; where a
+      // swinging toe dips below the stance foot, no penetration wins over contact)
+      dy[i] = -low;
+      const int next = (i + 1) % per;
+      Vec3 push = Vec3::Zero();
+      for (int l = 0; l < 2; ++l) {
+        Vec3 d = pts[l][next][lowest[l]] - pts[l][i][lowest[l]];
+        d.y() = 0;
+        push += w[l] * d;
+      }
+      step[i] = wsum > 0 ? Vec3(-push / wsum) : Vec3::Zero();
+    }
+    Vec3 travel = Vec3::Zero();
+    for (int i = 0; i < per; ++i) {
+      hub_at[i] = Vec3(travel.x(), frames[i].hub.y() + dy[i], travel.z());
+      travel += step[i];
+    }
+    per_cycle = travel;
+  } else {
+    per_cycle = drift * inv;
+  }
+
+  // 4. Repeat the cycle; the root carries on by one cycle's travel each time.
+  Motion m;
+  m.frames = per * o.cycles;
+  m.channels = rig.channel_count();
+  m.frame_time = 1.0 / o.fps;
+  m.values.assign(static_cast<std::size_t>(m.frames) * m.channels, 0.0);
+  const Vec3 start(hub_at[0].x(), 0, hub_at[0].z());
+  for (int f = 0; f < m.frames; ++f) {
+    const int i = f % per, c = f / per;
+    Vec3 at = hub_at[i] - start + static_cast<double>(c) * per_cycle;
+    if (o.in_place) at.x() = at.z() = 0;
+    write_frame(frames[i], at, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
+  }
+  return m;
+}
+
+}  // namespace anyrig

@@ -1,0 +1,58 @@
+// Retargeting a predicted walk onto the target rig (issue 5, docs/PIPELINE.md §13): the stage
+// between prediction and file for the default method. The model predicts where every joint
+// is over one gait cycle; this stage solves each joint's rotation on the rig's own rest pose
+// and local axes (so any joint-orient convention comes out right), closes the cycle into a
+// loop, puts the feet on the ground and moves the root by what the planted feet push.
+#pragma once
+#include <vector>
+
+#include "motion/clip.hpp"
+
+namespace anyrig {
+
+struct WalkOptions {
+  int cycles = 1;              ///< gait cycles to write; each flows into the next (and the last into the first)
+  bool in_place = false;       ///< keep the hub over the origin (no horizontal root travel)
+  bool plant_feet = true;      ///< ground the lowest foot each frame, root travel from the stance feet
+  double cycle_seconds = 1.1;  ///< duration of one cycle
+  double fps = 30.0;           ///< rate of the written motion
+  /// Stance weight falls from 1 to 0 as a foot rises this far (heights) above the lower one
+  /// (where no stance schedule is given).
+  double stance_height = 0.02;
+  /// The learned stance schedule (Model::stance: 2 x T shares of planted cycles, left foot
+  /// first, over the T input phases); empty: from the feet's heights alone.
+  std::vector<double> stance;
+  void check() const;          ///< throws std::invalid_argument
+  /// Frames of one written cycle: cycle_seconds at fps, at least 2.
+  int cycle_frames() const;
+};
+
+/// Local rotations of every joint that point each bone of `rig` at the `targets` (world
+/// positions of every joint, rig units). Each joint starts from its carried frame: the parent's
+/// world rotation times, where `canonical` (the reference pose's joints) is given, the joint's
+/// local rotation in that pose (solved once from the rest pose the same way), else the rest
+/// relation. A joint with one bone (or several along one line: a limb bone with its twist
+/// bones) turns by the smallest rotation from there to the predicted direction, so the twist
+/// is the carried one; a joint of several bones takes the best fit over them (weighted by bone
+/// length) pulled towards the carried frame: weakly (0.05 of the bones' weight) without a
+/// canonical pose; with one firmly (0.5) in the torso (hub, pelvis, spine and chest: the joints
+/// from the hub to the legs' and arms' first joints), so the body keeps facing forward, and
+/// lightly (0.05) elsewhere (hands, head: they follow their own bones). Zero-length
+/// bones are looked through to the bones below them; leaves keep the carried relation; joints
+/// above the hub keep their rest relation. `world` receives the world rotations.
+std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, const std::vector<Vec3>& targets,
+                                  const std::vector<Vec3>* canonical = nullptr, std::vector<Mat3>* world = nullptr);
+
+/// The motion of `rig` from predicted positions: `positions` holds T frames x joints of
+/// normalised world positions (from_parent_relative() of a walk model's prediction) (height 1 in `reference` units, the model's layout: frame t at phase
+/// t/T of one cycle). Steps: close the cycle (a linear ramp removes the jump from the last
+/// frame to the first, relative to the hub), resample to cycle_seconds at fps, solve the
+/// rotations, then (plant_feet) lift or lower the body so the lowest foot point touches y = 0
+/// and move the root horizontally by minus the stance feet's motion relative to it (weighted
+/// by how near the ground each foot is), so a stance foot does not slide and the speed is the
+/// one this rig's legs make; repeat `cycles` times. Non-root position channels keep their
+/// OFFSET except a hub below a ground-projected root, which carries the hub's translation.
+Motion solve_walk(const Skeleton& rig, const Reference& reference, const std::vector<Vec3>& positions, int T,
+                  const WalkOptions& options);
+
+}  // namespace anyrig

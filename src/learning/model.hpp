@@ -1,0 +1,74 @@
+// The trained artefact: training configuration, feature statistics, centroids and the
+// coefficients of every cluster, and prediction from it (paper IV-C). Stored as a versioned,
+// self-describing JSON file. Training is learning/train.hpp.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "learning/features.hpp"
+#include "motion/clip.hpp"
+
+namespace anyrig {
+
+/// What a model learns and how it makes a walk.
+enum class Method {
+  /// The paper's: the first T frames of each clip, rotations regressed and written as they
+  /// come out (SPEC). `reproduce` and `--paper` use it.
+  paper,
+  /// Ours (issue 5, docs/PIPELINE.md §12-13): every straight walking cycle time-normalised to
+  /// T frames, the canonical reference pose, and at generation the predicted joint positions
+  /// solved into rotations on the target rig with the feet planted (retarget.hpp).
+  walk,
+};
+const char* method_name(Method m);
+Method parse_method(const std::string& name);  ///< throws std::invalid_argument
+
+struct Model {
+  static constexpr int kFormatVersion = 1;
+  static constexpr const char* kFormatName = "anyrig-model";
+
+  // training configuration
+  double fps = 30.0;
+  int frames = 0;
+  FeatureSet features;
+  std::string solver = "gd";
+  double alpha = 0.01;
+  int iterations = 1000;
+  double ridge = 0.0;
+  bool heading = true;
+  std::string rotation_order = "ZYX";  ///< order of the rotation targets (canonical_order())
+  Method method = Method::paper;
+  ReferenceMode reference = ReferenceMode::paper;  ///< how reference poses were found
+  double cycle_seconds = 0;        ///< walk: mean duration of the training cycles
+  int train_cycles = 0;            ///< walk: cycles trained on
+  std::vector<double> stance;      ///< walk: stance_schedule() of the training cycles (2 x frames)
+  std::vector<Vec3> hub_path;      ///< walk: mean hub position over the training cycles, per frame
+
+  Standardiser rig_std;            ///< over the rig features
+  Standardiser curve_std;          ///< over the curve features, when features.curve
+  RowMatrix centroids;             ///< k x (rig features [+ 3T curve]) in standardised units
+  std::vector<RowMatrix> theta;    ///< per cluster: (rig features + 1 bias) x 6T
+  std::vector<int> sizes;          ///< training joints per cluster
+  int train_clips = 0, train_joints = 0;
+  std::vector<std::string> train_sources;
+
+  int k() const { return static_cast<int>(theta.size()); }
+};
+
+/// X matrix of the regression: standardised rig features and a bias column of ones.
+RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
+
+/// Predicted curves (joints x 6T) of every joint of a rig; `labels` receives each joint's
+/// cluster when given.
+RowMatrix predict_curves(const Model& model, const Skeleton& rig, const Reference& reference,
+                         std::vector<int>* labels = nullptr);
+
+/// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files
+/// and other format versions with an InputError naming the file.
+void save_model(const std::filesystem::path& path, const Model& model);
+Model load_model(const std::filesystem::path& path);
+
+}  // namespace anyrig

@@ -1,0 +1,343 @@
+#include "learning/train.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "core/error.hpp"
+#include "learning/walk_targets.hpp"
+
+namespace anyrig {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+TrainOptions default_train_options(Method method) {
+  TrainOptions o;
+  o.method = method;
+  const bool paper = method == Method::paper;
+  o.clip.reference = paper ? ReferenceMode::paper : ReferenceMode::canonical;
+  o.features = FeatureSet::parse(paper ? "position,offset,depth,children" : "position,offset");
+  o.regression.solver = paper ? "gd" : "exact";
+  o.regression.ridge = paper ? 0.0 : kWalkRidge;
+  return o;
+}
+
+void TrainOptions::check() const {
+  clip.check();
+  gait.check();
+  kmeans.check();
+  regression.check();
+  if (frames < 0) throw std::invalid_argument("--frames must be positive");
+  if (threads < 0) throw std::invalid_argument("the thread count must be zero (automatic) or positive");
+}
+
+namespace {
+
+int worker_count(const TrainOptions& options) {
+  if (options.threads > 0) return options.threads;
+  if (const char* env = std::getenv("ANYRIG_CPU_THREADS")) {
+    const int v = std::atoi(env);
+    if (v >= 1 && v <= 256) return v;
+  }
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+}
+
+/// fn(task, worker) for every task in [0, tasks) on `workers` threads (the caller's among
+/// them), claimed in increasing order. After a task throws no new task starts; those already
+/// claimed finish, so every task below a failed one has run, and the exception of the lowest
+/// failed task is rethrown: the same error on any thread count.
+void for_each_task(int tasks, int workers, const std::function<void(int, int)>& fn) {
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(tasks, 0)));
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  auto body = [&](int worker) {
+    for (int t; !failed.load() && (t = next++) < tasks;) {
+      try {
+        fn(t, worker);
+      } catch (...) {
+        errors[t] = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  workers = std::max(1, std::min(workers, tasks));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(body, w);
+  body(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+/// Unnormalised least-squares sums of every cluster (sum x x^T, sum x y^T, sum y^2, row
+/// count); clusters with no rows yet stay unallocated.
+struct GramSums {
+  std::vector<ClusterGram> c;
+  GramSums(int k) : c(k) {}
+  ClusterGram& at(int l, Eigen::Index n, Eigen::Index t) {
+    ClusterGram& g = c[l];
+    if (g.gram.G.size() == 0) {
+      g.gram.G = RowMatrix::Zero(n, n);
+      g.gram.B = RowMatrix::Zero(n, t);
+      g.yy = Eigen::RowVectorXd::Zero(t);
+    }
+    return g;
+  }
+};
+
+constexpr int kGramChunk = 32;  ///< clips per pass-2 task (fixed: sums do not depend on threads)
+
+}  // namespace
+
+Model train_model_streaming(const ClipSource& source, const TrainOptions& options, Compute& compute,
+                            TrainReport* report, const Progress& progress) {
+  options.check();
+  auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  const int nclips = source.count();
+  if (nclips <= 0) throw InputError("train: no clips to train on");
+  const int workers = worker_count(options);
+  TrainReport rep;
+  rep.backend = compute.name();
+  Model model;
+  model.fps = options.clip.fps;
+  model.heading = options.clip.heading;
+  model.reference = options.clip.reference;
+  if (options.method != Method::paper)
+    throw std::invalid_argument("train_model_streaming: the walk method cuts clips into cycles in memory; use train_model");
+  model.features = options.features;
+  model.solver = options.regression.solver;
+  model.alpha = options.regression.alpha;
+  model.iterations = options.regression.iterations;
+  model.ridge = options.regression.ridge;
+  const FeatureSet& set = options.features;
+  const int f = set.rig_count();
+
+  // Pass 1: the rigs alone.
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> names(nclips);
+  std::vector<int> frames(nclips), joints(nclips);
+  std::vector<RowMatrix> per_clip(nclips);
+  for_each_task(nclips, workers, [&](int i, int) {
+    const ClipRig r = source.rig(i);
+    names[i] = r.source;
+    frames[i] = r.frames;
+    joints[i] = r.skeleton.size();
+    per_clip[i] = rig_features(r.skeleton, r.reference, set);
+  });
+  int T = options.frames;
+  if (T == 0) T = *std::min_element(frames.begin(), frames.end());
+  model.frames = T;
+  std::vector<long long> first_row(nclips + 1, 0);
+  for (int i = 0; i < nclips; ++i) {
+    if (frames[i] < T)  // clip_targets' refusal, before any work is spent on the clips
+      throw InputError(names[i], 0, "the clip has " + std::to_string(frames[i]) + " frames at " +
+                                        std::to_string(static_cast<int>(options.clip.fps)) +
+                                        " fps, fewer than the " + std::to_string(T) + " needed");
+    first_row[i + 1] = first_row[i] + joints[i];
+  }
+  const long long rows = first_row[nclips];
+  if (rows > std::numeric_limits<int>::max()) throw InputError("train: more joints than anyrig can count");
+  RowMatrix points(rows, f);
+  std::vector<int> clip_of_row(static_cast<std::size_t>(rows));
+  for (int i = 0; i < nclips; ++i) {
+    points.middleRows(first_row[i], joints[i]) = per_clip[i];
+    std::fill_n(clip_of_row.begin() + first_row[i], joints[i], i);
+    RowMatrix().swap(per_clip[i]);
+  }
+  std::vector<RowMatrix>().swap(per_clip);
+  model.rig_std = Standardiser::fit(points);
+  points = model.rig_std.apply(points);  // the design matrix without its bias column
+  rep.seconds["rigs"] = seconds_since(t0);
+  if (set.curve) {
+    // The clustering sees each joint's translation curve: every clip's, held in memory.
+    t0 = std::chrono::steady_clock::now();
+    RowMatrix curve(rows, 3 * T);
+    for_each_task(nclips, workers, [&](int i, int) {
+      Clip storage;
+      const Clip& c = source.clip(i, storage);
+      if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
+      curve.middleRows(first_row[i], joints[i]) = clip_targets(c, T).leftCols(3 * T);
+    });
+    model.curve_std = Standardiser::fit(curve);
+    RowMatrix both(rows, f + 3 * T);
+    both << points, model.curve_std.apply(curve);
+    points = std::move(both);
+    rep.seconds["curves"] = seconds_since(t0);
+  }
+  say("joint table: " + std::to_string(rows) + " joints from " + std::to_string(nclips) + " clips, T = " +
+      std::to_string(T) + " frames, " + std::to_string(points.cols()) + " clustering features");
+
+  t0 = std::chrono::steady_clock::now();
+  Clustering cl = cluster_joints(points, clip_of_row, names, options.kmeans, compute);
+  rep.seconds["kmeans"] = seconds_since(t0);
+  model.centroids = cl.centroids;
+  model.sizes = cl.sizes;
+  say("k-means: k = " + std::to_string(cl.centroids.rows()) + ", " + std::to_string(cl.iterations) +
+      " iterations" + (cl.converged ? " (converged)" : " (stopped at the maximum)"));
+  const int k = static_cast<int>(cl.centroids.rows());
+  std::vector<int>().swap(clip_of_row);
+
+  // Pass 2: each clip's targets into its clusters' sums. Tasks of kGramChunk clips prepare
+  // their clips in parallel (the costly part); their rows are then added into the sums in row
+  // order, one task after the other whatever thread ran it, exactly as cluster_grams() adds
+  // the rows of a joint table: the same sums to the last bit, on any thread count.
+  t0 = std::chrono::steady_clock::now();
+  const Eigen::Index n = f + 1, targets = static_cast<Eigen::Index>(kChannels) * T;
+  const int tasks = (nclips + kGramChunk - 1) / kGramChunk;
+  GramSums total(k);
+  struct Rows {
+    RowMatrix X, Y;
+    long long r0 = 0;
+  };
+  std::mutex mu;
+  std::map<int, Rows> pending;
+  int next_to_add = 0;
+  auto add_rows = [&](const Rows& rw) {  // cluster_grams' loop
+    for (Eigen::Index r = 0; r < rw.X.rows(); ++r) {
+      ClusterGram& g = total.at(cl.labels[rw.r0 + r], n, targets);
+      g.gram.G.noalias() += rw.X.row(r).transpose() * rw.X.row(r);
+      g.gram.B.noalias() += rw.X.row(r).transpose() * rw.Y.row(r);
+      g.yy += rw.Y.row(r).array().square().matrix();
+      ++g.rows;
+    }
+  };
+  for_each_task(tasks, workers, [&](int task, int) {
+    const int c0 = task * kGramChunk, c1 = std::min(nclips, c0 + kGramChunk);
+    Rows rw;
+    rw.r0 = first_row[c0];
+    const long long m = first_row[c1] - rw.r0;
+    rw.X.resize(m, n);
+    rw.Y.resize(m, targets);
+    rw.X.leftCols(f) = points.middleRows(rw.r0, m).leftCols(f);
+    rw.X.col(f).setOnes();
+    Clip storage;
+    for (int i = c0; i < c1; ++i) {
+      const Clip& c = source.clip(i, storage);
+      if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
+      rw.Y.middleRows(first_row[i] - rw.r0, joints[i]) = clip_targets(c, T);
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    pending.emplace(task, std::move(rw));
+    for (auto it = pending.find(next_to_add); it != pending.end(); it = pending.find(next_to_add)) {
+      add_rows(it->second);
+      pending.erase(it);
+      ++next_to_add;
+    }
+  });
+  std::vector<ClusterGram> grams = std::move(total.c);
+  for (auto& g : grams) {
+    if (g.gram.G.size() == 0) {
+      g.gram.G = RowMatrix::Zero(n, n);
+      g.gram.B = RowMatrix::Zero(n, targets);
+      g.yy = Eigen::RowVectorXd::Zero(targets);
+    }
+    if (g.rows > 0) {
+      g.gram.G /= g.rows;
+      g.gram.B /= g.rows;
+      g.yy /= g.rows;
+    }
+  }
+  RowMatrix().swap(points);
+  rep.seconds["grams"] = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  std::vector<RowMatrix> gd;
+  bool gd_ok = true;
+  try {
+    gd = fit_gradient_descent(grams, options.regression, compute);
+  } catch (const UsageError& e) {
+    if (options.regression.solver == "gd") throw;
+    gd_ok = false;
+  }
+  rep.seconds["gradient_descent"] = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  std::vector<RowMatrix> exact = fit_exact(grams, options.regression.ridge);
+  rep.seconds["exact_solve"] = seconds_since(t0);
+  rep.gd_cost = gd_ok ? regression_cost(grams, gd) : std::nan("");
+  rep.exact_cost = regression_cost(grams, exact);
+  say("regression: gradient descent cost " + (gd_ok ? std::to_string(rep.gd_cost) : std::string("diverged")) +
+      ", exact solve cost " + std::to_string(rep.exact_cost));
+  if (report && report->keep_grams) {
+    rep.keep_grams = true;
+    rep.gd_theta = gd_ok ? gd : std::vector<RowMatrix>{};
+    if (gd_ok) fill_empty_clusters(rep.gd_theta, grams, model.centroids);
+  }
+  model.theta = options.regression.solver == "gd" ? std::move(gd) : std::move(exact);
+  fill_empty_clusters(model.theta, grams, model.centroids);
+  if (rep.keep_grams) rep.grams = std::move(grams);
+
+  model.train_clips = nclips;
+  model.train_joints = static_cast<int>(rows);
+  model.train_sources = std::move(names);
+  rep.clips = model.train_clips;
+  rep.joints = model.train_joints;
+  rep.k = k;
+  rep.frames = T;
+  rep.kmeans_iterations = cl.iterations;
+  rep.kmeans_converged = cl.converged;
+  if (report) *report = rep;
+  return model;
+}
+
+Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,
+                  TrainReport* report, const Progress& progress) {
+  options.check();
+  if (clips.empty()) throw InputError("train: no clips to train on");
+  if (options.method == Method::walk) {
+    // Cut the clips into time-normalised gait cycles and train the paper's stages on those.
+    const int T = options.frames > 0 ? options.frames : kWalkFrames;
+    std::vector<std::string> skipped;
+    std::vector<double> seconds;
+    std::vector<Vec3> hub_path;
+    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path);
+    if (cycles.empty())
+      throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
+                       " clip(s) (try --paper)");
+    if (progress)
+      progress(std::to_string(cycles.size()) + (options.gait.max_turn_degrees < 180 ? " straight" : "") +
+               " walking cycles from " +
+               std::to_string(clips.size() - skipped.size()) + " of " + std::to_string(clips.size()) + " clips, " +
+               std::to_string(T) + " frames each");
+    TrainOptions inner = options;
+    inner.method = Method::paper;
+    inner.frames = T;
+    Model m = train_model(cycles, inner, compute, report, progress);
+    if (report) report->clips = static_cast<int>(clips.size() - skipped.size());  // clips, not cycles
+    m.method = Method::walk;
+    double sum = 0;
+    for (double x : seconds) sum += x;
+    m.cycle_seconds = sum / static_cast<double>(seconds.size());
+    m.train_cycles = static_cast<int>(cycles.size());
+    m.stance = stance_schedule(clips, T, options.gait);
+    m.hub_path = hub_path;
+    return m;
+  }
+  // The same stages as streaming, over clips already in memory.
+  const VectorClipSource source(clips);
+  TrainReport rep;
+  rep.keep_grams = report && report->keep_grams;
+  Model m = train_model_streaming(source, options, compute, &rep, progress);
+  // the stage names of the in-memory path: the joint table is both passes over the clips
+  double table = 0;
+  for (const char* stage : {"rigs", "curves", "grams"})
+    if (rep.seconds.count(stage)) table += rep.seconds.at(stage);
+  rep.seconds["joint_table"] = table;
+  if (report) *report = std::move(rep);
+  return m;
+}
+
+}  // namespace anyrig

@@ -1,0 +1,277 @@
+#include "motion/gait.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace anyrig {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// Linear interpolation of the clip at fractional frame s.
+Vec3 lerp_pos(const Clip& c, double s, int joint) {
+  const int i0 = std::clamp(static_cast<int>(std::floor(s)), 0, c.frames - 1);
+  const int i1 = std::min(i0 + 1, c.frames - 1);
+  const double t = s - i0;
+  return (1 - t) * c.pos(i0, joint) + t * c.pos(i1, joint);
+}
+Vec3 lerp_rot(const Clip& c, double s, int joint) {
+  const int i0 = std::clamp(static_cast<int>(std::floor(s)), 0, c.frames - 1);
+  const int i1 = std::min(i0 + 1, c.frames - 1);
+  const double t = s - i0;
+  return (1 - t) * c.rot(i0, joint) + t * c.rot(i1, joint);  // unwrapped angles: continuous
+}
+
+double ground_angle(const Vec3& d) { return std::atan2(d.x(), d.z()) * kDeg; }
+
+}  // namespace
+
+void GaitOptions::check() const {
+  if (!(contact_height > 0) || !(contact_speed > 0)) throw std::invalid_argument("contact thresholds must be positive");
+  if (min_contact_frames < 1) throw std::invalid_argument("min_contact_frames must be at least 1");
+  if (!(min_cycle_seconds > 0) || !(max_cycle_seconds > min_cycle_seconds))
+    throw std::invalid_argument("cycle duration bounds must be positive and increasing");
+}
+
+FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {
+  o.check();
+  const RigLayout L = find_layout(clip.skeleton);
+  FootContacts fc;
+  const int F = clip.frames;
+  for (std::size_t leg = 0; leg < L.leg_tips.size(); ++leg) {
+    // the foot: the leg's last joint and its parent (toe and ankle, or ankle and knee)
+    const int tip = L.leg_tips[leg];
+    const int above = clip.skeleton.joints[tip].parent;
+    std::vector<double> h(F);
+    std::vector<int> low_joint(F);
+    for (int f = 0; f < F; ++f) {
+      const double a = clip.pos(f, tip).y();
+      const double b = above >= 0 ? clip.pos(f, above).y() : a;
+      h[f] = std::min(a, b);
+      low_joint[f] = (b < a && above >= 0) ? above : tip;
+    }
+    // the floor under the foot: its lowest level within a second either side (stairs and
+    // uneven ground, as in CMU subjects 03 and 35, have no single floor)
+    const int w = std::max(1, static_cast<int>(std::lround(clip.fps)));
+    std::vector<bool> planted(F, false);
+    for (int f = 0; f < F; ++f) {
+      const double floor = *std::min_element(h.begin() + std::max(0, f - w), h.begin() + std::min(F, f + w + 1));
+      const int j = low_joint[f];
+      const int f0 = std::max(f - 1, 0), f1 = std::min(f + 1, F - 1);
+      Vec3 d = clip.pos(f1, j) - clip.pos(f0, j);
+      d.y() = 0;
+      const double speed = f1 > f0 ? d.norm() * clip.fps / (f1 - f0) : 0.0;
+      planted[f] = h[f] - floor < o.contact_height && speed < o.contact_speed;
+    }
+    // close gaps shorter than a swing can be (heel strike to foot flat, or a sliver of
+    // slide, splits a stance in two), then drop runs too short to be a stance
+    const int max_gap = std::max(1, static_cast<int>(std::lround(o.min_swing_seconds * clip.fps)));
+    for (int f = 0; f < F;) {
+      if (planted[f]) {
+        ++f;
+        continue;
+      }
+      int e = f;
+      while (e < F && !planted[e]) ++e;
+      if (f > 0 && e < F && e - f < max_gap) std::fill(planted.begin() + f, planted.begin() + e, true);
+      f = e;
+    }
+    std::vector<int> strikes;
+    for (int f = 0; f < F;) {
+      if (!planted[f]) {
+        ++f;
+        continue;
+      }
+      int e = f;
+      while (e < F && planted[e]) ++e;
+      if (e - f < o.min_contact_frames)
+        std::fill(planted.begin() + f, planted.begin() + e, false);
+      else if (f > 0)  // a contact already under way at frame 0 has no known start
+        strikes.push_back(f);
+      f = e;
+    }
+    fc.planted.push_back(std::move(planted));
+    fc.strikes.push_back(std::move(strikes));
+    fc.height.push_back(std::move(h));
+  }
+  return fc;
+}
+
+std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& o) {
+  const FootContacts fc = foot_contacts(clip, o);
+  std::vector<GaitCycle> out;
+  if (fc.strikes.size() < 2) return out;
+  const int hub = find_layout(clip.skeleton).hub;  // not joint 0: a ground helper may stay put
+  const auto& left = fc.strikes[0];
+  const auto& right = fc.strikes[1];
+  for (std::size_t k = 0; k + 1 < left.size(); ++k) {
+    GaitCycle c;
+    c.start = left[k];
+    c.end = left[k + 1];
+    c.seconds = (c.end - c.start) / clip.fps;
+    if (c.seconds < o.min_cycle_seconds || c.seconds > o.max_cycle_seconds) continue;
+    if (std::none_of(right.begin(), right.end(), [&](int s) { return s > c.start && s < c.end; })) continue;
+    Vec3 d = clip.pos(c.end, hub) - clip.pos(c.start, hub);
+    d.y() = 0;
+    c.stride = d.norm();
+    if (c.stride < o.min_stride) continue;
+    const int mid = (c.start + c.end) / 2;
+    Vec3 d1 = clip.pos(mid, hub) - clip.pos(c.start, hub), d2 = clip.pos(c.end, hub) - clip.pos(mid, hub);
+    d1.y() = d2.y() = 0;
+    double turn = std::abs(ground_angle(d2) - ground_angle(d1));
+    if (turn > 180) turn = 360 - turn;
+    c.turn_degrees = turn;
+    if (turn > o.max_turn_degrees) continue;
+    out.push_back(c);
+  }
+  return out;
+}
+
+Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
+  if (T < 2) throw std::invalid_argument("a cycle needs at least two frames");
+  Clip c;
+  c.source = clip.source + "#cycle" + std::to_string(index);
+  c.subject = clip.subject;
+  c.skeleton = clip.skeleton;
+  c.reference = clip.reference;
+  c.frames = T;
+  c.fps = T / cycle.seconds;
+  const int n = clip.skeleton.size();
+  c.position.resize(static_cast<std::size_t>(T) * n);
+  c.rotation.resize(static_cast<std::size_t>(T) * n);
+  const int hub = find_layout(clip.skeleton).hub;
+  const Vec3 start = clip.pos(cycle.start, hub);
+  Vec3 travel = clip.pos(cycle.end, hub) - start;
+  travel.y() = 0;
+  const double yaw = -ground_angle(travel);
+  c.heading_degrees = clip.heading_degrees + yaw;
+  const Mat3 H = axis_rotation(1, yaw);
+  for (int t = 0; t < T; ++t) {
+    const double s = cycle.start + t * static_cast<double>(cycle.end - cycle.start) / T;
+    for (int j = 0; j < n; ++j) {
+      Vec3 p = lerp_pos(clip, s, j);
+      p.x() -= start.x();
+      p.z() -= start.z();
+      c.position[static_cast<std::size_t>(t) * n + j] = H * p;
+      Vec3 r = lerp_rot(clip, s, j);
+      if (j == 0) {  // the root's world rotation turns with the heading
+        const Mat3 R = H * euler_to_matrix(r.data(), canonical_order());
+        const Vec3 hint = t > 0 ? c.rotation[static_cast<std::size_t>(t - 1) * n] : r;
+        matrix_to_euler(R, canonical_order(), r.data(), hint.data());
+      }
+      c.rotation[static_cast<std::size_t>(t) * n + j] = r;
+    }
+  }
+  return c;
+}
+
+}  // namespace anyrig
+
+namespace anyrig {
+
+std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                 std::vector<std::string>* skipped, std::vector<double>* seconds) {
+  std::vector<Clip> out;
+  for (const Clip& c : clips) {
+    const auto cycles = find_cycles(c, options);
+    if (cycles.empty() && skipped) skipped->push_back(c.source);
+    for (std::size_t i = 0; i < cycles.size(); ++i) {
+      out.push_back(cycle_clip(c, cycles[i], frames, static_cast<int>(i)));
+      if (seconds) seconds->push_back(cycles[i].seconds);
+    }
+  }
+  return out;
+}
+
+}  // namespace anyrig
+
+namespace anyrig {
+
+std::vector<double> stance_schedule(const std::vector<Clip>& clips, int T, const GaitOptions& options) {
+  if (T < 2) throw std::invalid_argument("a stance schedule needs at least two frames");
+  std::vector<double> share(2 * static_cast<std::size_t>(T), 0.0);
+  int count = 0;
+  for (const Clip& c : clips) {
+    const std::vector<GaitCycle> cycles = find_cycles(c, options);
+    if (cycles.empty()) continue;
+    const FootContacts fc = foot_contacts(c, options);
+    for (const GaitCycle& cy : cycles) {
+      for (int t = 0; t < T; ++t) {
+        const double s = cy.start + t * static_cast<double>(cy.end - cy.start) / T;
+        const int f = std::clamp(static_cast<int>(std::lround(s)), 0, c.frames - 1);
+        for (int l = 0; l < 2; ++l)
+          if (fc.planted[l][f]) share[static_cast<std::size_t>(l) * T + t] += 1;
+      }
+      ++count;
+    }
+  }
+  if (count == 0) return {};
+  for (double& v : share) v /= count;
+  return share;
+}
+
+}  // namespace anyrig
+
+namespace anyrig {
+
+namespace {
+
+std::vector<double> stride_signal(const Clip& c) {
+  const RigLayout L = find_layout(c.skeleton);
+  std::vector<double> s(c.frames, 0.0);
+  if (L.leg_tips.size() < 2) return s;
+  for (int f = 0; f < c.frames; ++f) s[f] = c.pos(f, L.leg_tips[0]).z() - c.pos(f, L.leg_tips[1]).z();
+  return s;
+}
+
+}  // namespace
+
+int xcorr_lag(const Clip& reference, const Clip& clip, int T) {
+  if (T < 2 || reference.frames < T || clip.frames < T)
+    throw std::invalid_argument("xcorr_lag: both clips need at least " + std::to_string(T) + " frames");
+  const std::vector<double> r = stride_signal(reference), c = stride_signal(clip);
+  auto centred = [](const double* x, int n, std::vector<double>& out) {
+    double m = 0;
+    for (int i = 0; i < n; ++i) m += x[i];
+    m /= n;
+    out.assign(n, 0.0);
+    double ss = 0;
+    for (int i = 0; i < n; ++i) out[i] = x[i] - m, ss += out[i] * out[i];
+    return std::sqrt(ss);
+  };
+  std::vector<double> a, b;
+  const double na = centred(r.data(), T, a);
+  int best = 0;
+  double best_score = -2;
+  for (int lag = 0; lag + T <= clip.frames; ++lag) {
+    const double nb = centred(c.data() + lag, T, b);
+    double dot = 0;
+    for (int i = 0; i < T; ++i) dot += a[i] * b[i];
+    const double score = na > 0 && nb > 0 ? dot / (na * nb) : -1;
+    if (score > best_score) best_score = score, best = lag;
+  }
+  return best;
+}
+
+std::vector<Clip> xcorr_aligned(const std::vector<Clip>& clips, const Clip& reference, int T) {
+  std::vector<Clip> out;
+  out.reserve(clips.size());
+  for (const Clip& c : clips) {
+    const int lag = xcorr_lag(reference, c, T);
+    const int n = c.skeleton.size();
+    Clip w = c;
+    w.frames = T;
+    w.position.assign(c.position.begin() + static_cast<std::size_t>(lag) * n, c.position.begin() + static_cast<std::size_t>(lag + T) * n);
+    w.rotation.assign(c.rotation.begin() + static_cast<std::size_t>(lag) * n, c.rotation.begin() + static_cast<std::size_t>(lag + T) * n);
+    const int hub = find_layout(c.skeleton).hub;
+    const Vec3 start = w.position[hub];
+    for (Vec3& p : w.position) p.x() -= start.x(), p.z() -= start.z();
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+}  // namespace anyrig

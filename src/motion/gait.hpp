@@ -1,0 +1,83 @@
+// Gait: foot contacts and gait cycles of a normalised clip (the stage between clips and joint
+// tables when training on aligned cycles). A cycle runs from one left-foot contact to the
+// next, is turned to head +Z from the origin, and is time-normalised to T frames with phase 0
+// at the left foot's contact, so that the regression averages aligned steps instead of
+// cancelling the swing of walks whose phases differ.
+#pragma once
+#include <vector>
+
+#include "motion/clip.hpp"
+
+namespace anyrig {
+
+struct GaitOptions {
+  double contact_height = 0.04;  ///< foot within this (heights) of its lowest level ...
+  double contact_speed = 0.35;   ///< ... and moving slower than this (heights per second)
+  int min_contact_frames = 3;    ///< shorter contact runs are noise
+  double min_swing_seconds = 0.2;  ///< shorter lifts belong to the stance around them
+  double min_cycle_seconds = 0.6, max_cycle_seconds = 1.8;
+  double min_stride = 0.25;      ///< root travel over a cycle, in heights (standing is not walking)
+  double max_turn_degrees = 25;  ///< heading change within a cycle (straight walking only)
+  void check() const;            ///< throws std::invalid_argument
+};
+
+/// Per frame, whether each foot (left, then right, as find_layout orders the legs) is planted.
+struct FootContacts {
+  std::vector<std::vector<bool>> planted;  ///< [foot][frame]
+  std::vector<std::vector<int>> strikes;   ///< [foot] frames where a contact begins
+  std::vector<std::vector<double>> height; ///< [foot][frame] height of the foot's lowest point
+};
+FootContacts foot_contacts(const Clip& clip, const GaitOptions& options);
+
+/// One gait cycle of a clip: frames [start, end) of the source clip (end: the next contact).
+struct GaitCycle {
+  int start = 0, end = 0;
+  double stride = 0;       ///< root travel, heights
+  double seconds = 0;      ///< duration
+  double turn_degrees = 0; ///< heading change between its two halves
+};
+
+/// The straight walking cycles of a clip (left contact to left contact), in time order.
+std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& options);
+
+/// A cycle as a clip of exactly `frames` frames: time-normalised (frame t at phase t/frames),
+/// hub (find_layout) starting at x = z = 0 and the cycle's travel pointing +Z. Its source reads
+/// "FILE#cycleN".
+Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int frames, int index);
+
+}  // namespace anyrig
+
+namespace anyrig {
+
+/// Every straight walking cycle of every clip as a clip of `frames` frames (see cycle_clip),
+/// in clip order; clips without one are left out and named in `skipped` when given;
+/// `seconds` (when given) receives each cycle's duration.
+std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                 std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr);
+
+}  // namespace anyrig
+
+namespace anyrig {
+
+/// The stance schedule of a set of walks: for each foot (left, right) and each of `frames`
+/// phases of the cycle (phase 0: the left foot's contact), the share of the straight walking
+/// cycles of `clips` in which that foot is planted. 2 x frames values, left foot first; empty
+/// when there is no cycle.
+std::vector<double> stance_schedule(const std::vector<Clip>& clips, int frames, const GaitOptions& options);
+
+}  // namespace anyrig
+
+namespace anyrig {
+
+/// The paper's own future-work idea (alignment by cross-correlation against a reference clip):
+/// the lag, in frames from 0 to clip.frames - frames, at which `clip`'s stride signal (left leg
+/// tip's forward position minus the right's, in heights: rig-independent and carrying which foot
+/// leads) best matches the first `frames` frames of `reference`'s, by normalised
+/// cross-correlation. Throws std::invalid_argument when either clip is shorter than `frames`.
+int xcorr_lag(const Clip& reference, const Clip& clip, int frames);
+
+/// Each clip's `frames` frames from its best lag against `reference` (xcorr_lag), the hub
+/// moved back to x = z = 0 at the window's first frame.
+std::vector<Clip> xcorr_aligned(const std::vector<Clip>& clips, const Clip& reference, int frames);
+
+}  // namespace anyrig
