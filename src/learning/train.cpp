@@ -1,16 +1,14 @@
 #include "learning/train.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
-#include <thread>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "learning/walk_targets.hpp"
 
 namespace anyrig {
@@ -45,42 +43,6 @@ void TrainOptions::check() const {
 
 namespace {
 
-int worker_count(const TrainOptions& options) {
-  if (options.threads > 0) return options.threads;
-  if (const char* env = std::getenv("ANYRIG_CPU_THREADS")) {
-    const int v = std::atoi(env);
-    if (v >= 1 && v <= 256) return v;
-  }
-  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
-}
-
-/// fn(task, worker) for every task in [0, tasks) on `workers` threads (the caller's among
-/// them), claimed in increasing order. After a task throws no new task starts; those already
-/// claimed finish, so every task below a failed one has run, and the exception of the lowest
-/// failed task is rethrown: the same error on any thread count.
-void for_each_task(int tasks, int workers, const std::function<void(int, int)>& fn) {
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(tasks, 0)));
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
-  auto body = [&](int worker) {
-    for (int t; !failed.load() && (t = next++) < tasks;) {
-      try {
-        fn(t, worker);
-      } catch (...) {
-        errors[t] = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  workers = std::max(1, std::min(workers, tasks));
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(body, w);
-  body(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 /// Unnormalised least-squares sums of every cluster (sum x x^T, sum x y^T, sum y^2, row
 /// count); clusters with no rows yet stay unallocated.
 struct GramSums {
@@ -109,7 +71,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   };
   const int nclips = source.count();
   if (nclips <= 0) throw InputError("train: no clips to train on");
-  const int workers = worker_count(options);
+  const int workers = thread_count(options.threads);
   TrainReport rep;
   rep.backend = compute.name();
   Model model;
@@ -131,7 +93,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   std::vector<std::string> names(nclips);
   std::vector<int> frames(nclips), joints(nclips);
   std::vector<RowMatrix> per_clip(nclips);
-  for_each_task(nclips, workers, [&](int i, int) {
+  parallel_for(nclips, workers, [&](std::int64_t i, int) {
     const ClipRig r = source.rig(i);
     names[i] = r.source;
     frames[i] = r.frames;
@@ -166,7 +128,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
     // The clustering sees each joint's translation curve: every clip's, held in memory.
     t0 = std::chrono::steady_clock::now();
     RowMatrix curve(rows, 3 * T);
-    for_each_task(nclips, workers, [&](int i, int) {
+    parallel_for(nclips, workers, [&](std::int64_t i, int) {
       Clip storage;
       const Clip& c = source.clip(i, storage);
       if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
@@ -215,7 +177,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
       ++g.rows;
     }
   };
-  for_each_task(tasks, workers, [&](int task, int) {
+  parallel_for(tasks, workers, [&](std::int64_t task, int) {
     const int c0 = task * kGramChunk, c1 = std::min(nclips, c0 + kGramChunk);
     Rows rw;
     rw.r0 = first_row[c0];

@@ -1,15 +1,14 @@
 #include "motion/clip.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 #include "rig/bvh.hpp"
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 
 namespace anyrig {
 
@@ -707,26 +706,8 @@ std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOp
                              const std::function<void(const std::string&)>& progress) {
   options.check();
   std::vector<Clip> clips(paths.size());
-  std::vector<std::exception_ptr> errors(paths.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next++) < paths.size();) {
-      try {
-        clips[i] = prepare_clip(read_bvh(paths[i]), options);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-      ++done;
-    }
-  };
-  const unsigned threads = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  for (std::size_t i = 0; i < paths.size(); ++i)
-    if (errors[i]) std::rethrow_exception(errors[i]);
+  parallel_for(static_cast<std::int64_t>(paths.size()), thread_count(),
+               [&](std::int64_t i, int) { clips[i] = prepare_clip(read_bvh(paths[i]), options); });
   if (progress)
     progress("read " + std::to_string(paths.size()) + " clip(s)");
   return clips;
