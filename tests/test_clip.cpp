@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "motion/clip.hpp"
+#include "motion/resample.hpp"
 #include "core/error.hpp"
 
 using namespace anyrig;
@@ -91,7 +92,8 @@ double height_of(const Reference& r) {
 
 TEST(Reference, UprightRestPoseIsScaledToHeightOneAndCentred) {
   const Skeleton s = humanoid();
-  const Reference r = reference_pose(s, nullptr, "rig.bvh");
+  const Rig r_rig = make_rig(s, nullptr, "rig.bvh");
+  const Reference& r = r_rig.reference;
   EXPECT_EQ(r.source, "rest");
   EXPECT_NEAR(r.height, 0.05 + 0.84 + 0.06 + 0.1 + 0.3 + 0.25 + 0.15, 1e-12);
   EXPECT_NEAR(height_of(r), 1.0, 1e-12);
@@ -103,24 +105,30 @@ TEST(Reference, UprightRestPoseIsScaledToHeightOneAndCentred) {
 }
 
 TEST(Reference, UnitsDoNotChangeTheNormalisedPose) {
-  const Reference m = reference_pose(humanoid(), nullptr, "m.bvh");
-  const Reference cm = reference_pose(humanoid(Mat3::Identity(), 100), nullptr, "cm.bvh");
+  const Rig m_rig = make_rig(humanoid(), nullptr, "m.bvh");
+  const Reference& m = m_rig.reference;
+  const Rig cm_rig = make_rig(humanoid(Mat3::Identity(), 100), nullptr, "cm.bvh");
+  const Reference& cm = cm_rig.reference;
   for (std::size_t j = 0; j < m.joints.size(); ++j) EXPECT_TRUE(m.joints[j].isApprox(cm.joints[j], 1e-12) || m.joints[j].norm() < 1e-12);
 }
 
 TEST(Reference, RigLyingOnItsSideIsStoodUp) {
-  const Reference up = reference_pose(humanoid(), nullptr, "up.bvh");
+  const Rig up_rig = make_rig(humanoid(), nullptr, "up.bvh");
+  const Reference& up = up_rig.reference;
   const Mat3 side = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitZ()).toRotationMatrix();
-  const Reference r = reference_pose(humanoid(side), nullptr, "side.bvh");
+  const Rig r_rig = make_rig(humanoid(side), nullptr, "side.bvh");
+  const Reference& r = r_rig.reference;
   EXPECT_EQ(r.source, "rest-reoriented");
   for (std::size_t j = 0; j < up.joints.size(); ++j)
     EXPECT_LT((up.joints[j] - r.joints[j]).norm(), 1e-9) << up.joints[j].transpose() << " vs " << r.joints[j].transpose();
 }
 
 TEST(Reference, RigFacingBackwardsIsTurnedToFacePlusZ) {
-  const Reference up = reference_pose(humanoid(), nullptr, "up.bvh");
+  const Rig up_rig = make_rig(humanoid(), nullptr, "up.bvh");
+  const Reference& up = up_rig.reference;
   const Mat3 back = Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()).toRotationMatrix();
-  const Reference r = reference_pose(humanoid(back), nullptr, "back.bvh");
+  const Rig r_rig = make_rig(humanoid(back), nullptr, "back.bvh");
+  const Reference& r = r_rig.reference;
   EXPECT_EQ(r.source, "rest");
   for (std::size_t j = 0; j < up.joints.size(); ++j) EXPECT_LT((up.joints[j] - r.joints[j]).norm(), 1e-9);
 }
@@ -129,7 +137,7 @@ TEST(Reference, OneJointRigIsRefusedNamingTheFile) {
   Skeleton s;
   s.joints.push_back(joint("only", -1, Vec3::Zero(), true));
   try {
-    reference_pose(s, nullptr, "one.bvh");
+    make_rig(s, nullptr, "one.bvh").reference;
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("one.bvh"), std::string::npos);

@@ -56,7 +56,7 @@ TEST(Gait, CycleClipStartsAtTheOriginHeadsPlusZAndHasTFrames) {
   EXPECT_NEAR(last.z(), cycles[0].stride * 31.0 / 32.0, 0.03);
   EXPECT_NE(k.source.find("#cycle0"), std::string::npos);
   // phase 0 is the left foot's contact: the left foot is down at frame 0
-  const RigLayout L = find_layout(k.skeleton);
+  const RigLayout L = find_layout(k.rig.skeleton);
   EXPECT_LT(k.pos(0, L.leg_tips[0]).y(), k.pos(0, L.leg_tips[1]).y() + 1e-9);
 }
 

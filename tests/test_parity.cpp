@@ -179,13 +179,13 @@ void check_kmeans(const Trained& t) {
   int joints = 0, differ = 0;
   for (const Clip& clip : t.clips) {
     std::vector<int> la, lb;
-    predict_curves(a, clip.skeleton, clip.reference, &la);
-    predict_curves(b, clip.skeleton, clip.reference, &lb);
+    predict_curves(a, clip.rig, &la);
+    predict_curves(b, clip.rig, &lb);
     for (std::size_t j = 0; j < la.size(); ++j) {
       ++joints;
       if (la[j] != lb[j]) {
         ++differ;
-        ADD_FAILURE() << clip.source << " joint " << clip.skeleton.joints[j].name << ": cluster " << la[j]
+        ADD_FAILURE() << clip.source << " joint " << clip.rig.skeleton.joints[j].name << ": cluster " << la[j]
                       << " (cpu) vs " << lb[j] << " (vulkan)";
       }
     }
@@ -236,7 +236,7 @@ void check_dtw(const Trained& t) {
   auto vk = make_compute("vulkan");
   // The same predicted curves (the CPU model's) and the same true curves on both backends.
   std::vector<RowMatrix> pred;
-  for (const Clip& c : t.clips) pred.push_back(predict_curves(t.cpu, c.skeleton, c.reference));
+  for (const Clip& c : t.clips) pred.push_back(predict_curves(t.cpu, c.rig));
   const int T = t.cpu.frames;
   const Scores sa = score_curves(pred, t.clips, T, *cpu);
   const Scores sb = score_curves(pred, t.clips, T, *vk);
@@ -286,11 +286,11 @@ void check_dtw(const Trained& t) {
 
 void check_generate(const Trained& t) {
   for (const auto& [name, rig] : t.rigs) {
-    const Reference ref = reference_pose(rig.skeleton, &rig.motion, rig.source);
+    const Rig target = make_rig(rig.skeleton, &rig.motion, rig.source);
     GenerateOptions g;
     // The files as written and read back, so that what is compared is the BVH text itself.
-    const BvhFile fa = parse_bvh(format_bvh(rig.skeleton, generate_motion(t.cpu, rig.skeleton, ref, g)), name + " (cpu)");
-    const BvhFile fb = parse_bvh(format_bvh(rig.skeleton, generate_motion(t.vk, rig.skeleton, ref, g)), name + " (vulkan)");
+    const BvhFile fa = parse_bvh(format_bvh(rig.skeleton, generate_motion(t.cpu, target, g)), name + " (cpu)");
+    const BvhFile fb = parse_bvh(format_bvh(rig.skeleton, generate_motion(t.vk, target, g)), name + " (vulkan)");
     ASSERT_EQ(fa.motion.frames, fb.motion.frames);
     ASSERT_EQ(fa.motion.channels, fb.motion.channels);
     ASSERT_EQ(fa.skeleton.size(), fb.skeleton.size());

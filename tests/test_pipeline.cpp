@@ -149,8 +149,8 @@ TEST(Model, SavesAndLoadsExactly) {
   for (int c = 0; c < m.k(); ++c) EXPECT_EQ((r.theta[c] - m.theta[c]).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((r.centroids - m.centroids).cwiseAbs().maxCoeff(), 0.0);
   // a prediction from the reloaded model equals the original's
-  const RowMatrix a = predict_curves(m, clips[0].skeleton, clips[0].reference);
-  const RowMatrix b = predict_curves(r, clips[0].skeleton, clips[0].reference);
+  const RowMatrix a = predict_curves(m, clips[0].rig);
+  const RowMatrix b = predict_curves(r, clips[0].rig);
   EXPECT_EQ((a - b).cwiseAbs().maxCoeff(), 0.0);
   fs::remove_all(dir);
 }
@@ -218,8 +218,8 @@ TEST(EndToEnd, GeneratedWalkForANewRigReadsBackAndMovesForward) {
   auto cpu = make_cpu_compute();
   const Model m = train_model(clips, TrainOptions{}, *cpu);
   const SynthClip rig = synth_clip(9999, 0);
-  const Reference ref = reference_pose(rig.bvh.skeleton, &rig.bvh.motion, rig.name);
-  const Motion motion = generate_motion(m, rig.bvh.skeleton, ref, GenerateOptions{});
+  const Rig target = make_rig(rig.bvh.skeleton, &rig.bvh.motion, rig.name);
+  const Motion motion = generate_motion(m, target, GenerateOptions{});
   const fs::path dir = temp_dir("gen");
   write_bvh(dir / "out.bvh", rig.bvh.skeleton, motion);
   const BvhFile back = read_bvh(dir / "out.bvh");
@@ -231,7 +231,7 @@ TEST(EndToEnd, GeneratedWalkForANewRigReadsBackAndMovesForward) {
   EXPECT_EQ(back.motion.frames, m.frames);
   const Pose first = forward_kinematics(back.skeleton, back.motion.frame(0));
   const Pose last = forward_kinematics(back.skeleton, back.motion.frame(back.motion.frames - 1));
-  EXPECT_GT(last.position[0].z() - first.position[0].z(), 0.2 * ref.height);
+  EXPECT_GT(last.position[0].z() - first.position[0].z(), 0.2 * target.reference.height);
   fs::remove_all(dir);
 }
 
@@ -248,9 +248,9 @@ TEST(EndToEnd, RealCmuWalks) {
   EXPECT_EQ(rep.k, 31);
   EXPECT_LE(rep.exact_cost, rep.gd_cost + 1e-9);
   const BvhFile rig = read_bvh(paths[10]);
-  const Reference ref = reference_pose(rig.skeleton, &rig.motion, rig.source);
+  const Rig target = make_rig(rig.skeleton, &rig.motion, rig.source);
   const fs::path dir = temp_dir("cmu");
-  write_bvh(dir / "walk.bvh", rig.skeleton, generate_motion(m, rig.skeleton, ref, GenerateOptions{}));
+  write_bvh(dir / "walk.bvh", rig.skeleton, generate_motion(m, target, GenerateOptions{}));
   const BvhFile back = read_bvh(dir / "walk.bvh");
   ASSERT_EQ(back.skeleton.size(), rig.skeleton.size());
   for (int j = 0; j < back.skeleton.size(); ++j) {
@@ -263,7 +263,7 @@ TEST(EndToEnd, RealCmuWalks) {
   for (double v : back.motion.values) ASSERT_TRUE(std::isfinite(v));
   const Pose a = forward_kinematics(back.skeleton, back.motion.frame(0));
   const Pose b = forward_kinematics(back.skeleton, back.motion.frame(back.motion.frames - 1));
-  EXPECT_GT(b.position[0].z() - a.position[0].z(), 0.5 * ref.height);  // about a metre in two seconds
+  EXPECT_GT(b.position[0].z() - a.position[0].z(), 0.5 * target.reference.height);  // about a metre in two seconds
   fs::remove_all(dir);
 }
 

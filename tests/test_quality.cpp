@@ -50,7 +50,8 @@ constexpr double kFps = 30, kStride = 0.8, kLift = 0.15;
 Clip walk(int frames, double slide = 0) {
   Clip c;
   c.source = "synthetic";
-  c.skeleton = walker();
+  c.rig.skeleton = walker();
+  c.rig.layout = find_layout(c.rig.skeleton);  // topology only: no offsets, no reference pose
   c.fps = kFps;
   c.frames = frames;
   c.position.resize(static_cast<std::size_t>(frames) * kJoints);
@@ -82,7 +83,7 @@ Clip walk(int frames, double slide = 0) {
   return c;
 }
 
-Vec3& pos(Clip& c, int f, int j) { return c.position[static_cast<std::size_t>(f) * c.skeleton.size() + j]; }
+Vec3& pos(Clip& c, int f, int j) { return c.position[static_cast<std::size_t>(f) * c.rig.skeleton.size() + j]; }
 
 // Mean hub-relative joint distance frame by frame (no time alignment), in cm.
 double unaligned_error_cm(const Clip& a, const Clip& b) {
@@ -229,8 +230,8 @@ TEST(Quality, WalkQualityGathersTheMeasures) {
 TEST(Quality, MismatchedSkeletonsAndBadOptionsThrow) {
   const Clip truth = walk(30);
   Clip other = truth;
-  other.skeleton.joints.pop_back();  // drop RightFoot: ten joints
-  other.skeleton.joints[9].children.clear();
+  other.rig.skeleton.joints.pop_back();  // drop RightFoot: ten joints
+  other.rig.skeleton.joints[9].children.clear();
   other.position.clear();
   for (int f = 0; f < truth.frames; ++f)
     for (int j = 0; j < 10; ++j) other.position.push_back(truth.pos(f, j));

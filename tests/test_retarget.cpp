@@ -126,14 +126,14 @@ Rebuilt solve_and_rebuild(const Skeleton& s, const std::vector<Vec3>& X, const s
   return r;
 }
 
-struct Rig {
+struct SolveCase {
   std::string name;
   BvhFile bvh;
 };
 
 // Procedural rigs of several shapes and the real rigs named above (those present).
-std::vector<Rig> rigs_for_solving(bool* real_present) {
-  std::vector<Rig> out;
+std::vector<SolveCase> rigs_for_solving(bool* real_present) {
+  std::vector<SolveCase> out;
   for (int i = 0; i < 8; ++i) {
     SynthClip c = synth_clip(1, i, 4);
     out.push_back({c.name, std::move(c.bvh)});
@@ -151,7 +151,7 @@ std::vector<Rig> rigs_for_solving(bool* real_present) {
 }
 
 // A pose of the rig through forward kinematics of three frames of its own motion.
-std::vector<std::vector<Vec3>> fk_targets(const Rig& r) {
+std::vector<std::vector<Vec3>> fk_targets(const SolveCase& r) {
   std::vector<std::vector<Vec3>> out;
   const Motion& m = r.bvh.motion;
   for (int f : {m.frames / 5, m.frames / 2, 4 * m.frames / 5}) {
@@ -163,8 +163,8 @@ std::vector<std::vector<Vec3>> fk_targets(const Rig& r) {
 
 // A length scale for tolerances, whatever the rig's units or rest orientation: the height of
 // its canonical reference pose, in rig units.
-double rig_height(const Rig& r) {
-  return reference_pose(r.bvh.skeleton, &r.bvh.motion, r.name, ReferenceMode::canonical).height;
+double rig_height(const SolveCase& r) {
+  return make_rig(r.bvh.skeleton, &r.bvh.motion, r.name, ReferenceMode::canonical).reference.height;
 }
 
 }  // namespace
@@ -174,14 +174,14 @@ double rig_height(const Rig& r) {
 
 TEST(SolveRotations, EveryBoneDecidedByOneBonePointsAtItsTargetExactly) {
   bool real = false;
-  const std::vector<Rig> rigs = rigs_for_solving(&real);
+  const std::vector<SolveCase> rigs = rigs_for_solving(&real);
   int checked = 0;
-  for (const Rig& r : rigs) {
+  for (const SolveCase& r : rigs) {
     const Skeleton& s = r.bvh.skeleton;
     const RigLayout L = find_layout(s);
-    const Reference ref = reference_pose(s, &r.bvh.motion, r.name, ReferenceMode::canonical);
+    const Rig target = make_rig(s, &r.bvh.motion, r.name, ReferenceMode::canonical);
     for (const auto& X : fk_targets(r)) {
-      for (const std::vector<Vec3>* canonical : {static_cast<const std::vector<Vec3>*>(nullptr), &ref.joints}) {
+      for (const std::vector<Vec3>* canonical : {static_cast<const std::vector<Vec3>*>(nullptr), &target.reference.joints}) {
         const Rebuilt b = solve_and_rebuild(s, X, canonical);
         // the local rotations compose to the world rotations reported (round-off only)
         EXPECT_LT(b.world_mismatch, 1e-12) << r.name;
@@ -212,15 +212,15 @@ TEST(SolveRotations, CmuRigIsRecoveredExactlyWithOrWithoutThePrior) {
   // over several bones, so the whole pose comes back exactly, prior or not.
   const fs::path p = data_dir() / kCmu;
   SKIP_WITHOUT(p);
-  const Rig r{kCmu, read_bvh(p)};
+  const SolveCase r{kCmu, read_bvh(p)};
   const Skeleton& s = r.bvh.skeleton;
-  const Reference ref = reference_pose(s, &r.bvh.motion, r.name, ReferenceMode::canonical);
+  const Rig target = make_rig(s, &r.bvh.motion, r.name, ReferenceMode::canonical);
   for (const auto& X : fk_targets(r))
-    for (const std::vector<Vec3>* canonical : {static_cast<const std::vector<Vec3>*>(nullptr), &ref.joints}) {
+    for (const std::vector<Vec3>* canonical : {static_cast<const std::vector<Vec3>*>(nullptr), &target.reference.joints}) {
       const Rebuilt b = solve_and_rebuild(s, X, canonical);
       double worst = 0;
       for (int j = 0; j < s.size(); ++j) worst = std::max(worst, (b.position[j] - X[j]).norm());
-      EXPECT_LT(worst, 1e-9 * ref.height) << (canonical ? "canonical prior" : "no prior");  // round-off only
+      EXPECT_LT(worst, 1e-9 * target.reference.height) << (canonical ? "canonical prior" : "no prior");  // round-off only
     }
 }
 
@@ -233,8 +233,8 @@ TEST(SolveRotations, BranchingJointsWithoutThePriorStayNearTheirTargets) {
   // mean over joints at most 0.02. Asserted: every joint within 0.06 heights (10 cm on a
   // 1.7 m body), the mean within 0.03.
   bool real = false;
-  const std::vector<Rig> rigs = rigs_for_solving(&real);
-  for (const Rig& r : rigs) {
+  const std::vector<SolveCase> rigs = rigs_for_solving(&real);
+  for (const SolveCase& r : rigs) {
     const Skeleton& s = r.bvh.skeleton;
     const RigLayout L = find_layout(s);
     const double h = rig_height(r);
@@ -265,10 +265,10 @@ namespace {
 // +Y so the body faces +Z (the left hip at +X), in rig units: the situation solve_walk is in,
 // where the canonical prior agrees with the pose.
 std::vector<Vec3> facing_forward(const Clip& c, int f) {
-  const Skeleton& s = c.skeleton;
+  const Skeleton& s = c.rig.skeleton;
   const RigLayout L = find_layout(s);
   std::vector<Vec3> X(s.size());
-  for (int j = 0; j < s.size(); ++j) X[j] = c.pos(f, j) / c.reference.scale;
+  for (int j = 0; j < s.size(); ++j) X[j] = c.pos(f, j) / c.rig.reference.scale;
   const Vec3 left = X[L.legs[0]] - X[L.legs[1]];
   // the rotation about +Y by atan2(z, x) of the hips' left-right line takes it to +X
   const Mat3 R = Eigen::AngleAxisd(std::atan2(left.z(), left.x()), Vec3::UnitY()).toRotationMatrix();
@@ -302,29 +302,29 @@ TEST(SolveRotations, CanonicalPriorKeepsTorsoAndLegsOnAForwardFacingPose) {
   // LaFAN1) except on Reallusion, whose pelvis the prior turns upside down (0.026: see the
   // disabled test below, which also covers hands and faces, left out here).
   bool real = false;
-  const std::vector<Rig> rigs = rigs_for_solving(&real);
-  for (const Rig& r : rigs) {
+  const std::vector<SolveCase> rigs = rigs_for_solving(&real);
+  for (const SolveCase& r : rigs) {
     const Clip c = prepare_clip(r.bvh, ClipOptions{.reference = ReferenceMode::canonical});
-    const Skeleton& s = c.skeleton;
+    const Skeleton& s = c.rig.skeleton;
     const RigLayout L = find_layout(s);
     ASSERT_EQ(L.legs.size(), 2u) << r.name;
     const std::vector<char> mask = torso_and_legs(s, L);
     double rig_worst = 0;
     for (int f : {c.frames / 5, c.frames / 2, 4 * c.frames / 5}) {
       const std::vector<Vec3> X = facing_forward(c, f);
-      const Rebuilt b = solve_and_rebuild(s, X, &c.reference.joints);
+      const Rebuilt b = solve_and_rebuild(s, X, &c.rig.reference.joints);
       double worst = 0;
       std::string where;
       for (int j = 0; j < s.size(); ++j) {
         if (!mask[j]) continue;
-        const double e = (b.position[j] - X[j]).norm() * c.reference.scale;  // heights
+        const double e = (b.position[j] - X[j]).norm() * c.rig.reference.scale;  // heights
         if (e > worst) worst = e, where = s.joints[j].name;
       }
       EXPECT_LT(worst, 0.05) << r.name << " frame " << f << ": " << where;
       rig_worst = std::max(rig_worst, worst);
       if (r.name.find("reallusion") == std::string::npos)
         for (int leg : L.legs)
-          EXPECT_LT((b.position[leg] - X[leg]).norm() * c.reference.scale, 0.015)
+          EXPECT_LT((b.position[leg] - X[leg]).norm() * c.rig.reference.scale, 0.015)
               << r.name << " frame " << f << ": " << s.joints[leg].name;
     }
     std::printf("[solve] %-52s torso and legs with the prior: worst %.4f heights\n", r.name.c_str(), rig_worst);
@@ -341,12 +341,12 @@ TEST(SolveRotations, CanonicalPriorKeepsReallusionsPelvisTheRightWayUp) {
   const fs::path p = data_dir() / kReallusionA;
   SKIP_WITHOUT(p);
   const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
-  const Skeleton& s = c.skeleton;
+  const Skeleton& s = c.rig.skeleton;
   for (int f = 0; f < c.frames; f += 10) {
     const std::vector<Vec3> X = facing_forward(c, f);
-    const Rebuilt b = solve_and_rebuild(s, X, &c.reference.joints);
+    const Rebuilt b = solve_and_rebuild(s, X, &c.rig.reference.joints);
     for (int leg : find_layout(s).legs)
-      EXPECT_LT((b.position[leg] - X[leg]).norm() * c.reference.scale, 0.015) << s.joints[leg].name << " frame " << f;
+      EXPECT_LT((b.position[leg] - X[leg]).norm() * c.rig.reference.scale, 0.015) << s.joints[leg].name << " frame " << f;
   }
 }
 
@@ -359,13 +359,13 @@ TEST(SolveRotations, CanonicalPriorKeepsFaceAndHandsOnAForwardFacingPose) {
   const fs::path p = data_dir() / kReallusionA;
   SKIP_WITHOUT(p);
   const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
-  const Skeleton& s = c.skeleton;
+  const Skeleton& s = c.rig.skeleton;
   const std::vector<std::pair<std::string, std::string>> axes = {{"CC_Base_L_Eye", "CC_Base_R_Eye"},
                                                                  {"CC_Base_L_Index1", "CC_Base_L_Pinky1"}};
   double worst[2] = {0, 0};
   for (int f = 0; f < c.frames; f += 10) {
     const std::vector<Vec3> X = facing_forward(c, f);
-    const Rebuilt b = solve_and_rebuild(s, X, &c.reference.joints);
+    const Rebuilt b = solve_and_rebuild(s, X, &c.rig.reference.joints);
     for (std::size_t k = 0; k < axes.size(); ++k) {
       const auto& [a, z] = axes[k];
       const int ia = s.find(a), iz = s.find(z);
@@ -398,15 +398,15 @@ TEST(ParentRelative, RoundTripsARealClipAndZeroesTheHub) {
     const fs::path p = data_dir() / f;
     if (!fs::exists(p)) continue;
     const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
-    const Skeleton& s = c.skeleton;
+    const Skeleton& s = c.rig.skeleton;
     const int n = s.size();
-    const int hub = find_layout(s).hub;
+    const int hub = c.rig.layout.hub;
     ASSERT_GT(hub, 0) << f << ": the hub is not the root on this rig";
     std::vector<Vec3> P = c.position;
     std::vector<Vec3> hub_path;
-    to_parent_relative(s, P, c.frames, &hub_path);
+    to_parent_relative(c.rig, P, c.frames, &hub_path);
     ASSERT_EQ(hub_path.size(), static_cast<std::size_t>(c.frames));
-    const int leaf = find_layout(s).leg_tips[0];
+    const int leaf = c.rig.layout.leg_tips[0];
     for (int t = 0; t < c.frames; ++t) {
       const auto at = [&](const std::vector<Vec3>& v, int j) { return v[static_cast<std::size_t>(t) * n + j]; };
       EXPECT_EQ(at(P, hub).norm(), 0.0) << f << " frame " << t;                     // the hub row is zero
@@ -415,7 +415,7 @@ TEST(ParentRelative, RoundTripsARealClipAndZeroesTheHub) {
       EXPECT_LT((at(P, leaf) - (c.pos(t, leaf) - c.pos(t, s.joints[leaf].parent))).norm(), 1e-12);
       EXPECT_LT((at(P, 0) - (c.pos(t, 0) - c.pos(t, hub))).norm(), 1e-12);
     }
-    from_parent_relative(s, P, c.frames, hub_path);
+    from_parent_relative(c.rig, P, c.frames, hub_path);
     double worst = 0;
     for (std::size_t i = 0; i < P.size(); ++i) worst = std::max(worst, (P[i] - c.position[i]).cwiseAbs().maxCoeff());
     EXPECT_LT(worst, 1e-12) << f;  // normalised units (height 1): round-off only
@@ -425,7 +425,8 @@ TEST(ParentRelative, RoundTripsARealClipAndZeroesTheHub) {
 }
 
 TEST(ParentRelative, RejectsMismatchedSizes) {
-  const Skeleton s = synth_clip(1, 0, 1).bvh.skeleton;
+  const SynthClip sc = synth_clip(1, 0, 1);
+  const Rig s = make_rig(sc.bvh.skeleton, &sc.bvh.motion, sc.name);
   std::vector<Vec3> P(3 * s.size() - 1, Vec3::Zero());
   EXPECT_THROW(to_parent_relative(s, P, 3), std::invalid_argument);
   P.resize(3 * s.size());
@@ -440,7 +441,7 @@ namespace {
 struct WalkRig {
   std::string name;
   BvhFile bvh;
-  Reference reference;
+  Rig rig;
 };
 
 }  // namespace
@@ -458,7 +459,7 @@ class GeneratedWalk : public ::testing::Test {
     model_ = new Model(train_model(clips, o, *compute));
     rigs_ = new std::vector<WalkRig>();
     auto add = [](const std::string& name, BvhFile b) {
-      Reference r = reference_pose(b.skeleton, &b.motion, name, ReferenceMode::canonical);
+      Rig r = make_rig(b.skeleton, &b.motion, name, ReferenceMode::canonical);
       rigs_->push_back({name, std::move(b), std::move(r)});
     };
     add("cmu 07_01", read_bvh(cmu / "07_01.bvh"));
@@ -485,7 +486,7 @@ class GeneratedWalk : public ::testing::Test {
     w.cycles = cycles;
     w.in_place = in_place;
     w.plant_feet = plant;
-    return generate_walk(*model_, r.bvh.skeleton, r.reference, w);
+    return generate_walk(*model_, r.rig, w);
   }
   static std::vector<Pose> poses(const Skeleton& s, const Motion& m) {
     std::vector<Pose> p(m.frames);
@@ -542,7 +543,7 @@ TEST_F(GeneratedWalk, LoopsFromTheLastFrameOfACycleIntoTheNext) {
     };
     auto change = [&](int a, int b) { return mean_over_body([&](int j) { return (rel(a, j) - rel(b, j)).norm(); }); };
     // frame `per` (the first of cycle 2) repeats frame 0: round-off of the Euler round trip only
-    EXPECT_LT(change(0, per), 1e-9 * r.reference.height) << r.name;
+    EXPECT_LT(change(0, per), 1e-9 * r.rig.reference.height) << r.name;
     // the step from the last frame of cycle 1 into cycle 2 is an ordinary step: at most 3 times
     // the median frame-to-frame change within the cycle (measured 0.6 to 0.7 on these rigs;
     // 1.1 to 1.2 even with solve_walk's closing ramp left out, hence the check after this one)
@@ -584,7 +585,7 @@ TEST_F(GeneratedWalk, InPlaceKeepsTheHubOverTheOrigin) {
     // and without in_place the same walk does travel (so the check above could fail)
     const Motion moving = walk(r, 2);
     const std::vector<Pose> q = poses(r.bvh.skeleton, moving);
-    EXPECT_GT(std::abs(q.back().position[hub].z() - q.front().position[hub].z()), 0.1 * r.reference.height) << r.name;
+    EXPECT_GT(std::abs(q.back().position[hub].z() - q.front().position[hub].z()), 0.1 * r.rig.reference.height) << r.name;
   }
 }
 
@@ -617,7 +618,7 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
       for (int tip : L.leg_tips) low = std::min({low, p.position[tip].y(), p.end_site[tip].y()});
       lo = std::min(lo, low), hi = std::max(hi, low);
     }
-    EXPECT_GT(hi - lo, 1e-6 * r.reference.height) << r.name;
+    EXPECT_GT(hi - lo, 1e-6 * r.rig.reference.height) << r.name;
   }
 }
 
@@ -629,7 +630,7 @@ TEST_F(GeneratedWalk, RootTravelsForwardByAPlausibleStrideEachCycle) {
     const Motion m = walk(r, 3);
     const std::vector<Pose> P = poses(s, m);
     // leg length: hub height in the canonical pose (legs straight down), rig units
-    const double leg = r.reference.joints[hub].y() / r.reference.scale;
+    const double leg = r.rig.reference.joints[hub].y() / r.rig.reference.scale;
     ASSERT_GT(leg, 0) << r.name;
     for (int c = 0; c + 1 < 3; ++c) {
       const Vec3 d = P[(c + 1) * per].position[0] - P[c * per].position[0];

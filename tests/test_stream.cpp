@@ -179,15 +179,15 @@ TEST(Stream, SynthSourceIsPrepareClipToTheQuantisation) {
       const Clip& c = synth.clip(i, storage);
       ASSERT_EQ(c.source, want.source);
       ASSERT_EQ(c.subject, want.subject);
-      expect_same_skeleton(c.skeleton, want.skeleton);
+      expect_same_skeleton(c.rig.skeleton, want.rig.skeleton);
       ASSERT_EQ(c.frames, want.frames);
       ASSERT_EQ(c.fps, want.fps);
       ASSERT_EQ(c.position.size(), want.position.size());
       ASSERT_EQ(c.rotation.size(), want.rotation.size());
-      EXPECT_EQ(c.reference.source, want.reference.source);
-      EXPECT_EQ(c.reference.scale, want.reference.scale);
-      for (std::size_t j = 0; j < want.reference.joints.size(); ++j)
-        EXPECT_EQ(c.reference.joints[j], want.reference.joints[j]);
+      EXPECT_EQ(c.rig.reference.source, want.rig.reference.source);
+      EXPECT_EQ(c.rig.reference.scale, want.rig.reference.scale);
+      for (std::size_t j = 0; j < want.rig.reference.joints.size(); ++j)
+        EXPECT_EQ(c.rig.reference.joints[j], want.rig.reference.joints[j]);
       double extent = 0;
       for (const Vec3& p : want.position) extent = std::max(extent, p.cwiseAbs().maxCoeff());
       for (std::size_t k = 0; k < want.position.size(); ++k) {
@@ -269,10 +269,10 @@ TEST(Stream, SourcesGiveWhatPrepareClipGives) {
     for (const ClipSource* src : {static_cast<const ClipSource*>(&synth), static_cast<const ClipSource*>(&files)}) {
       const ClipRig r = src->rig(i);
       EXPECT_EQ(r.frames, want.frames);
-      expect_same_skeleton(r.skeleton, want.skeleton);
-      ASSERT_EQ(r.reference.joints.size(), want.reference.joints.size());
-      for (std::size_t j = 0; j < want.reference.joints.size(); ++j)
-        EXPECT_LT((r.reference.joints[j] - want.reference.joints[j]).norm(), 1e-9);
+      expect_same_skeleton(r.rig.skeleton, want.rig.skeleton);
+      ASSERT_EQ(r.rig.reference.joints.size(), want.rig.reference.joints.size());
+      for (std::size_t j = 0; j < want.rig.reference.joints.size(); ++j)
+        EXPECT_LT((r.rig.reference.joints[j] - want.rig.reference.joints[j]).norm(), 1e-9);
       Clip storage;
       const Clip& c = src->clip(i, storage);
       ASSERT_EQ(c.frames, want.frames);

@@ -204,7 +204,7 @@ TEST(CanonicalReference, StandsUprightOnOneFileOfEachFamily) {
     if (!fs::is_directory(data_dir() / fam)) continue;
     const fs::path f = family_files(fam).front();
     const BvhFile b = read_bvh(f);
-    expect_upright(b.skeleton, reference_pose(b.skeleton, &b.motion, f.string(), ReferenceMode::canonical),
+    expect_upright(b.skeleton, make_rig(b.skeleton, &b.motion, f.string(), ReferenceMode::canonical).reference,
                    f.filename().string() + " (" + fam + ")");
     ++done;
   }
@@ -218,14 +218,16 @@ TEST(CanonicalReference, StandsUprightWithoutMotionWhereTheRestPoseLiesOnItsSide
     const fs::path f = family_files(fam).front();
     const BvhFile b = read_bvh(f);
     // the premise: the paper's reference finds no upright rest pose on these rigs
-    EXPECT_NE(reference_pose(b.skeleton, nullptr, f.string(), ReferenceMode::paper).source, "rest") << f;
-    const Reference without = reference_pose(b.skeleton, nullptr, f.string(), ReferenceMode::canonical);
+    EXPECT_NE(make_rig(b.skeleton, nullptr, f.string(), ReferenceMode::paper).reference.source, "rest") << f;
+    const Rig without_rig = make_rig(b.skeleton, nullptr, f.string(), ReferenceMode::canonical);
+  const Reference& without = without_rig.reference;
     expect_upright(b.skeleton, without, f.filename().string() + " without motion");
     // the names tell left from right, but a rest pose that does not stand would take the
     // shapes of side branches (face, fingers) from the first frame: these rigs have none, so
     // the motion changes nothing
     EXPECT_TRUE(without.wants_motion) << f;
-    const Reference with = reference_pose(b.skeleton, &b.motion, f.string(), ReferenceMode::canonical);
+    const Rig with_rig = make_rig(b.skeleton, &b.motion, f.string(), ReferenceMode::canonical);
+  const Reference& with = with_rig.reference;
     for (int j = 0; j < b.skeleton.size(); ++j) EXPECT_LT((with.joints[j] - without.joints[j]).norm(), 1e-12) << f;
     ++done;
   }

@@ -54,7 +54,7 @@ void print_scores(const char* label, const Scores& s) {
 
 int cmd_info(const std::string& file, const std::string& json_path) {
   const BvhFile b = read_bvh(file);
-  const Reference ref = reference_pose(b.skeleton, &b.motion, b.source);
+  const Reference ref = make_rig(b.skeleton, &b.motion, b.source).reference;
   std::printf("%s\n", file.c_str());
   std::printf("  joints        %d\n", b.skeleton.size());
   std::printf("  channels      %d per frame\n", b.skeleton.channel_count());
@@ -183,7 +183,7 @@ json quality_json(const WalkQuality& q) {
 // A clip's positions time-normalised to `T` frames (phase t/T) in the joints x 6T layout of the
 // figures (translation only).
 RowMatrix phase_curves(const Clip& c, int T) {
-  const int n = c.skeleton.size();
+  const int n = c.rig.size();
   RowMatrix m = RowMatrix::Zero(n, kChannels * T);
   for (int t = 0; t < T; ++t) {
     const double s = static_cast<double>(t) * c.frames / T;
@@ -199,7 +199,7 @@ RowMatrix phase_curves(const Clip& c, int T) {
 
 // The lowest point of each foot (leg tip or its parent) over a clip, in cm for a 170 cm body.
 std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int count) {
-  const RigLayout L = find_layout(c.skeleton);
+  const RigLayout& L = c.rig.layout;
   std::vector<std::vector<double>> h(2);
   for (int l = 0; l < 2 && l < static_cast<int>(L.leg_tips.size()); ++l) {
     const int tip = L.leg_tips[l];
@@ -210,7 +210,7 @@ std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int coun
 }
 
 // Side-view strip of one generated and one real cycle, and foot height over two cycles.
-void write_walk_figures(const std::string& dir, const std::string& stem, const Skeleton& rig, const Clip& truth,
+void write_walk_figures(const std::string& dir, const std::string& stem, const Rig& rig, const Clip& truth,
                         const std::vector<GaitCycle>& cycles, const Clip& generated_one, const Clip& generated_two,
                         const std::string& subtitle) {
   std::filesystem::create_directories(dir);
@@ -218,12 +218,12 @@ void write_walk_figures(const std::string& dir, const std::string& stem, const S
   PoseFigure pf;
   pf.title = "generated and real walk, one gait cycle, side view: " + stem;
   pf.subtitle = subtitle;
-  for (const Joint& j : rig.joints) pf.parents.push_back(j.parent);
+  for (const Joint& j : rig.skeleton.joints) pf.parents.push_back(j.parent);
   pf.frames = 30;
   pf.truth = phase_curves(real, pf.frames);
   pf.predicted = phase_curves(generated_one, pf.frames);
   pf.show = {0, 6, 12, 18, 24};
-  pf.centre = find_layout(rig).hub;
+  pf.centre = rig.layout.hub;
   pf.fps = pf.frames / (real.frames / truth.fps);
   const std::string strip = dir + "/" + stem + "_strip.png";
   write_pose_figure(strip, pf);
@@ -251,7 +251,7 @@ void write_walk_figures(const std::string& dir, const std::string& stem, const S
 int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, const std::string& json_path) {
   const Model model = load_model(a.model);
   const BvhFile rig = read_bvh(a.rig);
-  const Reference ref = reference_pose(rig.skeleton, &rig.motion, rig.source, model.reference);
+  const Rig target = make_rig(rig.skeleton, &rig.motion, rig.source, model.reference);
   if (model.method == Method::walk) {
     WalkOptions w;
     w.cycles = a.cycles;
@@ -262,7 +262,7 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     w.check();
     const int per = w.cycle_frames();
     if (a.frames > 0) w.cycles = (a.frames + per - 1) / per;  // exactly this many frames: enough cycles, then cut
-    Motion motion = generate_walk(model, rig.skeleton, ref, w);
+    Motion motion = generate_walk(model, target, w);
     if (a.frames > 0) {
       motion.frames = a.frames;
       motion.values.resize(static_cast<std::size_t>(a.frames) * motion.channels);
@@ -279,26 +279,26 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
       co.fps = model.fps;
       co.heading = model.heading;
       co.reference = model.reference;
-      const Clip truth = prepare_clip(rig, co);
+      const Clip truth = prepare_clip(target, rig.motion, rig.source, co);
       const std::vector<Clip> cycles = true_cycles(truth, GaitOptions{});
       if (cycles.empty()) {
         std::printf("the rig's own motion has no straight walking cycle to score against\n");
       } else {
         w.cycles = 1;
         w.in_place = false;
-        const Clip pred = motion_as_clip(rig.skeleton, ref, generate_walk(model, rig.skeleton, ref, w), rig.source);
+        const Clip pred = motion_as_clip(target, generate_walk(model, target, w), rig.source);
         const WalkQuality q = mean_quality(pred, cycles, QualityOptions{});
         std::printf("against the rig's own %zu walking cycle(s):\n", cycles.size());
         print_quality("generated", q);
         j.update(quality_json(q));
         if (!a.plots.empty()) {
           w.cycles = 2;
-          const Clip two = motion_as_clip(rig.skeleton, ref, generate_walk(model, rig.skeleton, ref, w), rig.source);
+          const Clip two = motion_as_clip(target, generate_walk(model, target, w), rig.source);
           char sub[160];
           std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
                         std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
                         q.foot_skate_cm_per_s);
-          write_walk_figures(a.plots, std::filesystem::path(a.rig).stem().string(), rig.skeleton, truth,
+          write_walk_figures(a.plots, std::filesystem::path(a.rig).stem().string(), target, truth,
                              find_cycles(truth, GaitOptions{}), pred, two, sub);
         }
       }
@@ -308,8 +308,8 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
   }
   GenerateOptions g;
   g.frames = a.frames;
-  const RowMatrix curves = predict_curves(model, rig.skeleton, ref);
-  const Motion motion = curves_to_motion(rig.skeleton, ref, curves, model.frames, model.fps, g);
+  const RowMatrix curves = predict_curves(model, target);
+  const Motion motion = curves_to_motion(target, curves, model.frames, model.fps, g);
   write_bvh(a.out, rig.skeleton, motion);
   std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.skeleton.size(), motion.frames,
               model.fps);
@@ -320,7 +320,8 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     ClipOptions co;
     co.fps = model.fps;
     co.heading = model.heading;
-    const Clip truth = prepare_clip(rig, co);
+    co.reference = model.reference;
+    const Clip truth = prepare_clip(target, rig.motion, rig.source, co);
     auto compute = make_compute(backend, device);
     const Scores s = score_curves({curves}, {truth}, model.frames, *compute);
     std::printf("DTW error against the rig's own motion (%d frames): translation %.4f (height 1), rotation %.2f deg\n",

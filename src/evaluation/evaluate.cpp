@@ -51,15 +51,15 @@ Scores score_curves(const std::vector<RowMatrix>& predicted, const std::vector<C
   Scores s;
   for (const auto& [L, members] : by_length) {
     int rows = 0;
-    for (int i : members) rows += clips[i].skeleton.size();
+    for (int i : members) rows += clips[i].rig.skeleton.size();
     RowMatrix pred(rows, kChannels * L), truth(rows, kChannels * L);
     std::vector<int> depth;
     int r = 0;
     for (int i : members) {
-      const int n = clips[i].skeleton.size();
+      const int n = clips[i].rig.skeleton.size();
       pred.middleRows(r, n) = cut_frames(predicted[i], T, L);
       truth.middleRows(r, n) = clip_targets(clips[i], L);
-      for (int j = 0; j < n; ++j) depth.push_back(clips[i].skeleton.depth(j));
+      for (int j = 0; j < n; ++j) depth.push_back(clips[i].rig.skeleton.depth(j));
       r += n;
     }
     const auto dt = curve_dtw(pred, truth, L, CurveGroup::translation, compute);
@@ -104,7 +104,7 @@ std::vector<RowMatrix> nearest_joint_curves(const Model& model, const JointTable
   const RowMatrix train_x = model.rig_std.apply(training.rig);
   std::vector<RowMatrix> out;
   for (const Clip& c : clips) {
-    const RowMatrix x = model.rig_std.apply(rig_features(c.skeleton, c.reference, model.features));
+    const RowMatrix x = model.rig_std.apply(rig_features(c.rig, model.features));
     RowMatrix y(x.rows(), training.targets.cols());
     for (Eigen::Index j = 0; j < x.rows(); ++j) {
       Eigen::Index best;
@@ -118,7 +118,7 @@ std::vector<RowMatrix> nearest_joint_curves(const Model& model, const JointTable
 
 Scores evaluate_model(const Model& model, const std::vector<Clip>& clips, Compute& compute) {
   std::vector<RowMatrix> pred;
-  for (const Clip& c : clips) pred.push_back(predict_curves(model, c.skeleton, c.reference));
+  for (const Clip& c : clips) pred.push_back(predict_curves(model, c.rig));
   return score_curves(pred, clips, model.frames, compute);
 }
 

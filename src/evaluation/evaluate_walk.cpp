@@ -93,30 +93,30 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
     const double seconds = s.walk->cycle_seconds;
     {
       WalkOptions w;
-      const Motion m = generate_walk(*s.walk, c.skeleton, c.reference, w);
-      add("method", mean_quality(motion_as_clip(c.skeleton, c.reference, m, c.source), truths, s.quality));
+      const Motion m = generate_walk(*s.walk, c.rig, w);
+      add("method", mean_quality(motion_as_clip(c.rig, m, c.source), truths, s.quality));
     }
     if (s.all_points) {
-      const RowMatrix curves = predict_curves(*s.all_points, c.skeleton, c.reference);
-      add("all_points", mean_quality(positions_as_clip(c, c.reference, c.reference,
-                                                       walk_positions(*s.all_points, c.skeleton, curves),
+      const RowMatrix curves = predict_curves(*s.all_points, c.rig);
+      add("all_points", mean_quality(positions_as_clip(c, c.rig.reference, c.rig.reference,
+                                                       walk_positions(*s.all_points, c.rig, curves),
                                                        s.all_points->frames, seconds),
                                      truths, s.quality));
     }
     if (s.nearest_world)
-      add("nearest_joint", mean_quality(positions_as_clip(c, c.reference, c.reference,
+      add("nearest_joint", mean_quality(positions_as_clip(c, c.rig.reference, c.rig.reference,
                                                           predicted_positions(nearest_world[i], s.walk->frames),
                                                           s.walk->frames, seconds),
                                         truths, s.quality));
     if (s.nearest)
-      add("nearest_joint_relative", mean_quality(positions_as_clip(c, c.reference, c.reference,
-                                                          walk_positions(*s.walk, c.skeleton, nearest[i]),
+      add("nearest_joint_relative", mean_quality(positions_as_clip(c, c.rig.reference, c.rig.reference,
+                                                          walk_positions(*s.walk, c.rig, nearest[i]),
                                                           s.walk->frames, seconds),
                                         truths, s.quality));
     if (s.paper && i < paper_test.size()) {
       const Clip& p = paper_test[i];
-      const RowMatrix curves = predict_curves(*s.paper, p.skeleton, p.reference);
-      add("paper", mean_quality(positions_as_clip(c, p.reference, c.reference, predicted_positions(curves, s.paper->frames),
+      const RowMatrix curves = predict_curves(*s.paper, p.rig);
+      add("paper", mean_quality(positions_as_clip(c, p.rig.reference, c.rig.reference, predicted_positions(curves, s.paper->frames),
                                                   s.paper->frames, s.paper->frames / s.paper->fps),
                                 truths, s.quality));
     }
@@ -124,7 +124,7 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
     std::vector<double> pose, stride;
     for (std::size_t k = 0; k < pool_clip.size(); ++k) {
       const Clip& o = *pool_clip[k];
-      if (o.subject == c.subject || o.source == c.source || o.skeleton.size() != c.skeleton.size()) continue;
+      if (o.subject == c.subject || o.source == c.source || o.rig.skeleton.size() != c.rig.skeleton.size()) continue;
       const WalkQuality q = mean_quality(pool_cycle[k], truths, s.quality);
       pose.push_back(q.pose_error_cm);
       stride.push_back(q.stride_ratio);
@@ -161,12 +161,13 @@ std::vector<Clip> true_cycles(const Clip& clip, const GaitOptions& options) {
   return out;
 }
 
-Clip motion_as_clip(const Skeleton& rig, const Reference& ref, const Motion& m, const std::string& source) {
+Clip motion_as_clip(const Rig& r, const Motion& m, const std::string& source) {
+  const Skeleton& rig = r.skeleton;
+  const Reference& ref = r.reference;
   Clip c;
   c.source = source;
   c.subject = subject_of(source);
-  c.skeleton = rig;
-  c.reference = ref;
+  c.rig = r;
   c.fps = m.fps();
   c.frames = m.frames;
   const int n = rig.size();
@@ -186,11 +187,11 @@ Clip positions_as_clip(const Clip& like, const Reference& reference, const Refer
   Clip c;
   c.source = like.source;
   c.subject = like.subject;
-  c.skeleton = like.skeleton;
-  c.reference = target;
+  c.rig = like.rig;
+  c.rig.reference = target;
   c.frames = T;
   c.fps = T / seconds;
-  if (positions.size() != static_cast<std::size_t>(T) * like.skeleton.size())
+  if (positions.size() != static_cast<std::size_t>(T) * like.rig.skeleton.size())
     throw std::invalid_argument("positions_as_clip: T frames x joints");
   c.position = std::move(positions);
   c.rotation.assign(c.position.size(), Vec3::Zero());

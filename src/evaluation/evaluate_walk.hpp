@@ -20,7 +20,7 @@ std::vector<Clip> true_cycles(const Clip& clip, const GaitOptions& options);
 
 /// A motion of `rig` as a clip for the measures: forward kinematics scaled by the reference,
 /// ground and heading as written (no re-grounding: penetration stays visible).
-Clip motion_as_clip(const Skeleton& rig, const Reference& reference, const Motion& motion, const std::string& source);
+Clip motion_as_clip(const Rig& rig, const Motion& motion, const std::string& source);
 
 /// Predicted world positions (T frames x joints, normalised by `reference`) as a clip of T
 /// frames lasting `seconds`, expressed in the units of `target` (the canonical reference:

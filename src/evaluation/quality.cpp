@@ -12,10 +12,10 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void check_pair(const Clip& pred, const Clip& truth, const char* what) {
-  if (pred.skeleton.size() != truth.skeleton.size())
+  if (pred.rig.skeleton.size() != truth.rig.skeleton.size())
     throw std::invalid_argument(std::string(what) + ": predicted walk '" + pred.source + "' has " +
-                                std::to_string(pred.skeleton.size()) + " joints, true walk '" + truth.source +
-                                "' has " + std::to_string(truth.skeleton.size()) + "; they must share a skeleton");
+                                std::to_string(pred.rig.skeleton.size()) + " joints, true walk '" + truth.source +
+                                "' has " + std::to_string(truth.rig.skeleton.size()) + "; they must share a skeleton");
   for (const Clip* c : {&pred, &truth})
     if (c->frames < 1) throw std::invalid_argument(std::string(what) + ": walk '" + c->source + "' has no frames");
 }
@@ -30,8 +30,8 @@ double percentile(const std::vector<double>& sorted, double p) {
 
 // frames x joints positions relative to the hub joint.
 std::vector<Vec3> hub_relative(const Clip& c) {
-  const int hub = find_layout(c.skeleton).hub;
-  const int n = c.skeleton.size();
+  const int hub = c.rig.layout.hub;
+  const int n = c.rig.skeleton.size();
   std::vector<Vec3> r(static_cast<std::size_t>(c.frames) * n);
   for (int f = 0; f < c.frames; ++f)
     for (int j = 0; j < n; ++j) r[static_cast<std::size_t>(f) * n + j] = c.pos(f, j) - c.pos(f, hub);
@@ -47,14 +47,14 @@ void QualityOptions::check() const {
 }
 
 int lowest_foot_joint(const Clip& c, int tip, int frame) {
-  const int above = c.skeleton.joints[tip].parent;
+  const int above = c.rig.skeleton.joints[tip].parent;
   return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
 }
 
 double foot_skate_cm_per_s(const Clip& walk, const QualityOptions& options) {
   options.check();
   const FootContacts fc = foot_contacts(walk, options.gait);
-  const RigLayout L = find_layout(walk.skeleton);
+  const RigLayout& L = walk.rig.layout;
   double sum = 0;
   int pairs = 0;
   for (std::size_t foot = 0; foot < L.leg_tips.size(); ++foot) {
@@ -73,7 +73,7 @@ double foot_skate_cm_per_s(const Clip& walk, const QualityOptions& options) {
 
 double penetration_cm(const Clip& walk, const QualityOptions& options) {
   options.check();
-  const RigLayout L = find_layout(walk.skeleton);
+  const RigLayout& L = walk.rig.layout;
   double deepest = 0;
   for (int tip : L.leg_tips)
     for (int f = 0; f < walk.frames; ++f) deepest = std::max(deepest, -walk.pos(f, lowest_foot_joint(walk, tip, f)).y());
@@ -81,7 +81,7 @@ double penetration_cm(const Clip& walk, const QualityOptions& options) {
 }
 
 double foot_swing(const Clip& walk, int foot) {
-  const RigLayout L = find_layout(walk.skeleton);
+  const RigLayout& L = walk.rig.layout;
   if (foot < 0 || foot >= static_cast<int>(L.leg_tips.size()))
     throw std::invalid_argument("foot_swing: walk '" + walk.source + "' has " + std::to_string(L.leg_tips.size()) +
                                 " feet, no foot " + std::to_string(foot));
@@ -97,11 +97,11 @@ double pose_error_cm(const Clip& pred, const Clip& truth, const QualityOptions& 
   options.check();
   check_pair(pred, truth, "pose_error_cm");
   const std::vector<Vec3> a = hub_relative(pred), b = hub_relative(truth);
-  const int n = pred.skeleton.size(), la = pred.frames, lb = truth.frames;
+  const int n = pred.rig.skeleton.size(), la = pred.frames, lb = truth.frames;
   // the body: the hub and every joint below it (a ground-projected root or scene node above
   // the hips, as on Bandai Namco and LaFAN1 rigs, is no part of the pose)
-  const Skeleton& sk = pred.skeleton;
-  const int hub = find_layout(sk).hub;
+  const Skeleton& sk = pred.rig.skeleton;
+  const int hub = pred.rig.layout.hub;
   std::vector<int> body;
   for (int k = 0; k < n; ++k)
     if (sk.in_subtree(hub, k)) body.push_back(k);
@@ -140,7 +140,7 @@ double pose_error_cm(const Clip& pred, const Clip& truth, const QualityOptions& 
 
 double stride_ratio(const Clip& pred, const Clip& truth) {
   check_pair(pred, truth, "stride_ratio");
-  const int feet = static_cast<int>(find_layout(truth.skeleton).leg_tips.size());
+  const int feet = static_cast<int>(truth.rig.layout.leg_tips.size());
   if (feet == 0) throw std::invalid_argument("stride_ratio: the rig of '" + truth.source + "' has no legs");
   double sum = 0;
   for (int foot = 0; foot < feet; ++foot) {

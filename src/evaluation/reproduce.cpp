@@ -51,7 +51,7 @@ Prepared prepare(const std::vector<Clip>& clips, int T) {
   for (const Clip& c : clips) {
     p.names.push_back(c.source);
     p.first_row.push_back(r);
-    r += c.skeleton.size();
+    r += c.rig.skeleton.size();
   }
   return p;
 }
@@ -192,7 +192,7 @@ Fit fit_variant(const Prepared& p, const Variant& v, const ReproduceOptions& o, 
 std::vector<RowMatrix> predict_in_sample(const Fit& f, const Prepared& p) {
   std::vector<RowMatrix> out;
   for (std::size_t ci = 0; ci < p.clips->size(); ++ci) {
-    const int n = (*p.clips)[ci].skeleton.size();
+    const int n = (*p.clips)[ci].rig.skeleton.size();
     RowMatrix y(n, kChannels * f.T);
     for (int j = 0; j < n; ++j) {
       const int r = p.first_row[ci] + j;
@@ -209,7 +209,7 @@ std::vector<RowMatrix> predict_held_out(const Fit& f, const Prepared& train, con
   std::vector<RowMatrix> out;
   FeatureSet rig;
   for (const Clip& c : clips) {
-    const RowMatrix z = train.rig_std.apply(rig_features(c.skeleton, c.reference, rig));
+    const RowMatrix z = train.rig_std.apply(rig_features(c.rig, rig));
     RowMatrix y(z.rows(), kChannels * f.T);
     for (Eigen::Index j = 0; j < z.rows(); ++j) {
       int best = -1;
@@ -247,9 +247,9 @@ std::vector<RowMatrix> depth_mean(const Prepared& train, const std::vector<Clip>
   }
   std::vector<RowMatrix> out;
   for (const Clip& c : clips) {
-    RowMatrix y(c.skeleton.size(), train.table.targets.cols());
-    for (int j = 0; j < c.skeleton.size(); ++j) {
-      const int d = c.skeleton.depth(j);
+    RowMatrix y(c.rig.skeleton.size(), train.table.targets.cols());
+    for (int j = 0; j < c.rig.skeleton.size(); ++j) {
+      const int d = c.rig.skeleton.depth(j);
       int best = by_depth.begin()->first;
       for (const auto& [dd, e] : by_depth)
         if (std::abs(dd - d) < std::abs(best - d)) best = dd;
@@ -286,7 +286,7 @@ void add_purity(ClusterQuality& q, const Prepared& p, const std::vector<int>& la
   std::map<int, std::map<int, int>> clips;
   for (int r = 0; r < p.table.rows(); ++r) {
     const Clip& c = (*p.clips)[p.table.clip[r]];
-    ++names[labels[r]][c.skeleton.joints[p.table.joint[r]].name];
+    ++names[labels[r]][c.rig.skeleton.joints[p.table.joint[r]].name];
     ++clips[labels[r]][p.table.clip[r]];
   }
   int nm = 0, cm = 0;
@@ -536,7 +536,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
     ClusterFigure& cf = r.figures.clusters;
     cf.k = r.k;
     for (const Clip& c : clips)
-      for (const Vec3& p : c.reference.joints) cf.points.push_back(p);
+      for (const Vec3& p : c.rig.reference.joints) cf.points.push_back(p);
     cf.labels = f_none.cl.labels;
     cf.title = "Fig. 3: k-means clusters of the joints of every training skeleton (reference pose)";
     cf.subtitle = std::to_string(r.clips) + " CMU walks, " + std::to_string(r.joints) + " joints, k = " +
@@ -561,7 +561,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
     auto held = [&](const Variant& v, Summary& sum, bool tolerate = false) {
       const Fit f = fit_variant(p, v, o, compute, tolerate);
       int joints = 0;
-      for (const Clip& c : test) joints += c.skeleton.size();
+      for (const Clip& c : test) joints += c.rig.skeleton.size();
       sum.add(f.diverged ? diverged_scores(joints) : score_curves(predict_held_out(f, p, test), test, T, compute));
       return f;
     };
@@ -583,7 +583,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
       std::ostringstream sub;
       sub.setf(std::ios::fixed);
       sub.precision(3);
-      sub << "held out (seed " << seed << ", trained on " << train.size() << " clips); " << c.skeleton.size()
+      sub << "held out (seed " << seed << ", trained on " << train.size() << " clips); " << c.rig.skeleton.size()
           << " joints, " << T << " frames at 30 fps; mean DTW translation " << sc.dtw_translation
           << " (height 1), rotation ";
       sub.precision(1);
@@ -592,7 +592,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
       CurveFigure& cf = r.figures.curves;
       cf.title = "Fig. 1 / Fig. 5: animation curves of " + name + ", true (left) and generated (right)";
       cf.subtitle = sub.str();
-      for (const Joint& j : c.skeleton.joints) cf.joint_names.push_back(j.name);
+      for (const Joint& j : c.rig.skeleton.joints) cf.joint_names.push_back(j.name);
       cf.frames = T;
       cf.fps = c.fps;
       cf.truth = truth;
@@ -600,7 +600,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
       PoseFigure& pf = r.figures.poses;
       pf.title = "Fig. 4: true (top) and generated (bottom) skeleton of " + name + ", side view";
       pf.subtitle = sub.str();
-      for (const Joint& j : c.skeleton.joints) pf.parents.push_back(j.parent);
+      for (const Joint& j : c.rig.skeleton.joints) pf.parents.push_back(j.parent);
       pf.frames = T;
       pf.truth = truth;
       pf.predicted = pred;

@@ -9,8 +9,10 @@ void GenerateOptions::check() const {
   if (frames < 0) throw std::invalid_argument("--frames must be positive");
 }
 
-Motion curves_to_motion(const Skeleton& rig, const Reference& ref, const RowMatrix& curves, int T,
-                        double fps, const GenerateOptions& options) {
+Motion curves_to_motion(const Rig& r, const RowMatrix& curves, int T, double fps,
+                        const GenerateOptions& options) {
+  const Skeleton& rig = r.skeleton;
+  const Reference& ref = r.reference;
   options.check();
   if (curves.rows() != rig.size() || curves.cols() != kChannels * T)
     throw std::invalid_argument("curves_to_motion: curves do not match the rig and T");
@@ -65,25 +67,24 @@ std::vector<Vec3> predicted_positions(const RowMatrix& curves, int T) {
   return p;
 }
 
-std::vector<Vec3> walk_positions(const Model& model, const Skeleton& rig, const RowMatrix& curves) {
+std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMatrix& curves) {
   std::vector<Vec3> positions = predicted_positions(curves, model.frames);
   from_parent_relative(rig, positions, model.frames, model.hub_path);
   return positions;
 }
 
-Motion generate_walk(const Model& model, const Skeleton& rig, const Reference& reference, WalkOptions options) {
+Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options) {
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
   options.fps = model.fps;
   options.cycle_seconds = model.cycle_seconds;
   options.stance = model.stance;
-  const RowMatrix curves = predict_curves(model, rig, reference);
-  return solve_walk(rig, reference, walk_positions(model, rig, curves), model.frames, options);
+  const RowMatrix curves = predict_curves(model, rig);
+  return solve_walk(rig, walk_positions(model, rig, curves), model.frames, options);
 }
 
-Motion generate_motion(const Model& model, const Skeleton& rig, const Reference& reference,
-                       const GenerateOptions& options) {
-  const RowMatrix curves = predict_curves(model, rig, reference);
-  return curves_to_motion(rig, reference, curves, model.frames, model.fps, options);
+Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options) {
+  const RowMatrix curves = predict_curves(model, rig);
+  return curves_to_motion(rig, curves, model.frames, model.fps, options);
 }
 
 }  // namespace anyrig

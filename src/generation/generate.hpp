@@ -18,8 +18,8 @@ struct GenerateOptions {
 /// rotation turned back through the reference orientation, every other rotation from its
 /// predicted curve converted to the joint's own channel order; position channels of other
 /// joints keep their OFFSET.
-Motion curves_to_motion(const Skeleton& rig, const Reference& reference, const RowMatrix& curves,
-                        int model_frames, double fps, const GenerateOptions& options);
+Motion curves_to_motion(const Rig& rig, const RowMatrix& curves, int model_frames, double fps,
+                        const GenerateOptions& options);
 
 /// The predicted joint positions of a rig (T frames x joints, normalised): the translation
 /// channels of predict_curves().
@@ -27,16 +27,15 @@ std::vector<Vec3> predicted_positions(const RowMatrix& curves, int frames);
 
 /// A walk model's predicted world positions of a rig (T frames x joints, normalised): the
 /// parent-relative predictions put together from the model's hub path.
-std::vector<Vec3> walk_positions(const Model& model, const Skeleton& rig, const RowMatrix& curves);
+std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMatrix& curves);
 
 /// A walk for `rig` from a Method::walk model: predicted positions solved on the rig
 /// (solve_walk) at the model's rate and cycle duration. `options.fps` and
 /// `options.cycle_seconds` are taken from the model. Throws std::invalid_argument for a
 /// paper model.
-Motion generate_walk(const Model& model, const Skeleton& rig, const Reference& reference, WalkOptions options);
+Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options);
 
 /// Predict and convert in one step (the paper's method).
-Motion generate_motion(const Model& model, const Skeleton& rig, const Reference& reference,
-                       const GenerateOptions& options);
+Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options);
 
 }  // namespace anyrig

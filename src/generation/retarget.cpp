@@ -153,14 +153,15 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
   return solve_carried(s, L, X, &carried, world_out);
 }
 
-Motion solve_walk(const Skeleton& rig, const Reference& ref, const std::vector<Vec3>& P, int T,
-                  const WalkOptions& o) {
+Motion solve_walk(const Rig& r, const std::vector<Vec3>& P, int T, const WalkOptions& o) {
+  const Skeleton& rig = r.skeleton;
+  const Reference& ref = r.reference;
   o.check();
   const int n = rig.size();
   if (T < 2 || P.size() != static_cast<std::size_t>(T) * n)
     throw std::invalid_argument("solve_walk: positions must be T >= 2 frames x the rig's joints");
   if (!(ref.scale > 0)) throw std::invalid_argument("solve_walk: reference without a scale");
-  const RigLayout L = find_layout(rig);
+  const RigLayout& L = r.layout;
   const int hub = L.hub;
 
   // 1. One closed cycle: every joint relative to the hub, and the hub's height, loop without a

@@ -52,7 +52,6 @@ std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, 
 /// by how near the ground each foot is), so a stance foot does not slide and the speed is the
 /// one this rig's legs make; repeat `cycles` times. Non-root position channels keep their
 /// OFFSET except a hub below a ground-projected root, which carries the hub's translation.
-Motion solve_walk(const Skeleton& rig, const Reference& reference, const std::vector<Vec3>& positions, int T,
-                  const WalkOptions& options);
+Motion solve_walk(const Rig& rig, const std::vector<Vec3>& positions, int T, const WalkOptions& options);
 
 }  // namespace anyrig

@@ -48,11 +48,13 @@ int FeatureSet::rig_count() const {
   return (position ? 3 : 0) + (offset ? 3 : 0) + (depth ? 1 : 0) + (children ? 1 : 0);
 }
 
-RowMatrix rig_features(const Skeleton& s, const Reference& ref, const FeatureSet& set) {
+RowMatrix rig_features(const Rig& rig, const FeatureSet& set) {
+  const Skeleton& s = rig.skeleton;
+  const Reference& ref = rig.reference;
   RowMatrix x(s.size(), set.rig_count());
   // With the canonical reference, depth counts from the hub (a ground helper or scene node
   // above the hips, as on Bandai Namco, LaFAN1 and Reallusion rigs, does not shift it).
-  const int hub = ref.source == "canonical" ? find_layout(s).hub : -1;
+  const int hub = ref.source == "canonical" ? rig.layout.hub : -1;
   const int base = hub >= 0 ? s.depth(hub) : 0;
   for (int j = 0; j < s.size(); ++j) {
     int c = 0;
@@ -75,7 +77,7 @@ RowMatrix clip_targets(const Clip& clip, int T) {
   if (clip.frames < T)
     throw InputError(clip.source, 0, "the clip has " + std::to_string(clip.frames) +
                                          " frames at 30 fps, fewer than the " + std::to_string(T) + " needed");
-  const int n = clip.skeleton.size();
+  const int n = clip.rig.skeleton.size();
   RowMatrix y(n, kChannels * T);
   for (int j = 0; j < n; ++j)
     for (int t = 0; t < T; ++t) {
@@ -94,21 +96,21 @@ JointTable build_joint_table(const std::vector<Clip>& clips, const FeatureSet& s
   table.frames = T;
   table.features = set;
   int rows = 0;
-  for (const Clip& c : clips) rows += c.skeleton.size();
+  for (const Clip& c : clips) rows += c.rig.skeleton.size();
   table.rig.resize(rows, set.rig_count());
   table.targets.resize(rows, kChannels * T);
   if (set.curve) table.curve.resize(rows, 3 * T);
   int r = 0;
   for (std::size_t ci = 0; ci < clips.size(); ++ci) {
     const Clip& c = clips[ci];
-    const int n = c.skeleton.size();
-    table.rig.middleRows(r, n) = rig_features(c.skeleton, c.reference, set);
+    const int n = c.rig.skeleton.size();
+    table.rig.middleRows(r, n) = rig_features(c.rig, set);
     table.targets.middleRows(r, n) = clip_targets(c, T);
     if (set.curve) table.curve.middleRows(r, n) = table.targets.block(r, 0, n, 3 * T);
     for (int j = 0; j < n; ++j) {
       table.clip.push_back(static_cast<int>(ci));
       table.joint.push_back(j);
-      table.depth.push_back(c.skeleton.depth(j));
+      table.depth.push_back(c.rig.skeleton.depth(j));
     }
     r += n;
   }

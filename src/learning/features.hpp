@@ -46,7 +46,7 @@ struct JointTable {
 };
 
 /// Raw rig features of every joint of a rig from its reference pose.
-RowMatrix rig_features(const Skeleton& skeleton, const Reference& reference, const FeatureSet& set);
+RowMatrix rig_features(const Rig& rig, const FeatureSet& set);
 
 /// The target curves of every joint of a clip over its first `frames` frames (joints x 6T).
 /// Throws InputError naming the clip when it is shorter.

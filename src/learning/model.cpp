@@ -84,9 +84,8 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw) {
   return x;
 }
 
-RowMatrix predict_curves(const Model& model, const Skeleton& rig, const Reference& reference,
-                         std::vector<int>* labels) {
-  const RowMatrix raw = rig_features(rig, reference, model.features);
+RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels) {
+  const RowMatrix raw = rig_features(rig, model.features);
   const RowMatrix X = design_matrix(model, raw);
   const int f = static_cast<int>(raw.cols());
   RowMatrix out(rig.size(), kChannels * model.frames);

@@ -63,8 +63,7 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
 
 /// Predicted curves (joints x 6T) of every joint of a rig; `labels` receives each joint's
 /// cluster when given.
-RowMatrix predict_curves(const Model& model, const Skeleton& rig, const Reference& reference,
-                         std::vector<int>* labels = nullptr);
+RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels = nullptr);
 
 /// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files
 /// and other format versions with an InputError naming the file.

@@ -20,7 +20,7 @@ double held_out_error(const Model& m, const std::vector<Clip>& cycles) {
   long count = 0;
   const int T = m.frames;
   for (const Clip& c : cycles) {
-    const RowMatrix pred = predict_curves(m, c.skeleton, c.reference);
+    const RowMatrix pred = predict_curves(m, c.rig);
     const RowMatrix truth = clip_targets(c, T);
     const auto d = pred.leftCols(3 * T) - truth.leftCols(3 * T);
     sum += d.squaredNorm();

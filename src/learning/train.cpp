@@ -97,8 +97,8 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
     const ClipRig r = source.rig(i);
     names[i] = r.source;
     frames[i] = r.frames;
-    joints[i] = r.skeleton.size();
-    per_clip[i] = rig_features(r.skeleton, r.reference, set);
+    joints[i] = r.rig.skeleton.size();
+    per_clip[i] = rig_features(r.rig, set);
   });
   int T = options.frames;
   if (T == 0) T = *std::min_element(frames.begin(), frames.end());
@@ -131,7 +131,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
     parallel_for(nclips, workers, [&](std::int64_t i, int) {
       Clip storage;
       const Clip& c = source.clip(i, storage);
-      if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
+      if (c.rig.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
       curve.middleRows(first_row[i], joints[i]) = clip_targets(c, T).leftCols(3 * T);
     });
     model.curve_std = Standardiser::fit(curve);
@@ -189,7 +189,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
     Clip storage;
     for (int i = c0; i < c1; ++i) {
       const Clip& c = source.clip(i, storage);
-      if (c.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
+      if (c.rig.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
       rw.Y.middleRows(first_row[i] - rw.r0, joints[i]) = clip_targets(c, T);
     }
     std::lock_guard<std::mutex> lock(mu);

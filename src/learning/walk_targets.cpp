@@ -17,7 +17,7 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path) {
   std::vector<Vec3> sum(frames, Vec3::Zero()), one;
   for (Clip& c : cycles) {
     if (c.frames != frames) throw std::invalid_argument("to_walk_targets: cycles of one length");
-    to_parent_relative(c.skeleton, c.position, c.frames, &one);
+    to_parent_relative(c.rig, c.position, c.frames, &one);
     for (int t = 0; t < frames; ++t) sum[t] += one[t];
   }
   if (hub_path) {
@@ -26,10 +26,11 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path) {
   }
 }
 
-void to_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, std::vector<Vec3>* hub_path) {
-  const int n = s.size();
+void to_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, std::vector<Vec3>* hub_path) {
+  const int n = rig.size();
   if (P.size() != static_cast<std::size_t>(frames) * n) throw std::invalid_argument("to_parent_relative: frames x joints");
-  const int hub = find_layout(s).hub;
+  const Skeleton& s = rig.skeleton;
+  const int hub = rig.layout.hub;
   if (hub_path) hub_path->resize(frames);
   for (int f = 0; f < frames; ++f) {
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
@@ -43,11 +44,12 @@ void to_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, std
   }
 }
 
-void from_parent_relative(const Skeleton& s, std::vector<Vec3>& P, int frames, const std::vector<Vec3>& hub_path) {
-  const int n = s.size();
+void from_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, const std::vector<Vec3>& hub_path) {
+  const int n = rig.size();
   if (P.size() != static_cast<std::size_t>(frames) * n || hub_path.size() != static_cast<std::size_t>(frames))
     throw std::invalid_argument("from_parent_relative: frames x joints and one hub position a frame");
-  const int hub = find_layout(s).hub;
+  const Skeleton& s = rig.skeleton;
+  const int hub = rig.layout.hub;
   for (int f = 0; f < frames; ++f) {
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     row[hub] = hub_path[f];

@@ -27,11 +27,11 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nu
 /// path the model keeps apart as Model::hub_path: regressed with the zero-length joints its
 /// features share, it would corrupt them). In place, frames x joints; `hub_path` (when given)
 /// receives the hub's positions, one per frame.
-void to_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int frames,
+void to_parent_relative(const Rig& rig, std::vector<Vec3>& positions, int frames,
                         std::vector<Vec3>* hub_path = nullptr);
 /// The inverse: world positions from to_parent_relative()'s and the hub's path (one position
 /// per frame), frames x joints.
-void from_parent_relative(const Skeleton& rig, std::vector<Vec3>& positions, int frames,
+void from_parent_relative(const Rig& rig, std::vector<Vec3>& positions, int frames,
                           const std::vector<Vec3>& hub_path);
 
 }  // namespace anyrig

@@ -7,14 +7,14 @@
 #include <vector>
 
 #include "motion/clip.hpp"
+#include "motion/resample.hpp"
 
 namespace anyrig {
 
 /// What pass 1 needs of a clip: everything of a prepared Clip but its curves.
 struct ClipRig {
   std::string source;   ///< as Clip::source
-  Skeleton skeleton;
-  Reference reference;  ///< equal to prepare_clip()'s
+  Rig rig;              ///< equal to prepare_clip()'s
   int frames = 0;       ///< frames after resampling, equal to prepare_clip()'s
 };
 
@@ -55,9 +55,5 @@ class FileClipSource : public ClipSource {
   std::vector<std::string> paths_;
   ClipOptions options_;
 };
-
-/// Frames after resampling a motion of `frames` frames at 1 / frame_time fps to `fps`: the
-/// count resample() gives.
-int resampled_frames(int frames, double frame_time, double fps);
 
 }  // namespace anyrig

@@ -38,13 +38,13 @@ void GaitOptions::check() const {
 
 FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {
   o.check();
-  const RigLayout L = find_layout(clip.skeleton);
+  const RigLayout& L = clip.rig.layout;
   FootContacts fc;
   const int F = clip.frames;
   for (std::size_t leg = 0; leg < L.leg_tips.size(); ++leg) {
     // the foot: the leg's last joint and its parent (toe and ankle, or ankle and knee)
     const int tip = L.leg_tips[leg];
-    const int above = clip.skeleton.joints[tip].parent;
+    const int above = clip.rig.skeleton.joints[tip].parent;
     std::vector<double> h(F);
     std::vector<int> low_joint(F);
     for (int f = 0; f < F; ++f) {
@@ -104,7 +104,7 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& o) {
   const FootContacts fc = foot_contacts(clip, o);
   std::vector<GaitCycle> out;
   if (fc.strikes.size() < 2) return out;
-  const int hub = find_layout(clip.skeleton).hub;  // not joint 0: a ground helper may stay put
+  const int hub = clip.rig.layout.hub;  // not joint 0: a ground helper may stay put
   const auto& left = fc.strikes[0];
   const auto& right = fc.strikes[1];
   for (std::size_t k = 0; k + 1 < left.size(); ++k) {
@@ -135,14 +135,13 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
   Clip c;
   c.source = clip.source + "#cycle" + std::to_string(index);
   c.subject = clip.subject;
-  c.skeleton = clip.skeleton;
-  c.reference = clip.reference;
+  c.rig = clip.rig;
   c.frames = T;
   c.fps = T / cycle.seconds;
-  const int n = clip.skeleton.size();
+  const int n = clip.rig.skeleton.size();
   c.position.resize(static_cast<std::size_t>(T) * n);
   c.rotation.resize(static_cast<std::size_t>(T) * n);
-  const int hub = find_layout(clip.skeleton).hub;
+  const int hub = clip.rig.layout.hub;
   const Vec3 start = clip.pos(cycle.start, hub);
   Vec3 travel = clip.pos(cycle.end, hub) - start;
   travel.y() = 0;
@@ -220,7 +219,7 @@ namespace anyrig {
 namespace {
 
 std::vector<double> stride_signal(const Clip& c) {
-  const RigLayout L = find_layout(c.skeleton);
+  const RigLayout& L = c.rig.layout;
   std::vector<double> s(c.frames, 0.0);
   if (L.leg_tips.size() < 2) return s;
   for (int f = 0; f < c.frames; ++f) s[f] = c.pos(f, L.leg_tips[0]).z() - c.pos(f, L.leg_tips[1]).z();
@@ -261,12 +260,12 @@ std::vector<Clip> xcorr_aligned(const std::vector<Clip>& clips, const Clip& refe
   out.reserve(clips.size());
   for (const Clip& c : clips) {
     const int lag = xcorr_lag(reference, c, T);
-    const int n = c.skeleton.size();
+    const int n = c.rig.skeleton.size();
     Clip w = c;
     w.frames = T;
     w.position.assign(c.position.begin() + static_cast<std::size_t>(lag) * n, c.position.begin() + static_cast<std::size_t>(lag + T) * n);
     w.rotation.assign(c.rotation.begin() + static_cast<std::size_t>(lag) * n, c.rotation.begin() + static_cast<std::size_t>(lag + T) * n);
-    const int hub = find_layout(c.skeleton).hub;
+    const int hub = c.rig.layout.hub;
     const Vec3 start = w.position[hub];
     for (Vec3& p : w.position) p.x() -= start.x(), p.z() -= start.z();
     out.push_back(std::move(w));

@@ -160,6 +160,8 @@ Pose forward_kinematics(const Skeleton& skeleton, const double* frame) {
   return p;
 }
 
+Mat3 rotation_between(const Vec3& a, const Vec3& b) { return Quat::FromTwoVectors(a, b).toRotationMatrix(); }
+
 Mat3 slerp(const Mat3& a, const Mat3& b, double t) {
   const Quat qa(a), qb(b);
   return qa.slerp(t, qb).toRotationMatrix();

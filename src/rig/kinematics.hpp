@@ -52,6 +52,9 @@ struct Pose {
 void forward_kinematics(const Skeleton& skeleton, const double* frame, Pose& out);
 Pose forward_kinematics(const Skeleton& skeleton, const double* frame);
 
+/// The smallest rotation taking unit vector a to unit vector b.
+Mat3 rotation_between(const Vec3& a, const Vec3& b);
+
 /// Spherical interpolation between two rotation matrices, t in [0,1].
 Mat3 slerp(const Mat3& a, const Mat3& b, double t);
 

@@ -18,6 +18,7 @@
 
 #include "rig/bvh.hpp"
 #include "motion/clip.hpp"
+#include "motion/resample.hpp"
 #include "core/error.hpp"
 #include "rig/kinematics.hpp"
 
@@ -1355,16 +1356,15 @@ bool synth_prepared_clip(std::uint64_t seed, int index, double seconds, const Cl
   if (step == 0) return false;  // resampling interpolates: channel values it is
   clip.source = clip_name(seed, index);
   clip.subject = subject_of(clip.source);
-  clip.skeleton = build_skeleton(d);
+  clip.rig = make_rig(build_skeleton(d), nullptr, clip.source, options.reference);
   clip.fps = options.fps;
   // prepare_clip's order: the reference pose, then the refusal of a clip without a walk
-  clip.reference = reference_pose(clip.skeleton, nullptr, clip.source, options.reference);
-  if (clip.reference.wants_motion) return false;  // it wants the first frame's channels
+  if (clip.rig.reference.wants_motion) return false;  // it wants the first frame's channels
   if (frames < 2)
     throw InputError(clip.source, 0, "the clip has " + std::to_string(frames) +
                                          " frame(s) of motion; training needs a walk");
   const Travel travel = calibrate_stride(d);
-  const int n = clip.skeleton.size();
+  const int n = clip.rig.skeleton.size();
   const int kept = (frames + step - 1) / step;
   clip.frames = kept;
   clip.heading_degrees = 0.0;

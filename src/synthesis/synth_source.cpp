@@ -18,13 +18,12 @@ ClipRig SynthClipSource::rig(int i) const {
   SynthRig r = synth_rig(seed_, i, seconds_);
   ClipRig out;
   out.source = r.name;
-  out.skeleton = std::move(r.skeleton);
   // prepare_clip looks at the motion's first frame only where the reference wants it;
   // procedural rigs never need it, but where one did, take the clip's own.
-  out.reference = reference_pose(out.skeleton, nullptr, out.source, options_.reference);
-  if (out.reference.wants_motion) {
+  out.rig = make_rig(std::move(r.skeleton), nullptr, out.source, options_.reference);
+  if (out.rig.reference.wants_motion) {
     const SynthClip c = synth_clip(seed_, i, seconds_);
-    out.reference = reference_pose(c.bvh.skeleton, &c.bvh.motion, out.source, options_.reference);
+    out.rig = make_rig(c.bvh.skeleton, &c.bvh.motion, out.source, options_.reference);
   }
   check_clip_frames(out.source, r.frames);
   out.frames = resampled_frames(r.frames, r.frame_time, options_.fps);

@@ -1,0 +1,28 @@
+// The rig model: a skeleton with the layout of its body (which joints are the hub, legs, spine,
+// arms and head) and its upright reference pose, built once by make_rig() and passed on to
+// every later stage. This is the one place where a joint's role is decided; nothing after it
+// looks the layout up again.
+#pragma once
+#include <string>
+
+#include "rig/body.hpp"
+#include "rig/reference.hpp"
+#include "rig/skeleton.hpp"
+
+namespace anyrig {
+
+struct Rig {
+  Skeleton skeleton;
+  RigLayout layout;     ///< the body's parts (find_layout)
+  Reference reference;  ///< the upright reference pose and the map to normalised units
+
+  int size() const { return skeleton.size(); }
+};
+
+/// The rig of `skeleton`: its layout, then its reference pose in `mode` (the first frame of
+/// `motion`, which may be null or empty, helps where the rest pose does not stand). Throws
+/// InputError naming `source` for a rig reference_pose() refuses.
+Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source,
+             ReferenceMode mode = ReferenceMode::paper);
+
+}  // namespace anyrig
