@@ -7,6 +7,7 @@
 
 #include "rig/bvh.hpp"
 #include "cli.hpp"
+#include "report_json.hpp"
 #include "compute/compute.hpp"
 #include "evaluation/dtw.hpp"
 #include "core/error.hpp"
@@ -38,13 +39,6 @@ std::string units_guess(double height) {
   if (height >= 47 && height <= 91) return "inches";
   if (height >= 21 && height <= 41) return "CMU units (1 = 0.0564 m)";
   return "unknown";
-}
-
-json scores_json(const Scores& s) {
-  json d = json::object();
-  for (const auto& [depth, g] : s.by_depth)
-    d[std::to_string(depth)] = {{"dtw_translation", g.dtw_translation}, {"dtw_rotation", g.dtw_rotation}, {"joints", g.joints}};
-  return {{"dtw_translation", s.dtw_translation}, {"dtw_rotation", s.dtw_rotation}, {"joints", s.joints}, {"by_depth", d}};
 }
 
 void print_scores(const char* label, const Scores& s) {

@@ -1,12 +1,15 @@
 // anyrig reproduce: the paper's tables on real clips, beside its numbers, with its figures.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 #include "compute/compute.hpp"
 #include "evaluation/reproduce.hpp"
+#include "report_json.hpp"
 
 namespace anyrig::cli {
 
@@ -59,23 +62,7 @@ Row cv_row(const std::string& label, double paper, const Summary& s, bool show_s
   return {label, paper, s.mean, show_sd ? s.sd : kNone, s.rotation_mean, show_sd ? s.rotation_sd : kNone};
 }
 
-int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& opt, double fps, bool no_heading,
-                  const std::string& plots, const std::string& backend, int device, const std::string& json_path) {
-  opt.check();
-  ClipOptions co;
-  co.fps = fps;
-  co.heading = !no_heading;
-  co.check();
-  std::string chosen;
-  auto compute = make_compute(backend, device, &chosen);
-  progress(chosen);
-  const std::vector<Clip> clips = load(data, co);
-  ReproduceOptions o = opt;
-  o.figures = !plots.empty();
-  const ReproduceReport r = reproduce(clips, o, *compute, progress);
-  const PaperNumbers P;
-  const bool sd = r.seeds > 1;
-
+void print_heading(const ReproduceReport& r, double fps) {
   std::printf("anyrig reproduce: %d clips of %d subjects, %d joints, T = %d frames at %.4g fps, k = %d\n", r.clips,
               r.subjects, r.joints, r.frames, fps, r.k);
   std::printf("gradient descent alpha %g, %d iterations; backend %s\n", r.alpha, r.iterations, r.backend.c_str());
@@ -83,7 +70,9 @@ int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& 
               "rotation in degrees. \"ratio\": each row over its table's worst row.\n"
               "\"with curve\" is reported in both readings: (A) the curve in the clustering only; (B) the curve\n"
               "in the clustering and, unscaled, among the regression inputs.\n");
+}
 
+void print_regression(const ReproduceReport& r, const PaperNumbers& P) {
   print_table("1. Linear regression: average DTW error of the fit (every clip, in sample)", "translation",
               {fit_row("Clusters (without curve)", P.regression_clusters_no_curve, r.fit_no_curve),
                fit_row("Clusters (with curve) (A) curve in clustering only", P.regression_clusters_with_curve,
@@ -96,6 +85,9 @@ int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& 
                fit_row("  as new rigs: clusters (with curve) (B)", kNone, r.fit_curve_inputs_as_new)},
               true);
   std::printf("  (\"as new rigs\": the same fits, each joint assigned on its rig features alone, its curve unknown)\n");
+}
+
+void print_clustering(const ReproduceReport& r, const PaperNumbers& P) {
   print_table("2. Clustering: range/spread (mean distance inside clusters / between centroids)", "ours",
               {{"All features (" + std::to_string(r.q_all.dims) + " dims)", P.clustering_all_features, r.q_all.ratio,
                 kNone, kNone, kNone},
@@ -120,6 +112,10 @@ int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& 
                 kNone, kNone},
                {"Animation curve", P.clustering_curve, r.q_raw_curve.ratio, kNone, kNone, kNone}},
               false);
+}
+
+void print_cross_validation(const ReproduceReport& r, const PaperNumbers& P) {
+  const bool sd = r.seeds > 1;
   const std::string cv = "3. Cross-validation: 80/20 by clip, " + std::to_string(r.seeds) + " seed(s) from " +
                          std::to_string(r.first_seed) + ", mean" + (sd ? " +- sd" : "");
   print_table(cv, "translation",
@@ -129,6 +125,11 @@ int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& 
                cv_row("Animation curve (A) (regression: bias only)", P.cv_curve, r.cv_curve_clustering, sd),
                cv_row("Animation curve (B) (regression: curve + bias)", P.cv_curve, r.cv_curve_inputs, sd)},
               true);
+}
+
+// 4a-4c: baselines on the same splits, leave subjects out, gradient descent against the exact solve.
+void print_beyond_the_paper(const ReproduceReport& r) {
+  const bool sd = r.seeds > 1;
   print_table("4a. Beyond the paper: baselines on the same splits by clip", "translation",
               {cv_row("Method (all features, clusters, gradient descent)", kNone, r.cv_all, sd),
                cv_row("All points (k = 1)", kNone, r.cv_all_points, sd),
@@ -160,11 +161,159 @@ int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& 
   std::printf("  cost (mean (x.theta - y)^2 / 2): all features gd %.6g, exact %.6g; reading B gd %.6g, exact %.6g\n",
               r.cost_gd, r.cost_exact, r.cost_curve_inputs_gd, r.cost_curve_inputs_exact);
   std::printf("  reading B: largest curvature %.4g, so alpha must stay below %.4g (alpha %g)%s; wide gd: %s\n",
-              r.curvature_curve_inputs, r.curvature_curve_inputs > 0 ? 2.0 / r.curvature_curve_inputs : 0.0, r.alpha,
-              r.curve_inputs_diverged ? ": DIVERGED" : "", r.wide_gd.c_str());
+              r.curvature_curve_inputs, r.alpha_bound_curve_inputs, r.alpha, r.curve_inputs_diverged ? ": DIVERGED" : "",
+              r.wide_gd.c_str());
+}
+
+void print_notes(const ReproduceReport& r) {
   std::printf("\nThe paper's orderings on these data:\n");
   for (const auto& n : r.notes) std::printf("  %s\n", n.c_str());
+}
 
+json summary_json(const Summary& s) {
+  json t = json::array(), r = json::array();
+  for (double v : s.translation) t.push_back(finite_or_null(v));
+  for (double v : s.rotation) r.push_back(finite_or_null(v));
+  return {{"mean", finite_or_null(s.mean)},
+          {"sd", finite_or_null(s.sd)},
+          {"rotation_mean", finite_or_null(s.rotation_mean)},
+          {"rotation_sd", finite_or_null(s.rotation_sd)},
+          {"per_seed", t},
+          {"rotation_per_seed", r},
+          {"diverged", s.diverged}};
+}
+
+json quality_json(const ClusterQuality& q) {
+  return {{"ratio", q.ratio}, {"within", q.within}, {"between", q.between}, {"clusters", q.clusters},
+          {"singletons", q.singletons}, {"empty", q.empty}, {"dims", q.dims}, {"kmeans_iterations", q.iterations},
+          {"kmeans_converged", q.converged}, {"name_purity", q.name_purity}, {"clip_purity", q.clip_purity}};
+}
+
+json scores(const Scores& s) { return scores_json(s, ScoresKeys::reproduce); }
+
+json regression_json(const ReproduceReport& r) {
+  json with_curve = scores(r.fit_curve_clustering);
+  with_curve["reading"] = "curve in the clustering only (the top-level numbers)";
+  with_curve["clustering_only"] = scores(r.fit_curve_clustering);
+  with_curve["clustering_and_inputs"] = scores(r.fit_curve_inputs);
+  with_curve["clustering_and_inputs"]["diverged"] = r.curve_inputs_diverged;
+  with_curve["clustering_and_inputs_exact_solve"] = scores(r.fit_curve_inputs_exact);
+  with_curve["clustering_only_assigned_as_new_rig"] = scores(r.fit_curve_clustering_as_new);
+  with_curve["clustering_and_inputs_assigned_as_new_rig"] = scores(r.fit_curve_inputs_as_new);
+  json no_curve = scores(r.fit_no_curve);
+  no_curve["assigned_as_new_rig"] = scores(r.fit_no_curve_as_new);
+  return {{"clusters_no_curve", no_curve}, {"clusters_with_curve", with_curve}, {"all_points", scores(r.fit_all_points)}};
+}
+
+json clustering_json(const ReproduceReport& r) {
+  return {{"all_features", quality_json(r.q_all)},
+          {"position", quality_json(r.q_position)},
+          {"all_features_curve", quality_json(r.q_all_curve)},
+          {"curve", quality_json(r.q_curve)},
+          {"unstandardised", {{"all_features", quality_json(r.q_raw_all)},
+                              {"position", quality_json(r.q_raw_position)},
+                              {"all_features_curve", quality_json(r.q_raw_all_curve)},
+                              {"curve", quality_json(r.q_raw_curve)}}}};
+}
+
+json cross_validation_json(const ReproduceReport& r) {
+  const auto both = [&](const Summary& a, const Summary& b) {
+    json x = summary_json(a);
+    x["reading"] = "curve in the clustering only (the top-level numbers)";
+    x["clustering_only"] = summary_json(a);
+    x["clustering_and_inputs"] = summary_json(b);
+    return x;
+  };
+  return {{"all_features", summary_json(r.cv_all)},
+          {"all_features_curve", both(r.cv_all_curve_clustering, r.cv_all_curve_inputs)},
+          {"curve", both(r.cv_curve_clustering, r.cv_curve_inputs)},
+          {"split", r.split},
+          {"seeds", r.seeds},
+          {"first_seed", r.first_seed}};
+}
+
+json leave_subjects_out_json(const ReproduceReport& r) {
+  json subjects = json::array();
+  for (const auto& s : r.lso_test_subjects) subjects.push_back(s);
+  return {{"all_features", summary_json(r.lso_all)},
+          {"all_points", summary_json(r.lso_all_points)},
+          {"nearest_joint", summary_json(r.lso_nearest)},
+          {"depth_mean", summary_json(r.lso_depth_mean)},
+          {"held_out_subjects", subjects},
+          {"subjects", r.subjects}};
+}
+
+json gd_vs_exact_json(const ReproduceReport& r) {
+  return {{"fit", {{"gd", scores(r.fit_no_curve)}, {"exact", scores(r.fit_exact)}}},
+          {"cost", {{"gd", finite_or_null(r.cost_gd)}, {"exact", finite_or_null(r.cost_exact)}}},
+          {"cross_validation", {{"gd", summary_json(r.cv_all)}, {"exact", summary_json(r.cv_exact)}}},
+          {"curve_inputs_cost",
+           {{"gd", finite_or_null(r.cost_curve_inputs_gd)}, {"exact", finite_or_null(r.cost_curve_inputs_exact)}}},
+          {"curve_inputs_max_curvature", r.curvature_curve_inputs},
+          {"curve_inputs_alpha_bound",
+           r.alpha_bound_curve_inputs > 0 ? json(r.alpha_bound_curve_inputs) : json(nullptr)}};
+}
+
+json paper_json(const PaperNumbers& paper) {
+  return {{"regression", {{"clusters_no_curve", paper.regression_clusters_no_curve},
+                          {"clusters_with_curve", paper.regression_clusters_with_curve},
+                          {"all_points", paper.regression_all_points}}},
+          {"clustering", {{"all_features", paper.clustering_all_features},
+                          {"position", paper.clustering_position},
+                          {"all_features_curve", paper.clustering_all_features_curve},
+                          {"curve", paper.clustering_curve}}},
+          {"cross_validation", {{"all_features", paper.cv_all_features},
+                                {"all_features_curve", paper.cv_all_features_curve},
+                                {"curve", paper.cv_curve}}}};
+}
+
+// {"regression", "clustering", "cross_validation", "leave_subjects_out", "baselines",
+// "gd_vs_exact", "units", "paper", "config", "notes"}
+json reproduce_json(const ReproduceReport& r) {
+  json j;
+  j["regression"] = regression_json(r);
+  j["clustering"] = clustering_json(r);
+  j["cross_validation"] = cross_validation_json(r);
+  j["leave_subjects_out"] = leave_subjects_out_json(r);
+  j["baselines"] = {{"all_features", summary_json(r.cv_all)},
+                    {"all_points", summary_json(r.cv_all_points)},
+                    {"nearest_joint", summary_json(r.cv_nearest)},
+                    {"depth_mean", summary_json(r.cv_depth_mean)},
+                    {"splits", "the cross-validation splits by clip"}};
+  j["gd_vs_exact"] = gd_vs_exact_json(r);
+  j["units"] =
+      "DTW distance D(T,T) (sum of per-frame Euclidean distances along the warping path), mean over joints: "
+      "\"translation\", \"mean\", \"sd\" in normalised units (reference-pose height 1.0); \"rotation\", "
+      "\"rotation_mean\", \"rotation_sd\" in degrees; clustering ratios are unitless";
+  j["paper"] = paper_json(PaperNumbers{});
+  j["config"] = {{"clips", r.clips}, {"joints", r.joints}, {"frames", r.frames}, {"k", r.k},
+                 {"subjects", r.subjects}, {"alpha", r.alpha}, {"iterations", r.iterations},
+                 {"backend", r.backend}, {"wide_gd", r.wide_gd}, {"seconds", json(r.seconds)}};
+  j["notes"] = r.notes;
+  return j;
+}
+
+int cmd_reproduce(const std::vector<std::string>& data, const ReproduceOptions& opt, double fps, bool no_heading,
+                  const std::string& plots, const std::string& backend, int device, const std::string& json_path) {
+  opt.check();
+  ClipOptions co;
+  co.fps = fps;
+  co.heading = !no_heading;
+  co.check();
+  std::string chosen;
+  auto compute = make_compute(backend, device, &chosen);
+  progress(chosen);
+  const std::vector<Clip> clips = load(data, co);
+  ReproduceOptions o = opt;
+  o.figures = !plots.empty();
+  const ReproduceReport r = reproduce(clips, o, *compute, progress);
+  const PaperNumbers paper;
+  print_heading(r, fps);
+  print_regression(r, paper);
+  print_clustering(r, paper);
+  print_cross_validation(r, paper);
+  print_beyond_the_paper(r);
+  print_notes(r);
   if (!plots.empty()) {
     for (const auto& p : write_reproduce_figures(plots, r.figures)) progress("wrote " + p);
   }

@@ -18,13 +18,50 @@ namespace anyrig {
 
 namespace {
 
-using json = nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kWideInputs = 16;  // regressions wider than this use ReproduceOptions::wide_gd
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+enum class Solver { gradient_descent, exact };
+
+// One row of a feature study: what the clustering sees and what the regression takes.
+struct Variant {
+  bool rig = true;             // rig features (position, offset, depth, children)
+  bool position_only = false;  // of the rig features only the position (clustering study)
+  bool curve = false;          // the translation curve (3T, standardised) in the clustering
+  bool curve_inputs = false;   // reading B: the raw curve also among the regression inputs
+  int k = 0;                   // 0: the reproduction's k; 1: all points
+  Solver solver = Solver::gradient_descent;
+};
+
+// The rows of the studies; the default clusters on the rig features and fits by gradient descent.
+const Variant kNoCurve{};
+const Variant kPosition{.position_only = true};
+const Variant kRigCurve{.curve = true};                              // reading A
+const Variant kRigCurveInputs{.curve = true, .curve_inputs = true};  // reading B
+const Variant kRigCurveInputsExact{.curve = true, .curve_inputs = true, .solver = Solver::exact};
+const Variant kCurve{.rig = false, .curve = true};
+const Variant kCurveInputs{.rig = false, .curve = true, .curve_inputs = true};
+const Variant kAllPoints{.k = 1};
+const Variant kExact{.solver = Solver::exact};
+
+// What every experiment shares: the options, the backend, the progress lines and T.
+struct Study {
+  const ReproduceOptions& o;
+  Compute& compute;
+  const Progress& progress;
+  int T = 0;  // the common length of every clip's curves
+
+  void say(const std::string& line) const {
+    if (progress) progress(line);
+  }
+  Scores score(const std::vector<RowMatrix>& curves, const std::vector<Clip>& clips) const {
+    return score_curves(curves, clips, T, compute);
+  }
+};
 
 // The joint table of a set of clips with every feature the experiments use, standardised once.
 struct Prepared {
@@ -110,26 +147,35 @@ struct Fit {
   bool diverged = false;
 };
 
+// The clustering points of a variant and their k-means clustering.
+struct Clustered {
+  RowMatrix points;
+  Clustering cl;
+};
 
-Fit fit_variant(const Prepared& p, const Variant& v, const ReproduceOptions& o, Compute& compute,
-                bool tolerate_divergence = false) {
-  Fit f;
-  f.v = v;
-  f.T = p.table.frames;
-  f.points = clustering_points(p, v);
+Clustered cluster_variant(const Prepared& p, const Variant& v, const Study& s, bool raw = false) {
+  Clustered c;
+  c.points = clustering_points(p, v, raw);
   KMeansOptions ko;
-  ko.k = v.k ? v.k : o.k;
-  f.cl = cluster_joints(f.points, p.table.clip, p.names, ko, compute);
-  f.k = static_cast<int>(f.cl.centroids.rows());
-  f.X = design(p.zrig, p.table.curve, v, f.T);
-  const std::vector<ClusterGram> grams = cluster_grams(f.X, p.table.targets, f.cl.labels, f.k);
+  ko.k = v.k ? v.k : s.o.k;
+  c.cl = cluster_joints(c.points, p.table.clip, p.names, ko, s.compute);
+  return c;
+}
+
+// Every cluster's theta and its cost, the exact solve's cost and the largest curvature of any
+// cluster. Gradient descent on a regression wider than kWideInputs runs in closed form unless
+// --wide-gd backend. A divergence throws, or with `tolerate_divergence` sets `diverged` and
+// makes theta NaN.
+void solve_fit(Fit& f, const Prepared& p, const std::vector<ClusterGram>& grams, const Study& s,
+               bool tolerate_divergence) {
+  const ReproduceOptions& o = s.o;
   const std::vector<RowMatrix> exact = fit_exact(grams, 0.0);
   f.exact_cost = regression_cost(grams, exact);
-  if (v.solver == "exact") {
+  if (f.v.solver == Solver::exact) {
     f.theta = exact;
   } else if (f.X.cols() <= kWideInputs || o.wide_gd == "backend") {
     try {
-      f.theta = fit_gradient_descent(grams, o.regression, compute);
+      f.theta = fit_gradient_descent(grams, o.regression, s.compute);
     } catch (const UsageError&) {
       if (!tolerate_divergence) throw;
       f.diverged = true;
@@ -156,10 +202,13 @@ Fit fit_variant(const Prepared& p, const Variant& v, const ReproduceOptions& o, 
         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(g.gram.G), Eigen::EigenvaluesOnly);
         f.curvature = std::max(f.curvature, es.eigenvalues().maxCoeff());
       }
+}
 
-  // Where a new joint goes: the nearest centroid on the rig part when the rig features were
-  // clustered (the project's predict_curves rule); otherwise (curve alone) the cluster whose
-  // members' mean standardised rig features are nearest.
+// Where a new joint goes: the nearest centroid on the rig part when the rig features were
+// clustered (the project's predict_curves rule); otherwise (curve alone) the cluster whose
+// members' mean standardised rig features are nearest. Each cluster's mean raw curve stands in
+// for a new joint's unknown curve (reading B); an empty cluster takes its nearest non-empty one's.
+void assign_new_joints(Fit& f, const Prepared& p, const std::vector<ClusterGram>& grams) {
   f.assign = RowMatrix::Zero(f.k, 8);
   f.assignable.assign(f.k, false);
   f.curve_means = RowMatrix::Zero(f.k, 3 * f.T);
@@ -181,10 +230,24 @@ Fit fit_variant(const Prepared& p, const Variant& v, const ReproduceOptions& o, 
       const int b = nearest_nonempty_cluster(grams, f.cl.centroids, c);
       if (b >= 0) f.curve_means.row(c) = f.curve_means.row(b);
     }
-  if (v.rig && !v.position_only) {
+  if (f.v.rig && !f.v.position_only) {
     f.assign = f.cl.centroids.leftCols(8);
     f.assignable.assign(f.k, true);
   }
+}
+
+Fit fit_variant(const Prepared& p, const Variant& v, const Study& s, bool tolerate_divergence = false) {
+  Fit f;
+  f.v = v;
+  f.T = p.table.frames;
+  Clustered c = cluster_variant(p, v, s);
+  f.points = std::move(c.points);
+  f.cl = std::move(c.cl);
+  f.k = static_cast<int>(f.cl.centroids.rows());
+  f.X = design(p.zrig, p.table.curve, v, f.T);
+  const std::vector<ClusterGram> grams = cluster_grams(f.X, p.table.targets, f.cl.labels, f.k);
+  solve_fit(f, p, grams, s, tolerate_divergence);
+  assign_new_joints(f, p, grams);
   return f;
 }
 
@@ -260,27 +323,6 @@ std::vector<RowMatrix> depth_mean(const Prepared& train, const std::vector<Clip>
   }
   return out;
 }
-
-json scores_json(const Scores& s) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"translation", num(s.dtw_translation)}, {"rotation", num(s.dtw_rotation)}, {"joints", s.joints}};
-}
-
-json summary_json(const Summary& s) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  json t = json::array(), r = json::array();
-  for (double v : s.translation) t.push_back(num(v));
-  for (double v : s.rotation) r.push_back(num(v));
-  return {{"mean", num(s.mean)}, {"sd", num(s.sd)}, {"rotation_mean", num(s.rotation_mean)},
-          {"rotation_sd", num(s.rotation_sd)}, {"per_seed", t}, {"rotation_per_seed", r}, {"diverged", s.diverged}};
-}
-
-json quality_json(const ClusterQuality& q) {
-  return {{"ratio", q.ratio}, {"within", q.within}, {"between", q.between}, {"clusters", q.clusters},
-          {"singletons", q.singletons}, {"empty", q.empty}, {"dims", q.dims}, {"kmeans_iterations", q.iterations},
-          {"kmeans_converged", q.converged}, {"name_purity", q.name_purity}, {"clip_purity", q.clip_purity}};
-}
-
 void add_purity(ClusterQuality& q, const Prepared& p, const std::vector<int>& labels) {
   std::map<int, std::map<std::string, int>> names;
   std::map<int, std::map<int, int>> clips;
@@ -312,7 +354,6 @@ Scores diverged_scores(int joints) {
 }
 
 }  // namespace
-
 void ReproduceOptions::check() const {
   if (seeds < 1) throw std::invalid_argument("--seeds must be at least 1");
   if (!(split > 0 && split < 1)) throw std::invalid_argument("--split must lie strictly between 0 and 1");
@@ -412,232 +453,234 @@ std::vector<RowMatrix> gd_closed_form(const std::vector<ClusterGram>& grams, dou
   return out;
 }
 
-ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions& o, Compute& compute,
-                          const Progress& progress) {
-  o.check();
-  auto say = [&](const std::string& s) {
-    if (progress) progress(s);
-  };
-  if (clips.size() < 5) throw InputError("reproduce: needs at least five clips, got " + std::to_string(clips.size()));
+namespace {
+
+std::vector<std::string> distinct_subjects(const std::vector<Clip>& clips) {
   std::vector<std::string> subjects;
   for (const Clip& c : clips) subjects.push_back(c.subject);
   std::sort(subjects.begin(), subjects.end());
   subjects.erase(std::unique(subjects.begin(), subjects.end()), subjects.end());
-  if (subjects.size() < 2) throw InputError("reproduce: needs clips of at least two subjects");
+  return subjects;
+}
 
+// T: `frames` when given, else the shortest clip's length.
+int common_frames(const std::vector<Clip>& clips, int frames) {
+  if (frames > 0) return frames;
+  int T = clips[0].frames;
+  for (const Clip& c : clips) T = std::min(T, c.frames);
+  return T;
+}
+
+// A report with what is run on what filled in; the experiments fill the rest.
+ReproduceReport configured_report(const std::vector<Clip>& clips, int subjects, const Study& s) {
   ReproduceReport r;
   r.clips = static_cast<int>(clips.size());
-  r.subjects = static_cast<int>(subjects.size());
-  r.seeds = o.seeds;
-  r.first_seed = o.seed;
-  r.split = o.split;
-  r.alpha = o.regression.alpha;
-  r.iterations = o.regression.iterations;
-  r.backend = compute.name();
-  r.wide_gd = o.wide_gd;
-  int T = o.frames;
-  if (T == 0) {
-    T = clips[0].frames;
-    for (const Clip& c : clips) T = std::min(T, c.frames);
-  }
-  r.frames = T;
+  r.subjects = subjects;
+  r.seeds = s.o.seeds;
+  r.first_seed = s.o.seed;
+  r.split = s.o.split;
+  r.alpha = s.o.regression.alpha;
+  r.iterations = s.o.regression.iterations;
+  r.backend = s.compute.name();
+  r.wide_gd = s.o.wide_gd;
+  r.frames = s.T;
+  return r;
+}
 
-  Variant none;  // clusters on the rig features, gradient descent
-  Variant position;
-  position.position_only = true;
-  Variant rig_curve;  // reading A
-  rig_curve.curve = true;
-  Variant rig_curve_in = rig_curve;  // reading B
-  rig_curve_in.curve_inputs = true;
-  Variant curve;
-  curve.rig = false;
-  curve.curve = true;
-  Variant curve_in = curve;
-  curve_in.curve_inputs = true;
-  Variant all_points;
-  all_points.k = 1;
-  Variant exact;
-  exact.solver = "exact";
-  Variant rig_curve_in_exact = rig_curve_in;
-  rig_curve_in_exact.solver = "exact";
+// A clustering's range/spread with k-means' iteration count and the purities.
+ClusterQuality measured_quality(const Prepared& p, const RowMatrix& points, const Clustering& cl) {
+  ClusterQuality q = cluster_quality(points, cl.labels, cl.centroids);
+  q.iterations = cl.iterations, q.converged = cl.converged;
+  add_purity(q, p, cl.labels);
+  return q;
+}
 
-  // ---- 1 and 2: every clip, in sample
-  auto t0 = std::chrono::steady_clock::now();
-  const Prepared all = prepare(clips, T);
-  r.joints = all.table.rows();
-  say("joint table: " + std::to_string(r.joints) + " joints of " + std::to_string(r.clips) + " clips, T = " +
-      std::to_string(T) + " frames");
-  const Fit f_none = fit_variant(all, none, o, compute);
-  r.k = f_none.k;
-  say("fit on every clip: clusters on the rig features (k = " + std::to_string(r.k) + ")");
-  r.fit_no_curve = score_curves(predict_in_sample(f_none, all), clips, T, compute);
-  r.cost_gd = f_none.cost;
-  r.cost_exact = f_none.exact_cost;
-  r.q_all = cluster_quality(f_none.points, f_none.cl.labels, f_none.cl.centroids);
-  r.q_all.iterations = f_none.cl.iterations, r.q_all.converged = f_none.cl.converged;
-  add_purity(r.q_all, all, f_none.cl.labels);
+// The fits of experiment 1 whose clusterings experiment 2 and Fig. 3 show.
+struct InSampleFits {
+  Fit no_curve, rig_curve;
+};
 
-  say("fit on every clip: clusters on rig features + curve (both readings)");
-  const Fit f_rc = fit_variant(all, rig_curve, o, compute);
-  r.fit_curve_clustering = score_curves(predict_in_sample(f_rc, all), clips, T, compute);
-  r.q_all_curve = cluster_quality(f_rc.points, f_rc.cl.labels, f_rc.cl.centroids);
-  r.q_all_curve.iterations = f_rc.cl.iterations, r.q_all_curve.converged = f_rc.cl.converged;
-  add_purity(r.q_all_curve, all, f_rc.cl.labels);
-  const Fit f_rci = fit_variant(all, rig_curve_in, o, compute, true);
-  r.curve_inputs_diverged = f_rci.diverged;
-  r.fit_curve_inputs = f_rci.diverged ? diverged_scores(r.joints)
-                                      : score_curves(predict_in_sample(f_rci, all), clips, T, compute);
-  r.cost_curve_inputs_gd = f_rci.cost;
-  r.cost_curve_inputs_exact = f_rci.exact_cost;
-  r.curvature_curve_inputs = f_rci.curvature;
-  const Fit f_rcie = fit_variant(all, rig_curve_in_exact, o, compute);
-  r.fit_curve_inputs_exact = score_curves(predict_in_sample(f_rcie, all), clips, T, compute);
+// 1. Linear regression on every clip, in sample: clusters without the curve, with it in both
+// readings (B also by the exact solve), all points, the exact solve; then the first three fits
+// with each joint assigned as a new rig would be. Also the costs and curvature of table 4c.
+InSampleFits regression_in_sample(const Prepared& all, const Study& s, ReproduceReport& r) {
+  const std::vector<Clip>& clips = *all.clips;
+  const auto in_sample = [&](const Fit& f) {
+    return f.diverged ? diverged_scores(r.joints) : s.score(predict_in_sample(f, all), clips);
+  };
+  const auto as_new = [&](const Fit& f) {
+    return f.diverged ? diverged_scores(r.joints) : s.score(predict_held_out(f, all, clips), clips);
+  };
+  InSampleFits fits;
+  fits.no_curve = fit_variant(all, kNoCurve, s);
+  r.k = fits.no_curve.k;
+  s.say("fit on every clip: clusters on the rig features (k = " + std::to_string(r.k) + ")");
+  r.fit_no_curve = in_sample(fits.no_curve);
+  r.cost_gd = fits.no_curve.cost;
+  r.cost_exact = fits.no_curve.exact_cost;
 
-  say("fit on every clip: all points, exact solve");
-  const Fit f_all = fit_variant(all, all_points, o, compute);
-  r.fit_all_points = score_curves(predict_in_sample(f_all, all), clips, T, compute);
-  const Fit f_ex = fit_variant(all, exact, o, compute);
-  r.fit_exact = score_curves(predict_in_sample(f_ex, all), clips, T, compute);
+  s.say("fit on every clip: clusters on rig features + curve (both readings)");
+  fits.rig_curve = fit_variant(all, kRigCurve, s);
+  r.fit_curve_clustering = in_sample(fits.rig_curve);
+  const Fit inputs = fit_variant(all, kRigCurveInputs, s, true);
+  r.curve_inputs_diverged = inputs.diverged;
+  r.fit_curve_inputs = in_sample(inputs);
+  r.cost_curve_inputs_gd = inputs.cost;
+  r.cost_curve_inputs_exact = inputs.exact_cost;
+  r.curvature_curve_inputs = inputs.curvature;
+  r.alpha_bound_curve_inputs = inputs.curvature > 0 ? 2.0 / inputs.curvature : 0.0;
+  r.fit_curve_inputs_exact = in_sample(fit_variant(all, kRigCurveInputsExact, s));
 
-  say("clustering: absolute position only; curve only");
-  {
-    const Fit fp = fit_variant(all, position, o, compute);
-    r.q_position = cluster_quality(fp.points, fp.cl.labels, fp.cl.centroids);
-    r.q_position.iterations = fp.cl.iterations, r.q_position.converged = fp.cl.converged;
-    add_purity(r.q_position, all, fp.cl.labels);
-    const Fit fc = fit_variant(all, curve, o, compute);
-    r.q_curve = cluster_quality(fc.points, fc.cl.labels, fc.cl.centroids);
-    r.q_curve.iterations = fc.cl.iterations, r.q_curve.converged = fc.cl.converged;
-    add_purity(r.q_curve, all, fc.cl.labels);
-  }
-  say("clustering: the same four feature sets unstandardised");
-  {
-    KMeansOptions ko;
-    ko.k = o.k;
-    ClusterQuality* out[4] = {&r.q_raw_all, &r.q_raw_position, &r.q_raw_all_curve, &r.q_raw_curve};
-    const Variant* vs[4] = {&none, &position, &rig_curve, &curve};
-    for (int i = 0; i < 4; ++i) {
-      const RowMatrix pts = clustering_points(all, *vs[i], true);
-      const Clustering cl = cluster_joints(pts, all.table.clip, all.names, ko, compute);
-      *out[i] = cluster_quality(pts, cl.labels, cl.centroids);
-      out[i]->iterations = cl.iterations, out[i]->converged = cl.converged;
-      add_purity(*out[i], all, cl.labels);
-    }
-  }
-  // the same fits, each training joint assigned as a new rig would be (rig features only)
-  r.fit_no_curve_as_new = score_curves(predict_held_out(f_none, all, clips), clips, T, compute);
-  r.fit_curve_clustering_as_new = score_curves(predict_held_out(f_rc, all, clips), clips, T, compute);
-  r.fit_curve_inputs_as_new = f_rci.diverged ? diverged_scores(r.joints)
-                                             : score_curves(predict_held_out(f_rci, all, clips), clips, T, compute);
-  r.seconds["in_sample"] = seconds_since(t0);
+  s.say("fit on every clip: all points, exact solve");
+  r.fit_all_points = in_sample(fit_variant(all, kAllPoints, s));
+  r.fit_exact = in_sample(fit_variant(all, kExact, s));
 
-  if (o.figures) {
-    r.figures.present = true;
-    ClusterFigure& cf = r.figures.clusters;
-    cf.k = r.k;
-    for (const Clip& c : clips)
-      for (const Vec3& p : c.reference.joints) cf.points.push_back(p);
-    cf.labels = f_none.cl.labels;
-    cf.title = "Fig. 3: k-means clusters of the joints of every training skeleton (reference pose)";
-    cf.subtitle = std::to_string(r.clips) + " CMU walks, " + std::to_string(r.joints) + " joints, k = " +
-                  std::to_string(r.k) + "; features: position, offset, depth, children (standardised)";
-  }
+  r.fit_no_curve_as_new = as_new(fits.no_curve);
+  r.fit_curve_clustering_as_new = as_new(fits.rig_curve);
+  r.fit_curve_inputs_as_new = as_new(inputs);
+  return fits;
+}
 
-  // ---- 3 and 4: 80/20 splits by clip, then by subject
-  t0 = std::chrono::steady_clock::now();
-  for (int s = 0; s < o.seeds; ++s) {
-    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(s);
-    EvaluateOptions e;
-    e.split = o.split;
-    e.seed = seed;
-    std::vector<int> tr, te;
-    split_clips(r.clips, e, tr, te);
-    std::vector<Clip> train, test;
-    for (int i : tr) train.push_back(clips[i]);
-    for (int i : te) test.push_back(clips[i]);
-    say("cross-validation seed " + std::to_string(seed) + ": " + std::to_string(train.size()) + " clips to train, " +
+// 2. Range/spread on every clip: the two clusterings of experiment 1, position only, the curve
+// only, and the same four feature sets unstandardised.
+void clustering_quality(const Prepared& all, const InSampleFits& fits, const Study& s, ReproduceReport& r) {
+  const auto quality = [&](const Variant& v, bool raw) {
+    const Clustered c = cluster_variant(all, v, s, raw);
+    return measured_quality(all, c.points, c.cl);
+  };
+  r.q_all = measured_quality(all, fits.no_curve.points, fits.no_curve.cl);
+  r.q_all_curve = measured_quality(all, fits.rig_curve.points, fits.rig_curve.cl);
+  s.say("clustering: absolute position only; curve only");
+  r.q_position = quality(kPosition, false);
+  r.q_curve = quality(kCurve, false);
+  s.say("clustering: the same four feature sets unstandardised");
+  r.q_raw_all = quality(kNoCurve, true);
+  r.q_raw_position = quality(kPosition, true);
+  r.q_raw_all_curve = quality(kRigCurve, true);
+  r.q_raw_curve = quality(kCurve, true);
+}
+
+// Fig. 3: every joint of every clip in its reference pose, coloured by its cluster.
+ClusterFigure cluster_figure(const std::vector<Clip>& clips, const std::vector<int>& labels,
+                             const ReproduceReport& r) {
+  ClusterFigure cf;
+  cf.k = r.k;
+  for (const Clip& c : clips)
+    for (const Vec3& p : c.reference.joints) cf.points.push_back(p);
+  cf.labels = labels;
+  cf.title = "Fig. 3: k-means clusters of the joints of every training skeleton (reference pose)";
+  cf.subtitle = std::to_string(r.clips) + " CMU walks, " + std::to_string(r.joints) + " joints, k = " +
+                std::to_string(r.k) + "; features: position, offset, depth, children (standardised)";
+  return cf;
+}
+
+// Figs. 1/5 and 4: one held-out clip's curves and poses, true beside those that `fit` predicts.
+void held_out_figures(const Clip& c, const Fit& fit, const Prepared& train, std::uint64_t seed, const Study& s,
+                      ReproduceFigures& figures) {
+  const int T = s.T;
+  const RowMatrix pred = predict_held_out(fit, train, {c}).front();
+  const RowMatrix truth = clip_targets(c, T);
+  const Scores sc = s.score({pred}, {c});
+  std::ostringstream sub;
+  sub.setf(std::ios::fixed);
+  sub.precision(3);
+  sub << "held out (seed " << seed << ", trained on " << train.clips->size() << " clips); " << c.skeleton.size()
+      << " joints, " << T << " frames at 30 fps; mean DTW translation " << sc.dtw_translation
+      << " (height 1), rotation ";
+  sub.precision(1);
+  sub << sc.dtw_rotation << " deg";
+  const std::string name = std::filesystem::path(c.source).filename().string();
+  CurveFigure& cf = figures.curves;
+  cf.title = "Fig. 1 / Fig. 5: animation curves of " + name + ", true (left) and generated (right)";
+  cf.subtitle = sub.str();
+  for (const Joint& j : c.skeleton.joints) cf.joint_names.push_back(j.name);
+  cf.frames = T;
+  cf.fps = c.fps;
+  cf.truth = truth;
+  cf.predicted = pred;
+  PoseFigure& pf = figures.poses;
+  pf.title = "Fig. 4: true (top) and generated (bottom) skeleton of " + name + ", side view";
+  pf.subtitle = sub.str();
+  for (const Joint& j : c.skeleton.joints) pf.parents.push_back(j.parent);
+  pf.frames = T;
+  pf.truth = truth;
+  pf.predicted = pred;
+  for (int q = 0; q < 6; ++q) pf.show.push_back(static_cast<int>(std::lround(q * (T - 1) / 5.0)));
+}
+
+// The 80/20 split of `count` clips or subjects that seed `seed` draws.
+void split_of(int count, const ReproduceOptions& o, std::uint64_t seed, std::vector<int>& train,
+              std::vector<int>& test) {
+  EvaluateOptions e;
+  e.split = o.split;
+  e.seed = seed;
+  split_clips(count, e, train, test);
+}
+
+// 3 and 4a. One 80/20 split by clip: the feature study held out, and on the same split the
+// baselines and the exact solve; the first split also gives Figs. 1/5 and 4.
+void cross_validation_split(const std::vector<Clip>& clips, std::uint64_t seed, bool figures, const Study& s,
+                            ReproduceReport& r) {
+  std::vector<int> tr, te;
+  split_of(r.clips, s.o, seed, tr, te);
+  std::vector<Clip> train, test;
+  for (int i : tr) train.push_back(clips[i]);
+  for (int i : te) test.push_back(clips[i]);
+  s.say("cross-validation seed " + std::to_string(seed) + ": " + std::to_string(train.size()) + " clips to train, " +
         std::to_string(test.size()) + " held out");
-    const Prepared p = prepare(train, T);
-    auto held = [&](const Variant& v, Summary& sum, bool tolerate = false) {
-      const Fit f = fit_variant(p, v, o, compute, tolerate);
-      int joints = 0;
-      for (const Clip& c : test) joints += c.skeleton.size();
-      sum.add(f.diverged ? diverged_scores(joints) : score_curves(predict_held_out(f, p, test), test, T, compute));
-      return f;
-    };
-    const Fit fm = held(none, r.cv_all);
-    held(rig_curve, r.cv_all_curve_clustering);
-    held(rig_curve_in, r.cv_all_curve_inputs, true);
-    held(curve, r.cv_curve_clustering);
-    held(curve_in, r.cv_curve_inputs, true);
-    held(all_points, r.cv_all_points);
-    held(exact, r.cv_exact);
-    r.cv_nearest.add(score_curves(nearest_joint(p, test), test, T, compute));
-    r.cv_depth_mean.add(score_curves(depth_mean(p, test), test, T, compute));
+  const Prepared p = prepare(train, s.T);
+  int joints = 0;
+  for (const Clip& c : test) joints += c.skeleton.size();
+  const auto held = [&](const Variant& v, Summary& sum, bool tolerate = false) {
+    Fit f = fit_variant(p, v, s, tolerate);
+    sum.add(f.diverged ? diverged_scores(joints) : s.score(predict_held_out(f, p, test), test));
+    return f;
+  };
+  const Fit method = held(kNoCurve, r.cv_all);
+  held(kRigCurve, r.cv_all_curve_clustering);
+  held(kRigCurveInputs, r.cv_all_curve_inputs, true);
+  held(kCurve, r.cv_curve_clustering);
+  held(kCurveInputs, r.cv_curve_inputs, true);
+  held(kAllPoints, r.cv_all_points);
+  held(kExact, r.cv_exact);
+  r.cv_nearest.add(s.score(nearest_joint(p, test), test));
+  r.cv_depth_mean.add(s.score(depth_mean(p, test), test));
+  if (figures) held_out_figures(test.front(), method, p, seed, s, r.figures);
+}
 
-    if (s == 0 && o.figures) {
-      const Clip& c = test.front();
-      const RowMatrix pred = predict_held_out(fm, p, {c}).front();
-      const RowMatrix truth = clip_targets(c, T);
-      const Scores sc = score_curves({pred}, {c}, T, compute);
-      std::ostringstream sub;
-      sub.setf(std::ios::fixed);
-      sub.precision(3);
-      sub << "held out (seed " << seed << ", trained on " << train.size() << " clips); " << c.skeleton.size()
-          << " joints, " << T << " frames at 30 fps; mean DTW translation " << sc.dtw_translation
-          << " (height 1), rotation ";
-      sub.precision(1);
-      sub << sc.dtw_rotation << " deg";
-      const std::string name = std::filesystem::path(c.source).filename().string();
-      CurveFigure& cf = r.figures.curves;
-      cf.title = "Fig. 1 / Fig. 5: animation curves of " + name + ", true (left) and generated (right)";
-      cf.subtitle = sub.str();
-      for (const Joint& j : c.skeleton.joints) cf.joint_names.push_back(j.name);
-      cf.frames = T;
-      cf.fps = c.fps;
-      cf.truth = truth;
-      cf.predicted = pred;
-      PoseFigure& pf = r.figures.poses;
-      pf.title = "Fig. 4: true (top) and generated (bottom) skeleton of " + name + ", side view";
-      pf.subtitle = sub.str();
-      for (const Joint& j : c.skeleton.joints) pf.parents.push_back(j.parent);
-      pf.frames = T;
-      pf.truth = truth;
-      pf.predicted = pred;
-      for (int q = 0; q < 6; ++q) pf.show.push_back(static_cast<int>(std::lround(q * (T - 1) / 5.0)));
-    }
+// 4b. One 80/20 split of the subjects: every clip of a held-out subject is held out.
+void leave_subjects_out_split(const std::vector<Clip>& clips, const std::vector<std::string>& subjects,
+                              std::uint64_t seed, const Study& s, ReproduceReport& r) {
+  std::vector<int> tr, te;
+  split_of(r.subjects, s.o, seed, tr, te);
+  std::set<std::string> held;
+  for (int i : te) held.insert(subjects[i]);
+  std::vector<Clip> train, test;
+  for (const Clip& c : clips) (held.count(c.subject) ? test : train).push_back(c);
+  r.lso_test_subjects.emplace_back(held.begin(), held.end());
+  std::string names;
+  for (const auto& n : held) names += (names.empty() ? "" : ", ") + n;
+  s.say("leave subjects out, seed " + std::to_string(seed) + ": subjects " + names + " held out (" +
+        std::to_string(test.size()) + " clips)");
+  const Prepared p = prepare(train, s.T);
+  r.lso_all.add(s.score(predict_held_out(fit_variant(p, kNoCurve, s), p, test), test));
+  r.lso_all_points.add(s.score(predict_held_out(fit_variant(p, kAllPoints, s), p, test), test));
+  r.lso_nearest.add(s.score(nearest_joint(p, test), test));
+  r.lso_depth_mean.add(s.score(depth_mean(p, test), test));
+}
 
-    // leave subjects out: 80/20 of the subjects
-    std::vector<int> str, ste;
-    split_clips(r.subjects, e, str, ste);
-    std::set<std::string> held_subjects;
-    for (int i : ste) held_subjects.insert(subjects[i]);
-    std::vector<Clip> ltrain, ltest;
-    for (const Clip& c : clips) (held_subjects.count(c.subject) ? ltest : ltrain).push_back(c);
-    r.lso_test_subjects.emplace_back(held_subjects.begin(), held_subjects.end());
-    std::string names;
-    for (const auto& n : held_subjects) names += (names.empty() ? "" : ", ") + n;
-    say("leave subjects out, seed " + std::to_string(seed) + ": subjects " + names + " held out (" +
-        std::to_string(ltest.size()) + " clips)");
-    const Prepared lp = prepare(ltrain, T);
-    {
-      const Fit f = fit_variant(lp, none, o, compute);
-      r.lso_all.add(score_curves(predict_held_out(f, lp, ltest), ltest, T, compute));
-      const Fit fa = fit_variant(lp, all_points, o, compute);
-      r.lso_all_points.add(score_curves(predict_held_out(fa, lp, ltest), ltest, T, compute));
-      r.lso_nearest.add(score_curves(nearest_joint(lp, ltest), ltest, T, compute));
-      r.lso_depth_mean.add(score_curves(depth_mean(lp, ltest), ltest, T, compute));
-    }
-  }
+void finish_summaries(ReproduceReport& r) {
   for (Summary* s : {&r.cv_all, &r.cv_all_curve_clustering, &r.cv_all_curve_inputs, &r.cv_curve_clustering,
                      &r.cv_curve_inputs, &r.cv_all_points, &r.cv_nearest, &r.cv_depth_mean, &r.cv_exact, &r.lso_all,
                      &r.lso_all_points, &r.lso_nearest, &r.lso_depth_mean})
     s->finish();
-  r.seconds["splits"] = seconds_since(t0);
+}
 
-  // ---- what the numbers say about the paper's orderings
+// Whether each of the paper's orderings holds on these data.
+std::vector<std::string> ordering_notes(const ReproduceReport& r) {
+  std::vector<std::string> notes;
   auto note = [&](bool holds, const std::string& claim) {
-    r.notes.push_back(std::string(holds ? "holds: " : "does NOT hold: ") + claim);
+    notes.push_back(std::string(holds ? "holds: " : "does NOT hold: ") + claim);
   };
   note(r.fit_no_curve.dtw_translation < r.fit_all_points.dtw_translation,
        "regression fit, clusters without the curve beat all points");
@@ -662,86 +705,45 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
        "cross-validation, all features + curve beat curve only (clustering and inputs)");
   note(r.cv_all.mean < r.cv_curve_clustering.mean, "cross-validation, all features beat curve only (clustering only)");
   note(r.cv_all.mean < r.cv_curve_inputs.mean, "cross-validation, all features beat curve only (clustering and inputs)");
-  return r;
+  return notes;
 }
 
-json reproduce_json(const ReproduceReport& r) {
-  const PaperNumbers paper;
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  json j;
-  json with_curve = scores_json(r.fit_curve_clustering);
-  with_curve["reading"] = "curve in the clustering only (the top-level numbers)";
-  with_curve["clustering_only"] = scores_json(r.fit_curve_clustering);
-  with_curve["clustering_and_inputs"] = scores_json(r.fit_curve_inputs);
-  with_curve["clustering_and_inputs"]["diverged"] = r.curve_inputs_diverged;
-  with_curve["clustering_and_inputs_exact_solve"] = scores_json(r.fit_curve_inputs_exact);
-  with_curve["clustering_only_assigned_as_new_rig"] = scores_json(r.fit_curve_clustering_as_new);
-  with_curve["clustering_and_inputs_assigned_as_new_rig"] = scores_json(r.fit_curve_inputs_as_new);
-  json no_curve = scores_json(r.fit_no_curve);
-  no_curve["assigned_as_new_rig"] = scores_json(r.fit_no_curve_as_new);
-  j["regression"] = {{"clusters_no_curve", no_curve},
-                     {"clusters_with_curve", with_curve},
-                     {"all_points", scores_json(r.fit_all_points)}};
-  j["clustering"] = {{"all_features", quality_json(r.q_all)},
-                     {"position", quality_json(r.q_position)},
-                     {"all_features_curve", quality_json(r.q_all_curve)},
-                     {"curve", quality_json(r.q_curve)},
-                     {"unstandardised", {{"all_features", quality_json(r.q_raw_all)},
-                                         {"position", quality_json(r.q_raw_position)},
-                                         {"all_features_curve", quality_json(r.q_raw_all_curve)},
-                                         {"curve", quality_json(r.q_raw_curve)}}}};
-  auto both = [&](const Summary& a, const Summary& b) {
-    json x = summary_json(a);
-    x["reading"] = "curve in the clustering only (the top-level numbers)";
-    x["clustering_only"] = summary_json(a);
-    x["clustering_and_inputs"] = summary_json(b);
-    return x;
-  };
-  j["cross_validation"] = {{"all_features", summary_json(r.cv_all)},
-                           {"all_features_curve", both(r.cv_all_curve_clustering, r.cv_all_curve_inputs)},
-                           {"curve", both(r.cv_curve_clustering, r.cv_curve_inputs)},
-                           {"split", r.split},
-                           {"seeds", r.seeds},
-                           {"first_seed", r.first_seed}};
-  json subj = json::array();
-  for (const auto& s : r.lso_test_subjects) subj.push_back(s);
-  j["leave_subjects_out"] = {{"all_features", summary_json(r.lso_all)},
-                             {"all_points", summary_json(r.lso_all_points)},
-                             {"nearest_joint", summary_json(r.lso_nearest)},
-                             {"depth_mean", summary_json(r.lso_depth_mean)},
-                             {"held_out_subjects", subj},
-                             {"subjects", r.subjects}};
-  j["baselines"] = {{"all_features", summary_json(r.cv_all)},
-                    {"all_points", summary_json(r.cv_all_points)},
-                    {"nearest_joint", summary_json(r.cv_nearest)},
-                    {"depth_mean", summary_json(r.cv_depth_mean)},
-                    {"splits", "the cross-validation splits by clip"}};
-  j["gd_vs_exact"] = {{"fit", {{"gd", scores_json(r.fit_no_curve)}, {"exact", scores_json(r.fit_exact)}}},
-                      {"cost", {{"gd", num(r.cost_gd)}, {"exact", num(r.cost_exact)}}},
-                      {"cross_validation", {{"gd", summary_json(r.cv_all)}, {"exact", summary_json(r.cv_exact)}}},
-                      {"curve_inputs_cost", {{"gd", num(r.cost_curve_inputs_gd)}, {"exact", num(r.cost_curve_inputs_exact)}}},
-                      {"curve_inputs_max_curvature", r.curvature_curve_inputs},
-                      {"curve_inputs_alpha_bound", r.curvature_curve_inputs > 0 ? json(2.0 / r.curvature_curve_inputs) : json(nullptr)}};
-  j["units"] =
-      "DTW distance D(T,T) (sum of per-frame Euclidean distances along the warping path), mean over joints: "
-      "\"translation\", \"mean\", \"sd\" in normalised units (reference-pose height 1.0); \"rotation\", "
-      "\"rotation_mean\", \"rotation_sd\" in degrees; clustering ratios are unitless";
-  j["paper"] = {{"regression", {{"clusters_no_curve", paper.regression_clusters_no_curve},
-                                {"clusters_with_curve", paper.regression_clusters_with_curve},
-                                {"all_points", paper.regression_all_points}}},
-                {"clustering", {{"all_features", paper.clustering_all_features},
-                                {"position", paper.clustering_position},
-                                {"all_features_curve", paper.clustering_all_features_curve},
-                                {"curve", paper.clustering_curve}}},
-                {"cross_validation", {{"all_features", paper.cv_all_features},
-                                      {"all_features_curve", paper.cv_all_features_curve},
-                                      {"curve", paper.cv_curve}}}};
-  json sec = r.seconds;
-  j["config"] = {{"clips", r.clips}, {"joints", r.joints}, {"frames", r.frames}, {"k", r.k},
-                 {"subjects", r.subjects}, {"alpha", r.alpha}, {"iterations", r.iterations},
-                 {"backend", r.backend}, {"wide_gd", r.wide_gd}, {"seconds", sec}};
-  j["notes"] = r.notes;
-  return j;
+}  // namespace
+
+ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions& o, Compute& compute,
+                          const Progress& progress) {
+  o.check();
+  if (clips.size() < 5) throw InputError("reproduce: needs at least five clips, got " + std::to_string(clips.size()));
+  const std::vector<std::string> subjects = distinct_subjects(clips);
+  if (subjects.size() < 2) throw InputError("reproduce: needs clips of at least two subjects");
+  const Study s{o, compute, progress, common_frames(clips, o.frames)};
+  ReproduceReport r = configured_report(clips, static_cast<int>(subjects.size()), s);
+
+  // 1 and 2: every clip, in sample
+  auto t0 = std::chrono::steady_clock::now();
+  const Prepared all = prepare(clips, s.T);
+  r.joints = all.table.rows();
+  s.say("joint table: " + std::to_string(r.joints) + " joints of " + std::to_string(r.clips) + " clips, T = " +
+        std::to_string(s.T) + " frames");
+  const InSampleFits fits = regression_in_sample(all, s, r);
+  clustering_quality(all, fits, s, r);
+  r.seconds["in_sample"] = seconds_since(t0);
+  if (o.figures) {
+    r.figures.present = true;
+    r.figures.clusters = cluster_figure(clips, fits.no_curve.cl.labels, r);
+  }
+
+  // 3 and 4: 80/20 splits by clip, then by subject
+  t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < o.seeds; ++i) {
+    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(i);
+    cross_validation_split(clips, seed, o.figures && i == 0, s, r);
+    leave_subjects_out_split(clips, subjects, seed, s, r);
+  }
+  finish_summaries(r);
+  r.seconds["splits"] = seconds_since(t0);
+  r.notes = ordering_notes(r);
+  return r;
 }
 
 std::vector<std::string> write_reproduce_figures(const std::string& dir, const ReproduceFigures& f) {

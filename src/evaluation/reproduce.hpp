@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <limits>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -30,16 +29,6 @@ struct ReproduceOptions {
   std::string wide_gd = "closed-form";
   bool figures = true;           ///< collect the data of the figures
   void check() const;            ///< throws std::invalid_argument
-};
-
-/// One row of a feature study: what the clustering sees and what the regression takes.
-struct Variant {
-  bool rig = true;            ///< rig features (position, offset, depth, children)
-  bool position_only = false; ///< of the rig features only the position (clustering study)
-  bool curve = false;         ///< the translation curve (3T, standardised) in the clustering
-  bool curve_inputs = false;  ///< reading B: the raw curve also among the regression inputs
-  int k = 0;                  ///< 0: the reproduction's k; 1: all points
-  std::string solver = "gd";  ///< "gd" or "exact"
 };
 
 /// Range/spread of a clustering: mean pairwise distance inside clusters (clusters of two or
@@ -101,6 +90,9 @@ struct ReproduceReport {
   /// Mean (x.theta - y)^2 / 2 over every training target value.
   double cost_gd = 0, cost_exact = 0, cost_curve_inputs_gd = 0, cost_curve_inputs_exact = 0;
   double curvature_curve_inputs = 0;  ///< the largest eigenvalue of any cluster's G in reading B
+  /// 2 / curvature_curve_inputs: gradient descent on reading B diverges from this alpha on; 0
+  /// when no cluster has curvature.
+  double alpha_bound_curve_inputs = 0;
   bool curve_inputs_diverged = false;
 
   // 2. Clustering quality on every clip.
@@ -133,10 +125,6 @@ struct PaperNumbers {
          clustering_curve = 2.1061;
   double cv_all_features = 11.3739, cv_all_features_curve = 51.5409, cv_curve = 78.9163;
 };
-
-/// The report as JSON: {"regression", "clustering", "cross_validation", "leave_subjects_out",
-/// "baselines", "gd_vs_exact", "units", "paper", "config", "notes"}.
-nlohmann::json reproduce_json(const ReproduceReport& r);
 
 /// Writes fig1_curves_true_vs_generated.png, fig3_clusters.png and fig4_poses.png into `dir`
 /// (created when missing); returns their paths.

@@ -1,0 +1,20 @@
+// JSON shapes that more than one command's report writes.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include "evaluation/evaluate.hpp"
+
+namespace anyrig::cli {
+
+/// A number, or null where it is not finite (a diverged fit's score).
+nlohmann::json finite_or_null(double v);
+
+/// The names a Scores is written under. `evaluate` (the train and evaluate reports):
+/// {"dtw_translation", "dtw_rotation", "joints", "by_depth": {depth: the same three}};
+/// `reproduce` (the reproduction's tables): {"translation", "rotation", "joints"}.
+enum class ScoresKeys { evaluate, reproduce };
+
+/// DTW scores as JSON; a score that is not finite is written as null.
+nlohmann::json scores_json(const Scores& s, ScoresKeys keys = ScoresKeys::evaluate);
+
+}  // namespace anyrig::cli
