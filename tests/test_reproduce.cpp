@@ -1,5 +1,6 @@
-// The reproduction of the paper's experiments on the real CMU walks (one seed), its figures
-// and its JSON report; and the closed-form gradient descent it uses for wide regressions.
+// The reproduction of the paper's experiments on the real CMU walks (one seed), its figures,
+// and the JSON report of `anyrig reproduce`; and the closed-form gradient descent it uses for
+// wide regressions.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,7 +42,6 @@ struct Run {
   bool present = false;
   std::vector<Clip> clips;
   ReproduceReport report;
-  nlohmann::json json;
 };
 
 const Run& run() {
@@ -56,7 +56,6 @@ const Run& run() {
     o.seeds = 1;
     auto cpu = make_cpu_compute();
     out.report = reproduce(out.clips, o, *cpu);
-    out.json = reproduce_json(out.report);
     out.present = true;
     return out;
   }();
@@ -161,6 +160,9 @@ TEST(Reproduce, EveryTableIsCompleteAndFinite) {
   EXPECT_FALSE(r.lso_test_subjects[0].empty());
   EXPECT_TRUE(std::isfinite(r.cost_gd) && std::isfinite(r.cost_exact));
   EXPECT_LE(r.cost_exact, r.cost_gd * (1 + 1e-9)) << "the exact solve is the least-squares minimum";
+  ASSERT_GT(r.alpha_bound_curve_inputs, 0.0);
+  EXPECT_EQ(r.curve_inputs_diverged, r.alpha >= r.alpha_bound_curve_inputs)
+      << "reading B diverges exactly when alpha reaches the bound";
 }
 
 TEST(Reproduce, ClustersWithoutTheCurveFitBetterThanAllPoints) {
@@ -184,25 +186,6 @@ TEST(Reproduce, ThePapersOtherOrderings) {
   EXPECT_LT(r.cv_all.mean, r.cv_curve_inputs.mean);
   // held out, with the curve in the clustering is worse than without (holds)
   EXPECT_LT(r.cv_all.mean, r.cv_all_curve_clustering.mean);
-}
-
-TEST(Reproduce, JsonHasTheKeys) {
-  NEED_DATA();
-  const nlohmann::json& j = run().json;
-  for (const char* k : {"regression", "clustering", "cross_validation", "leave_subjects_out", "baselines", "units"})
-    EXPECT_TRUE(j.contains(k)) << k;
-  for (const char* k : {"clusters_no_curve", "clusters_with_curve", "all_points"})
-    EXPECT_TRUE(j["regression"].contains(k)) << k;
-  for (const char* k : {"all_features", "position", "all_features_curve", "curve"})
-    EXPECT_TRUE(j["clustering"].contains(k)) << k;
-  for (const char* k : {"all_features", "all_features_curve", "curve"}) {
-    ASSERT_TRUE(j["cross_validation"].contains(k)) << k;
-    EXPECT_TRUE(j["cross_validation"][k]["mean"].is_number()) << k;
-    EXPECT_TRUE(j["cross_validation"][k]["sd"].is_number()) << k;
-  }
-  EXPECT_TRUE(j["cross_validation"]["all_features_curve"].contains("clustering_and_inputs"));
-  for (const char* k : {"all_points", "nearest_joint", "depth_mean"}) EXPECT_TRUE(j["baselines"].contains(k)) << k;
-  EXPECT_TRUE(j["units"].is_string());
 }
 
 TEST(Reproduce, FiguresArePngs) {
@@ -229,8 +212,25 @@ TEST(Reproduce, CommandLineWritesJsonAndPlots) {
                           (d / "out.txt").string() + " 2> " + (d / "err.txt").string();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(d / "err.txt");
   const auto j = nlohmann::json::parse(read_file(d / "r.json"));
-  EXPECT_TRUE(j["cross_validation"]["all_features"]["sd"].is_number());
+  for (const char* k : {"regression", "clustering", "cross_validation", "leave_subjects_out", "baselines", "units"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"clusters_no_curve", "clusters_with_curve", "all_points"}) {
+    ASSERT_TRUE(j["regression"].contains(k)) << k;
+    EXPECT_TRUE(j["regression"][k]["translation"].is_number()) << k;
+    EXPECT_TRUE(j["regression"][k]["rotation"].is_number()) << k;
+    EXPECT_FALSE(j["regression"][k].contains("by_depth")) << k << ": the reproduction's scores have no depth groups";
+  }
+  for (const char* k : {"all_features", "position", "all_features_curve", "curve"})
+    EXPECT_TRUE(j["clustering"].contains(k)) << k;
+  for (const char* k : {"all_features", "all_features_curve", "curve"}) {
+    ASSERT_TRUE(j["cross_validation"].contains(k)) << k;
+    EXPECT_TRUE(j["cross_validation"][k]["mean"].is_number()) << k;
+    EXPECT_TRUE(j["cross_validation"][k]["sd"].is_number()) << k;
+  }
+  EXPECT_TRUE(j["cross_validation"]["all_features_curve"].contains("clustering_and_inputs"));
   EXPECT_EQ(j["cross_validation"]["seeds"], 2);
+  for (const char* k : {"all_points", "nearest_joint", "depth_mean"}) EXPECT_TRUE(j["baselines"].contains(k)) << k;
+  EXPECT_TRUE(j["units"].is_string());
   for (const char* f : {"fig1_curves_true_vs_generated.png", "fig3_clusters.png", "fig4_poses.png"})
     EXPECT_TRUE(is_png(d / "plots" / f)) << f;
   const std::string out = read_file(d / "out.txt");
