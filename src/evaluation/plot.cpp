@@ -164,6 +164,55 @@ void check_shape(const std::string& path, const RowMatrix& a, const RowMatrix& b
     throw std::invalid_argument(path + ": figure data of mismatched shape");
 }
 
+// The range of channel `ch` over every joint and frame of the true and generated curves, padded
+// by a twentieth; one unit either side when flat.
+std::pair<double, double> channel_range(const CurveFigure& f, int ch) {
+  const int n = static_cast<int>(f.truth.rows()), T = f.frames;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const RowMatrix* m : {&f.truth, &f.predicted})
+    for (int j = 0; j < n; ++j)
+      for (int t = 0; t < T; ++t) {
+        const double v = (*m)(j, target_index(ch, t, T));
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+  if (!(hi > lo)) lo -= 1, hi += 1;
+  const double pad = 0.05 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+// One line per joint of channel `ch` of `m`, coloured by joint.
+void draw_channel(Canvas& c, const Panel& p, const RowMatrix& m, int ch, int T) {
+  clip_to(c, p);
+  cairo_set_line_width(c.cr, 1.8);
+  for (int j = 0; j < m.rows(); ++j) {
+    c.colour(palette(j), 0.9);
+    for (int t = 0; t < T; ++t) {
+      const double v = m(j, target_index(ch, t, T));
+      if (t == 0) cairo_move_to(c.cr, p.px(t), p.py(v));
+      else cairo_line_to(c.cr, p.px(t), p.py(v));
+    }
+    cairo_stroke(c.cr);
+  }
+  cairo_restore(c.cr);
+}
+
+// The joints' colours and names in a column from (x, y), rows fitted into `height`.
+void draw_joint_legend(Canvas& c, double x, double y, double height, const std::vector<std::string>& names, int n) {
+  c.black();
+  c.text(x, y - 20, "joints", 18, 0.0, true);
+  const double row = std::min(34.0, height / std::max(1, n));
+  for (int j = 0; j < n; ++j) {
+    const double yj = y + 10 + j * row;
+    c.colour(palette(j));
+    cairo_set_line_width(c.cr, 5);
+    cairo_move_to(c.cr, x, yj), cairo_line_to(c.cr, x + 36, yj);
+    cairo_stroke(c.cr);
+    c.black();
+    const std::string name = j < static_cast<int>(names.size()) ? names[j] : std::to_string(j);
+    c.text(x + 46, yj, std::to_string(j) + " " + name, std::min(17.0, row * 0.6));
+  }
+}
+
 }  // namespace
 
 void write_curve_figure(const std::string& path, const CurveFigure& f) {
@@ -182,53 +231,63 @@ void write_curve_figure(const std::string& path, const CurveFigure& f) {
                                 "rotation x",    "rotation y",    "rotation z"};
   static const char* units[] = {"height 1", "height 1", "height 1", "deg", "deg", "deg"};
   for (int ch = 0; ch < kChannels; ++ch) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const RowMatrix* m : {&f.truth, &f.predicted})
-      for (int j = 0; j < n; ++j)
-        for (int t = 0; t < T; ++t) {
-          const double v = (*m)(j, target_index(ch, t, T));
-          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-        }
-    if (!(hi > lo)) lo -= 1, hi += 1;
-    const double pad = 0.05 * (hi - lo);
+    const auto [lo, hi] = channel_range(f, ch);
     for (int side = 0; side < 2; ++side) {
-      const RowMatrix& m = side == 0 ? f.truth : f.predicted;
-      Panel p{left + side * (pw + gap), top + ch * (ph + vgap), pw, ph, 0, static_cast<double>(T - 1), lo - pad,
-              hi + pad};
+      Panel p{left + side * (pw + gap), top + ch * (ph + vgap), pw, ph, 0, static_cast<double>(T - 1), lo, hi};
       const std::string title = std::string(side == 0 ? "true: " : "generated: ") + names[ch] +
                                 (ch >= 3 ? " (ZYX order)" : "");
       draw_axes(c, p, title, ch == 5 ? "frame" : "", std::string(names[ch]) + " (" + units[ch] + ")");
-      clip_to(c, p);
-      cairo_set_line_width(c.cr, 1.8);
-      for (int j = 0; j < n; ++j) {
-        c.colour(palette(j), 0.9);
-        for (int t = 0; t < T; ++t) {
-          const double v = m(j, target_index(ch, t, T));
-          if (t == 0) cairo_move_to(c.cr, p.px(t), p.py(v));
-          else cairo_line_to(c.cr, p.px(t), p.py(v));
-        }
-        cairo_stroke(c.cr);
-      }
-      cairo_restore(c.cr);
+      draw_channel(c, p, side == 0 ? f.truth : f.predicted, ch, T);
     }
   }
-  // legend
-  const double lx = left + 2 * pw + gap + 50, ly = top;
-  c.black();
-  c.text(lx, ly - 20, "joints", 18, 0.0, true);
-  const double row = std::min(34.0, (H - ly - 40) / std::max(1, n));
-  for (int j = 0; j < n; ++j) {
-    const double y = ly + 10 + j * row;
-    c.colour(palette(j));
-    cairo_set_line_width(c.cr, 5);
-    cairo_move_to(c.cr, lx, y), cairo_line_to(c.cr, lx + 36, y);
-    cairo_stroke(c.cr);
-    c.black();
-    const std::string name = j < static_cast<int>(f.joint_names.size()) ? f.joint_names[j] : std::to_string(j);
-    c.text(lx + 46, y, std::to_string(j) + " " + name, std::min(17.0, row * 0.6));
-  }
+  const double ly = top;
+  draw_joint_legend(c, left + 2 * pw + gap + 50, ly, H - ly - 40, f.joint_names, n);
   c.save(path);
 }
+
+namespace {
+
+// One view of the cluster figure: every point on axes `h` (horizontal) and y, coloured by its
+// cluster, and each non-empty cluster's index beside its mean.
+void draw_cluster_view(Canvas& c, const Panel& p, const ClusterFigure& f, int h, const std::vector<int>& sizes) {
+  clip_to(c, p);
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    c.colour(palette(f.labels[i]), 0.75);
+    cairo_arc(c.cr, p.px(f.points[i][h]), p.py(f.points[i][1]), 4.0, 0, 2 * M_PI);
+    cairo_fill(c.cr);
+  }
+  for (int q = 0; q < static_cast<int>(sizes.size()); ++q) {
+    if (sizes[q] == 0) continue;
+    double mh = 0, my = 0;
+    for (std::size_t i = 0; i < f.points.size(); ++i)
+      if (f.labels[i] == q) mh += f.points[i][h], my += f.points[i][1];
+    mh /= sizes[q], my /= sizes[q];
+    cairo_set_source_rgba(c.cr, 1, 1, 1, 0.8);
+    cairo_arc(c.cr, p.px(mh) + 12, p.py(my), 10, 0, 2 * M_PI);
+    cairo_fill(c.cr);
+    c.colour(palette(q));
+    c.text(p.px(mh) + 12, p.py(my), std::to_string(q), 13, 0.5, true);
+  }
+  cairo_restore(c.cr);
+}
+
+// Each cluster's colour and size in a column from (x, top), rows fitted into `height`.
+void draw_cluster_legend(Canvas& c, double x, double top, double height, const std::vector<int>& sizes) {
+  const int k = static_cast<int>(sizes.size());
+  c.black();
+  c.text(x, top - 20, "cluster (joints)", 18, 0.0, true);
+  const double row = std::min(32.0, height / std::max(1, k));
+  for (int q = 0; q < k; ++q) {
+    const double y = top + 12 + q * row;
+    c.colour(palette(q));
+    cairo_arc(c.cr, x + 12, y, 8, 0, 2 * M_PI);
+    cairo_fill(c.cr);
+    c.black();
+    c.text(x + 30, y, std::to_string(q) + "  (" + std::to_string(sizes[q]) + ")", std::min(17.0, row * 0.62));
+  }
+}
+
+}  // namespace
 
 void write_cluster_figure(const std::string& path, const ClusterFigure& f) {
   if (f.points.size() != f.labels.size() || f.points.empty())
@@ -266,40 +325,50 @@ void write_cluster_figure(const std::string& path, const ClusterFigure& f) {
   for (const View& v : views) {
     Panel p{v.x0, top, v.w, ph, lo[v.h] - 0.05, hi[v.h] + 0.05, ymin, ymax};
     draw_axes(c, p, v.title, v.xlabel, "y (height 1)", 16);
-    clip_to(c, p);
-    for (std::size_t i = 0; i < f.points.size(); ++i) {
-      c.colour(palette(f.labels[i]), 0.75);
-      cairo_arc(c.cr, p.px(f.points[i][v.h]), p.py(f.points[i][1]), 4.0, 0, 2 * M_PI);
-      cairo_fill(c.cr);
-    }
-    for (int q = 0; q < k; ++q) {
-      if (sizes[q] == 0) continue;
-      double mh = 0, my = 0;
-      for (std::size_t i = 0; i < f.points.size(); ++i)
-        if (f.labels[i] == q) mh += f.points[i][v.h], my += f.points[i][1];
-      mh /= sizes[q], my /= sizes[q];
-      cairo_set_source_rgba(c.cr, 1, 1, 1, 0.8);
-      cairo_arc(c.cr, p.px(mh) + 12, p.py(my), 10, 0, 2 * M_PI);
-      cairo_fill(c.cr);
-      c.colour(palette(q));
-      c.text(p.px(mh) + 12, p.py(my), std::to_string(q), 13, 0.5, true);
-    }
-    cairo_restore(c.cr);
+    draw_cluster_view(c, p, f, v.h, sizes);
   }
-  const double lx = left + wx + gap + wz + 70;
-  c.black();
-  c.text(lx, top - 20, "cluster (joints)", 18, 0.0, true);
-  const double row = std::min(32.0, (ph + 40) / std::max(1, k));
-  for (int q = 0; q < k; ++q) {
-    const double y = top + 12 + q * row;
-    c.colour(palette(q));
-    cairo_arc(c.cr, lx + 12, y, 8, 0, 2 * M_PI);
-    cairo_fill(c.cr);
-    c.black();
-    c.text(lx + 30, y, std::to_string(q) + "  (" + std::to_string(sizes[q]) + ")", std::min(17.0, row * 0.62));
-  }
+  draw_cluster_legend(c, left + wx + gap + wz + 70, top, ph + 40, sizes);
   c.save(path);
 }
+
+namespace {
+
+// Joint j's world position at frame t from the translation part of `m` (joints x 6T).
+Vec3 position_at(const RowMatrix& m, int j, int t, int T) {
+  return Vec3(m(j, target_index(0, t, T)), m(j, target_index(1, t, T)), m(j, target_index(2, t, T)));
+}
+
+// One panel of the pose figure: the ground, then the bones coloured by the side of their child
+// joint, then the joints.
+void draw_pose(Canvas& c, const Panel& p, const PoseFigure& f, const RowMatrix& m, int t,
+               const std::vector<int>& side) {
+  const int n = static_cast<int>(f.parents.size()), T = f.frames;
+  const Rgb colours[3] = {{0.85, 0.2, 0.15}, {0.15, 0.15, 0.15}, {0.15, 0.35, 0.85}};
+  clip_to(c, p);
+  cairo_set_source_rgb(c.cr, 0.55, 0.45, 0.35);
+  cairo_set_line_width(c.cr, 2);
+  cairo_move_to(c.cr, p.x, p.py(0)), cairo_line_to(c.cr, p.x + p.w, p.py(0));
+  cairo_stroke(c.cr);
+  cairo_set_line_width(c.cr, 3.5);
+  cairo_set_line_cap(c.cr, CAIRO_LINE_CAP_ROUND);
+  for (int j = 0; j < n; ++j) {
+    const int par = f.parents[j];
+    if (par < 0) continue;
+    const Vec3 a = position_at(m, j, t, T), b = position_at(m, par, t, T);
+    c.colour(colours[side[j] + 1], 0.85);
+    cairo_move_to(c.cr, p.px(a.z()), p.py(a.y())), cairo_line_to(c.cr, p.px(b.z()), p.py(b.y()));
+    cairo_stroke(c.cr);
+  }
+  for (int j = 0; j < n; ++j) {
+    const Vec3 a = position_at(m, j, t, T);
+    c.colour(colours[side[j] + 1]);
+    cairo_arc(c.cr, p.px(a.z()), p.py(a.y()), 4.5, 0, 2 * M_PI);
+    cairo_fill(c.cr);
+  }
+  cairo_restore(c.cr);
+}
+
+}  // namespace
 
 void write_pose_figure(const std::string& path, const PoseFigure& f) {
   check_shape(path, f.truth, f.predicted, f.frames);
@@ -309,22 +378,19 @@ void write_pose_figure(const std::string& path, const PoseFigure& f) {
   for (int s : f.show)
     if (s >= 0 && s < T) show.push_back(s);
   if (show.empty()) show.push_back(0);
-  auto at = [&](const RowMatrix& m, int j, int t) {
-    return Vec3(m(j, target_index(0, t, T)), m(j, target_index(1, t, T)), m(j, target_index(2, t, T)));
-  };
   if (f.centre < 0 || f.centre >= n) throw std::invalid_argument(path + ": the centre joint is not in the skeleton");
-  // side of each joint from the true first frame: +x or -x of the root
+  // side of each joint from the true first frame: +x or -x of the centre joint
   std::vector<int> side(n, 0);
-  const double rx = at(f.truth, f.centre, 0).x();
+  const double rx = position_at(f.truth, f.centre, 0, T).x();
   for (int j = 0; j < n; ++j) {
-    const double d = at(f.truth, j, 0).x() - rx;
+    const double d = position_at(f.truth, j, 0, T).x() - rx;
     side[j] = d > 0.03 ? 1 : (d < -0.03 ? -1 : 0);
   }
-  const Rgb colours[3] = {{0.85, 0.2, 0.15}, {0.15, 0.15, 0.15}, {0.15, 0.35, 0.85}};
   double ymin = 0, ymax = 0;
   for (const RowMatrix* m : {&f.truth, &f.predicted})
     for (int t : show)
-      for (int j = 0; j < n; ++j) ymin = std::min(ymin, at(*m, j, t).y()), ymax = std::max(ymax, at(*m, j, t).y());
+      for (int j = 0; j < n; ++j)
+        ymin = std::min(ymin, position_at(*m, j, t, T).y()), ymax = std::max(ymax, position_at(*m, j, t, T).y());
   ymin -= 0.05, ymax += 0.05;
   const double half = 0.5;  // half width of each panel in height units
   const double ph = 400, pw = ph * (2 * half) / (ymax - ymin), left = 130, gap = 55, top = 215, vgap = 120;
@@ -346,33 +412,12 @@ void write_pose_figure(const std::string& path, const PoseFigure& f) {
     c.text(30, y0 + ph / 2, row == 0 ? "true" : "generated", 22, 0.5, true, -M_PI / 2);
     for (int q = 0; q < cols; ++q) {
       const int t = show[q];
-      const double rz = at(m, f.centre, t).z();
+      const double rz = position_at(m, f.centre, t, T).z();
       Panel p{left + q * (pw + gap), y0, pw, ph, rz - half, rz + half, ymin, ymax};
       char title[96];
       std::snprintf(title, sizeof title, "frame %d (%.2f s), root z %.2f", t, t / f.fps, rz);
       draw_axes(c, p, title, "z (height 1)", q == 0 ? "y (height 1)" : "", 17, true);
-      clip_to(c, p);
-      cairo_set_source_rgb(c.cr, 0.55, 0.45, 0.35);
-      cairo_set_line_width(c.cr, 2);
-      cairo_move_to(c.cr, p.x, p.py(0)), cairo_line_to(c.cr, p.x + p.w, p.py(0));
-      cairo_stroke(c.cr);
-      cairo_set_line_width(c.cr, 3.5);
-      cairo_set_line_cap(c.cr, CAIRO_LINE_CAP_ROUND);
-      for (int j = 0; j < n; ++j) {
-        const int par = f.parents[j];
-        if (par < 0) continue;
-        const Vec3 a = at(m, j, t), b = at(m, par, t);
-        c.colour(colours[side[j] + 1], 0.85);
-        cairo_move_to(c.cr, p.px(a.z()), p.py(a.y())), cairo_line_to(c.cr, p.px(b.z()), p.py(b.y()));
-        cairo_stroke(c.cr);
-      }
-      for (int j = 0; j < n; ++j) {
-        const Vec3 a = at(m, j, t);
-        c.colour(colours[side[j] + 1]);
-        cairo_arc(c.cr, p.px(a.z()), p.py(a.y()), 4.5, 0, 2 * M_PI);
-        cairo_fill(c.cr);
-      }
-      cairo_restore(c.cr);
+      draw_pose(c, p, f, m, t, side);
     }
   }
   c.save(path);
