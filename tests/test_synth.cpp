@@ -1,8 +1,11 @@
-// The procedural walk generator: determinism, variety of rigs, and a plausible walk.
+// The procedural walk generator: determinism, variety of rigs, and a plausible walk; and its
+// internal seams: the stride calibration's leg table and travel poses against the gait model's
+// plain path, and the rotations the prepared-clip path converts once.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <numeric>
 #include <set>
@@ -13,6 +16,9 @@
 #include "rig/bvh.hpp"
 #include "rig/kinematics.hpp"
 #include "synthesis/synth.hpp"
+#include "synthesis/synth_rig.hpp"
+#include "synthesis/synth_travel.hpp"
+#include "synthesis/synth_walk.hpp"
 
 using namespace anyrig;
 
@@ -238,7 +244,9 @@ TEST(Synth, RestPoseIsUprightWithLeftAtPlusX) {
     EXPECT_GT(rest.position[0].y(), rest.position[r.rfoot].y() + 0.3 * height) << c.name;
     EXPECT_LT(std::abs(rest.position[r.top].x()), 0.05 * height) << c.name;  // the head, centred
     for (int j = 0; j < sk.size(); ++j) {
-      if (names_left(sk.joints[j].name)) EXPECT_GE(rest.position[j].x(), 0.0) << c.name << " " << sk.joints[j].name;
+      if (names_left(sk.joints[j].name)) {
+        EXPECT_GE(rest.position[j].x(), 0.0) << c.name << " " << sk.joints[j].name;
+      }
     }
   }
 }
@@ -345,4 +353,126 @@ TEST(Synth, BobIsTwicePerCycle) {
   }
   EXPECT_GE(bob_over_1_3, clips * 9 / 10);
   EXPECT_GE(bob_over_4, clips * 6 / 10);
+}
+
+namespace {
+
+/// The design of a clip as the walk uses it: drawn, with the skeleton's quantised offsets.
+synth::Design walk_design(std::uint64_t seed, int index) {
+  synth::Design d = synth::draw_design(seed, index, true);
+  synth::build_skeleton(d);
+  return d;
+}
+
+bool same_bits(const Mat3& a, const Mat3& b) { return std::memcmp(a.data(), b.data(), sizeof(Mat3)) == 0; }
+bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(a.data(), b.data(), sizeof(Vec3)) == 0; }
+
+}  // namespace
+
+TEST(SynthTravel, LegTableHoldsTheGaitModelsFactorsAtEachPhase) {
+  // The table makes a knee's, foot's and toes' factors once for both legs, and a foot's heading
+  // once a side: every entry must be what leg_factors gives the pose at that phase (heading 0).
+  constexpr int N = synth::kTravelPhases;
+  synth::LegTable t;
+  for (int i = 0; i < 12; ++i) {
+    const synth::Design d = walk_design(13, i);
+    synth::leg_table(d, t);
+    const std::size_t K = t.joints.size();
+    ASSERT_GE(K, 7u);  // the root, two thighs, knees and feet
+    for (int ph = 0; ph < N; ph += 5) {
+      const double p = static_cast<double>(ph) / N;
+      const synth::GaitPhase g = synth::gait_phase(d, p);
+      for (std::size_t k = 0; k < K; ++k) {
+        const synth::Part& q = d.parts[t.joints[k]];
+        synth::LegFactors f;
+        synth::leg_factors(d, q, g, 0.0, synth::leg_scalars(d, q.side > 0 ? p : synth::right_leg_phase(p)), f);
+        const synth::LegFactors& e = t.f[ph * K + k];
+        EXPECT_TRUE(same_bits(e.a, f.a) && same_bits(e.b, f.b) && same_bits(e.c, f.c) && same_bits(e.swing, f.swing))
+            << "clip " << i << " phase " << ph << " joint " << q.name;
+        EXPECT_EQ(e.x, f.x) << "clip " << i << " phase " << ph << " joint " << q.name;
+        if (q.role == synth::Role::Foot) {
+          EXPECT_TRUE(same_bits(e.planted, Mat3(f.b * f.c))) << "clip " << i << " phase " << ph;
+        }
+      }
+    }
+  }
+}
+
+TEST(SynthTravel, TablePoseIsGaitPoseButForThePlantedFoot) {
+  // The travel tables' feet come from the leg table through the gait model's leg_rotation,
+  // place and joint_points: a swinging foot's points are gait_pose's bit for bit; a planted
+  // foot's world rotation is taken as the ground's (b c), gait_pose's to rounding.
+  constexpr int N = synth::kTravelPhases;
+  synth::LegTable t;
+  synth::ThighMemo thigh;
+  synth::PoseOut pose;
+  int exact = 0, planted = 0;
+  for (int i = 0; i < 12; ++i) {
+    const synth::Design d = walk_design(17, i);
+    synth::leg_table(d, t);
+    std::vector<Mat3> world(d.parts.size());
+    std::vector<Vec3> pos(d.parts.size());
+    std::vector<Vec3> block(t.first.back());
+    const double height = d.height_m * d.units;
+    thigh.reset();
+    for (int ph = 0; ph < N; ph += 3) {
+      const double p = static_cast<double>(ph) / N;
+      synth::table_pose(d, t, ph, world, pos, block.data(), thigh);
+      synth::gait_pose(d, p, 0.0, pose);
+      for (std::size_t f = 0; f < t.feet.points.size(); ++f) {
+        const int side = t.feet.side[f];
+        const bool on_ground = synth::stance_weight(side > 0 ? p : synth::right_leg_phase(p)) == 1.0;
+        for (std::size_t e = 0; e < t.feet.points[f].size(); ++e) {
+          const Vec3& a = block[t.first[f] + e];
+          const Vec3& b = pose.points[t.feet.points[f][e]];
+          if (on_ground) {
+            EXPECT_LT((a - b).norm(), 1e-12 * height) << "clip " << i << " phase " << ph;
+            ++planted;
+          } else {
+            EXPECT_TRUE(same_bits(a, b)) << "clip " << i << " phase " << ph << " foot " << f << " point " << e;
+            ++exact;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(exact, 1000);
+  EXPECT_GT(planted, 1000);
+}
+
+TEST(SynthTravel, LegJointsRefuseAFootWithAJointThatIsNotALegs) {
+  synth::Design d = walk_design(1, 0);
+  EXPECT_NO_THROW(synth::leg_joints(d));
+  int foot = -1;
+  for (std::size_t j = 0; j < d.parts.size(); ++j)
+    if (d.parts[j].role == synth::Role::Foot) foot = static_cast<int>(j);
+  ASSERT_GE(foot, 0);
+  synth::Part extra;
+  extra.role = synth::Role::Finger;
+  extra.parent = foot;
+  extra.name = "odd";
+  d.parts.push_back(extra);
+  EXPECT_THROW(synth::leg_joints(d), std::logic_error);
+}
+
+TEST(SynthGait, SharedRotationsAreTheSameMatrices) {
+  // The prepared-clip path converts a shared rotation once: gait_pose must give every joint
+  // that shared_rotations() names the very matrix of the joint it names.
+  synth::PoseOut pose;
+  int shared = 0;
+  for (int i = 0; i < 20; ++i) {
+    const synth::Design d = walk_design(23, i);
+    const std::vector<int> same_as = synth::shared_rotations(d);
+    ASSERT_EQ(same_as.size(), d.parts.size());
+    for (double p : {0.0, 0.21, 0.5, 0.77}) {
+      synth::gait_pose(d, p, d.heading_deg, pose);
+      for (std::size_t j = 0; j < same_as.size(); ++j) {
+        if (same_as[j] < 0) continue;
+        ASSERT_LT(same_as[j], static_cast<int>(j));
+        EXPECT_TRUE(same_bits(pose.local[j], pose.local[same_as[j]])) << "clip " << i << " " << d.parts[j].name;
+        ++shared;
+      }
+    }
+  }
+  EXPECT_GT(shared, 100);
 }

@@ -115,7 +115,9 @@ inline void place(const Part& q, std::size_t j, const Mat3& R, std::vector<Mat3>
 
 /// Joint q's points (point_count(q) of them) from its world rotation W and position P, in
 /// order: put(P), put(its End Site), put(the heel under a foot; BVH rigs have no joint there).
-/// `put` takes each point as an Eigen expression and evaluates it where it stores it.
+/// `put` takes each point as an Eigen expression and evaluates it where it stores it: made into
+/// a Vec3 first, the compiler contracts the sum differently under -march=native and the last
+/// bits change.
 template <class Put>
 void joint_points(const Design& d, const Part& q, const Mat3& W, const Vec3& P, Put&& put) {
   put(P);

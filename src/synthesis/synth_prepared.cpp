@@ -2,8 +2,6 @@
 // (synth_prepared_clip, docs/SYNTH.md): the walk_poses() that the BVH output writes as channel
 // values, each joint's rotation target the canonical-order Euler decomposition of the gait's own
 // local rotation, each position the gait's own forward kinematics.
-#include <algorithm>
-
 #include "core/error.hpp"
 #include "motion/clip.hpp"
 #include "rig/kinematics.hpp"

@@ -1,3 +1,4 @@
+// A clip's design from its generator, its name and its frame count (synth_walk.hpp).
 #include "synthesis/synth_walk.hpp"
 
 #include <algorithm>
