@@ -12,6 +12,7 @@
 #include <iterator>
 #include <unistd.h>
 
+#include "core/environment.hpp"
 #include "core/error.hpp"
 #include "vulkan_kernels.hpp"
 
@@ -33,6 +34,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT
   return VK_FALSE;
 }
 
+/// Preference of device -1: discrete GPU, integrated, virtual, CPU, other.
 int rank(vk::PhysicalDeviceType t) {
   switch (t) {
     case vk::PhysicalDeviceType::eDiscreteGpu: return 0;
@@ -49,10 +51,71 @@ bool has_compute_queue(const vk::raii::PhysicalDevice& pd) {
   return false;
 }
 
+/// The enumeration index Context(device) opens: `device` itself (checked), or for device < 0
+/// the best-ranked Vulkan 1.1 device with a compute queue.
+size_t device_index(const vk::raii::PhysicalDevices& all, int device) {
+  if (all.empty()) throw BackendError("vulkan: no Vulkan device (vkEnumeratePhysicalDevices found none)");
+  if (device >= 0) {
+    if (device >= static_cast<int>(all.size())) {
+      std::string names;
+      for (size_t i = 0; i < all.size(); ++i) {
+        if (i) names += ", ";
+        names += std::to_string(i);
+        names += ": ";
+        names += all[i].getProperties().deviceName.data();
+      }
+      throw BackendError("vulkan: device index " + std::to_string(device) + " is out of range (" +
+                         std::to_string(all.size()) + " device(s): " + names + ")");
+    }
+    if (!has_compute_queue(all[device]))
+      throw BackendError("vulkan: device " + std::to_string(device) + " has no compute queue");
+    return static_cast<size_t>(device);
+  }
+  int chosen = -1;
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (!has_compute_queue(all[i]) || all[i].getProperties().apiVersion < VK_API_VERSION_1_1) continue;
+    if (chosen < 0 || rank(all[i].getProperties().deviceType) < rank(all[chosen].getProperties().deviceType))
+      chosen = static_cast<int>(i);
+  }
+  if (chosen < 0) throw BackendError("vulkan: no Vulkan 1.1 device with a compute queue");
+  return static_cast<size_t>(chosen);
+}
+
 std::string default_cache_dir() {
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/anyrig";
   if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/anyrig";
   return "";
+}
+
+/// The pipeline cache file: ANYRIG_PIPELINE_CACHE (a file, or off / 0), else one file per
+/// device and driver version under the user's cache folder; "" when off.
+std::string pipeline_cache_file(const vk::PhysicalDeviceProperties& props) {
+  const std::string& chosen = environment().pipeline_cache;
+  if (!chosen.empty()) return chosen == "off" || chosen == "0" ? "" : chosen;
+  const std::string dir = default_cache_dir();
+  if (dir.empty()) return "";
+  char name[96];
+  std::snprintf(name, sizeof name, "/pipeline-cache-%04x-%04x-%08x.bin", props.vendorID, props.deviceID,
+                props.driverVersion);
+  return dir + name;
+}
+
+/// The cache file's contents where its header (VkPipelineCacheHeaderVersionOne: length,
+/// version, vendor, device, UUID) names this device and driver; empty otherwise.
+std::vector<uint8_t> load_pipeline_cache(const std::string& path, const vk::PhysicalDeviceProperties& props) {
+  std::vector<uint8_t> blob;
+  if (path.empty()) return blob;
+  std::ifstream in(path, std::ios::binary);
+  if (in) blob.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  bool ok = blob.size() >= 32;
+  if (ok) {
+    uint32_t h[4];
+    std::memcpy(h, blob.data(), sizeof h);
+    ok = h[0] >= 32 && h[1] == 1 && h[2] == props.vendorID && h[3] == props.deviceID &&
+         std::memcmp(blob.data() + 16, props.pipelineCacheUUID.data(), VK_UUID_SIZE) == 0;
+  }
+  if (!ok) blob.clear();
+  return blob;
 }
 
 bool instance_has_extension(const vk::raii::Context& ctx, const char* name, const char* layer) {
@@ -66,11 +129,49 @@ bool instance_has_extension(const vk::raii::Context& ctx, const char* name, cons
   return false;
 }
 
+/// The instance's layers and extensions: the validation layer with debug utils (and
+/// synchronization validation where the layer has it) when asked, portability enumeration
+/// where the loader has it.
+struct InstanceSetup {
+  std::vector<const char*> layers, extensions;
+  vk::InstanceCreateFlags flags;
+  bool sync_validation = false;
+};
+
+InstanceSetup instance_setup(const vk::raii::Context& ctx, bool validation) {
+  InstanceSetup s;
+  if (validation) {
+    bool found = false;
+    for (const auto& l : ctx.enumerateInstanceLayerProperties())
+      if (std::strcmp(l.layerName, kValidationLayer) == 0) found = true;
+    if (!found)
+      throw BackendError(std::string("ANYRIG_VALIDATION=1 but the Vulkan layer ") + kValidationLayer +
+                         " is not installed (Debian/Ubuntu: vulkan-validationlayers)");
+    if (!instance_has_extension(ctx, VK_EXT_DEBUG_UTILS_EXTENSION_NAME, nullptr) &&
+        !instance_has_extension(ctx, VK_EXT_DEBUG_UTILS_EXTENSION_NAME, kValidationLayer))
+      throw BackendError("ANYRIG_VALIDATION=1 but VK_EXT_debug_utils is not available");
+    s.layers.push_back(kValidationLayer);
+    s.extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    s.sync_validation = instance_has_extension(ctx, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME, kValidationLayer);
+    if (s.sync_validation) s.extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+  }
+  if (instance_has_extension(ctx, VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME, nullptr)) {
+    s.extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
+    s.flags |= vk::InstanceCreateFlagBits::eEnumeratePortabilityKHR;
+  }
+  return s;
+}
+
 }  // namespace
 
-bool validation_requested() {
-  const char* v = std::getenv("ANYRIG_VALIDATION");
-  return v && std::strcmp(v, "1") == 0;
+const char* device_type_name(vk::PhysicalDeviceType t) {
+  switch (t) {
+    case vk::PhysicalDeviceType::eDiscreteGpu: return "discrete GPU";
+    case vk::PhysicalDeviceType::eIntegratedGpu: return "integrated GPU";
+    case vk::PhysicalDeviceType::eVirtualGpu: return "virtual GPU";
+    case vk::PhysicalDeviceType::eCpu: return "CPU";
+    default: return "other";
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -91,31 +192,16 @@ std::vector<DeviceInfo> Context::list_devices() {
 }
 
 Context::Context(int device) : sink_(std::make_unique<MessageSink>()) {
-  validation_ = validation_requested();
-  std::vector<const char*> layers, extensions;
-  bool sync_validation = false;
-  if (validation_) {
-    bool found = false;
-    for (const auto& l : context_.enumerateInstanceLayerProperties())
-      if (std::strcmp(l.layerName, kValidationLayer) == 0) found = true;
-    if (!found)
-      throw BackendError(std::string("ANYRIG_VALIDATION=1 but the Vulkan layer ") + kValidationLayer +
-                         " is not installed (Debian/Ubuntu: vulkan-validationlayers)");
-    if (!instance_has_extension(context_, VK_EXT_DEBUG_UTILS_EXTENSION_NAME, nullptr) &&
-        !instance_has_extension(context_, VK_EXT_DEBUG_UTILS_EXTENSION_NAME, kValidationLayer))
-      throw BackendError("ANYRIG_VALIDATION=1 but VK_EXT_debug_utils is not available");
-    layers.push_back(kValidationLayer);
-    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-    sync_validation = instance_has_extension(context_, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME,
-                                             kValidationLayer);
-    if (sync_validation) extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
-  }
-  vk::InstanceCreateFlags flags;
-  if (instance_has_extension(context_, VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME, nullptr)) {
-    extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
-    flags |= vk::InstanceCreateFlagBits::eEnumeratePortabilityKHR;
-  }
+  validation_ = environment().validation;
+  create_instance();
+  choose_physical_device(device);
+  create_device();
+  open_pipeline_cache();
+  check_messages("vulkan: creating the context");
+}
 
+void Context::create_instance() {
+  const InstanceSetup setup = instance_setup(context_, validation_);
   vk::ApplicationInfo app("anyrig", 1, "anyrig", 1, VK_API_VERSION_1_1);
   vk::DebugUtilsMessengerCreateInfoEXT mci(
       {},
@@ -125,10 +211,10 @@ Context::Context(int device) : sink_(std::make_unique<MessageSink>()) {
       &on_message, sink_.get());
   vk::ValidationFeatureEnableEXT enables[] = {vk::ValidationFeatureEnableEXT::eSynchronizationValidation};
   vk::ValidationFeaturesEXT features(enables, {});
-  vk::InstanceCreateInfo ici(flags, &app, layers, extensions);
+  vk::InstanceCreateInfo ici(setup.flags, &app, setup.layers, setup.extensions);
   if (validation_) {
     // The messenger also sees instance creation and destruction.
-    if (sync_validation) {
+    if (setup.sync_validation) {
       features.pNext = &mci;
       ici.pNext = &features;
     } else {
@@ -137,30 +223,11 @@ Context::Context(int device) : sink_(std::make_unique<MessageSink>()) {
   }
   instance_ = vk::raii::Instance(context_, ici);
   if (validation_) messenger_ = vk::raii::DebugUtilsMessengerEXT(instance_, mci);
+}
 
-  // Device choice.
+void Context::choose_physical_device(int device) {
   vk::raii::PhysicalDevices all(instance_);
-  if (all.empty()) throw BackendError("vulkan: no Vulkan device (vkEnumeratePhysicalDevices found none)");
-  int chosen = -1;
-  if (device >= 0) {
-    if (device >= static_cast<int>(all.size())) {
-      std::string names;
-      for (size_t i = 0; i < all.size(); ++i)
-        names += (i ? ", " : "") + std::to_string(i) + ": " + std::string(all[i].getProperties().deviceName.data());
-      throw BackendError("vulkan: device index " + std::to_string(device) + " is out of range (" +
-                         std::to_string(all.size()) + " device(s): " + names + ")");
-    }
-    if (!has_compute_queue(all[device]))
-      throw BackendError("vulkan: device " + std::to_string(device) + " has no compute queue");
-    chosen = device;
-  } else {
-    for (size_t i = 0; i < all.size(); ++i) {
-      if (!has_compute_queue(all[i]) || all[i].getProperties().apiVersion < VK_API_VERSION_1_1) continue;
-      if (chosen < 0 || rank(all[i].getProperties().deviceType) < rank(all[chosen].getProperties().deviceType))
-        chosen = static_cast<int>(i);
-    }
-    if (chosen < 0) throw BackendError("vulkan: no Vulkan 1.1 device with a compute queue");
-  }
+  const size_t chosen = device_index(all, device);
   physical_ = std::move(all[chosen]);
   props_ = physical_.getProperties();
   memory_props_ = physical_.getMemoryProperties();
@@ -171,14 +238,14 @@ Context::Context(int device) : sink_(std::make_unique<MessageSink>()) {
                        std::to_string(VK_API_VERSION_MAJOR(props_.apiVersion)) + "." +
                        std::to_string(VK_API_VERSION_MINOR(props_.apiVersion)) + " (1.1 needed)");
   host_visible_default_ = props_.deviceType != vk::PhysicalDeviceType::eDiscreteGpu;
-  {
-    auto chain = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceSubgroupProperties>();
-    const auto& sg = chain.get<vk::PhysicalDeviceSubgroupProperties>();
-    subgroup_arithmetic_ = (sg.supportedStages & vk::ShaderStageFlagBits::eCompute) &&
-                           (sg.supportedOperations & vk::SubgroupFeatureFlagBits::eArithmetic) &&
-                           (sg.supportedOperations & vk::SubgroupFeatureFlagBits::eBasic);
-  }
+  auto chain = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceSubgroupProperties>();
+  const auto& sg = chain.get<vk::PhysicalDeviceSubgroupProperties>();
+  subgroup_arithmetic_ = (sg.supportedStages & vk::ShaderStageFlagBits::eCompute) &&
+                         (sg.supportedOperations & vk::SubgroupFeatureFlagBits::eArithmetic) &&
+                         (sg.supportedOperations & vk::SubgroupFeatureFlagBits::eBasic);
+}
 
+void Context::create_device() {
   // Queue: a compute family, preferring one with timestamps.
   const auto families = physical_.getQueueFamilyProperties();
   int family = -1;
@@ -196,36 +263,13 @@ Context::Context(int device) : sink_(std::make_unique<MessageSink>()) {
   queue_ = vk::raii::Queue(device_, queue_family_, 0);
   command_pool_ = vk::raii::CommandPool(
       device_, vk::CommandPoolCreateInfo(vk::CommandPoolCreateFlagBits::eResetCommandBuffer, queue_family_));
+}
 
-  // Pipeline cache: ANYRIG_PIPELINE_CACHE=FILE, or =off; default $XDG_CACHE_HOME/anyrig or
-  // ~/.cache/anyrig, one file per device and driver version.
-  std::vector<uint8_t> blob;
-  const char* env = std::getenv("ANYRIG_PIPELINE_CACHE");
-  if (env && *env) {
-    if (std::strcmp(env, "off") != 0 && std::strcmp(env, "0") != 0) cache_path_ = env;
-  } else if (std::string dir = default_cache_dir(); !dir.empty()) {
-    char name[96];
-    std::snprintf(name, sizeof name, "/pipeline-cache-%04x-%04x-%08x.bin", props_.vendorID, props_.deviceID,
-                  props_.driverVersion);
-    cache_path_ = dir + name;
-  }
-  if (!cache_path_.empty()) {
-    std::ifstream in(cache_path_, std::ios::binary);
-    if (in) blob.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    // Header (VkPipelineCacheHeaderVersionOne): length, version, vendor, device, UUID. A file
-    // from another device or driver is ignored.
-    bool ok = blob.size() >= 32;
-    if (ok) {
-      uint32_t h[4];
-      std::memcpy(h, blob.data(), sizeof h);
-      ok = h[0] >= 32 && h[1] == 1 && h[2] == props_.vendorID && h[3] == props_.deviceID &&
-           std::memcmp(blob.data() + 16, props_.pipelineCacheUUID.data(), VK_UUID_SIZE) == 0;
-    }
-    if (!ok) blob.clear();
-  }
+void Context::open_pipeline_cache() {
+  cache_path_ = pipeline_cache_file(props_);
+  const std::vector<uint8_t> blob = load_pipeline_cache(cache_path_, props_);
   cache_loaded_bytes_ = blob.size();
   pipeline_cache_ = vk::raii::PipelineCache(device_, vk::PipelineCacheCreateInfo({}, blob.size(), blob.data()));
-  check_messages("vulkan: creating the context");
 }
 
 Context::~Context() {
@@ -313,13 +357,21 @@ double Context::take_device_ms() {
 // ---------------------------------------------------------------------------------------------
 // Kernels
 
-Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t push_bytes,
-                        const std::vector<int32_t>& spec, uint32_t uniform_mask) {
-  std::string key = name;
+namespace {
+
+vk::DescriptorType descriptor_type(const KernelLayout& layout, uint32_t binding) {
+  return (layout.uniform_mask >> binding) & 1u ? vk::DescriptorType::eUniformBuffer
+                                               : vk::DescriptorType::eStorageBuffer;
+}
+
+}  // namespace
+
+Kernel& Context::kernel(const KernelLayout& interface, const std::vector<int32_t>& spec) {
+  std::string key = interface.name;
   for (int32_t v : spec) key += ":" + std::to_string(v);
-  if (uniform_mask) key += ":u" + std::to_string(uniform_mask);
   if (auto it = kernels_.find(key); it != kernels_.end()) return *it->second;
 
+  const std::string name = interface.name;
   auto mod = modules_.find(name);
   if (mod == modules_.end()) {
     const KernelBinary* bin = nullptr;
@@ -330,10 +382,10 @@ Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t pus
     mod = modules_.emplace(name, vk::raii::ShaderModule(device_, smci)).first;
   }
   std::vector<vk::DescriptorSetLayoutBinding> b;
-  for (uint32_t i = 0; i < bindings; ++i)
-    b.emplace_back(i, (uniform_mask >> i) & 1u ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
-                   1, vk::ShaderStageFlagBits::eCompute);
+  for (uint32_t i = 0; i < interface.bindings; ++i)
+    b.emplace_back(i, descriptor_type(interface, i), 1, vk::ShaderStageFlagBits::eCompute);
   vk::raii::DescriptorSetLayout dsl(device_, vk::DescriptorSetLayoutCreateInfo({}, b));
+  const uint32_t push_bytes = interface.push_bytes;
   vk::PushConstantRange range(vk::ShaderStageFlagBits::eCompute, 0, push_bytes);
   vk::DescriptorSetLayout raw = *dsl;
   vk::PipelineLayoutCreateInfo plci({}, 1, &raw, push_bytes ? 1 : 0, push_bytes ? &range : nullptr);
@@ -348,8 +400,7 @@ Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t pus
                                           spec.empty() ? nullptr : &si);
   vk::ComputePipelineCreateInfo cpci({}, stage, *layout);
   vk::raii::Pipeline pipeline(device_, pipeline_cache_, cpci);
-  auto k = std::make_unique<Kernel>(Kernel{std::move(dsl), std::move(layout), std::move(pipeline), bindings, push_bytes,
-                                           uniform_mask});
+  auto k = std::make_unique<Kernel>(Kernel{std::move(dsl), std::move(layout), std::move(pipeline), interface});
   check_messages("vulkan: building kernel " + key);
   return *kernels_.emplace(key, std::move(k)).first->second;
 }
@@ -431,11 +482,9 @@ Batch::Batch(Context& ctx) : ctx_(ctx) {
   }
 }
 
-void Batch::dispatch(Kernel& k, const std::vector<const Buffer*>& buffers, const void* push,
-                     uint32_t push_bytes, uint32_t groups_x, uint32_t groups_y) {
-  if (buffers.size() != k.bindings) throw BackendError("vulkan: kernel binding count mismatch");
-  if (groups_x == 0 || groups_y == 0) return;
+vk::DescriptorSet Batch::allocate_set(const Kernel& k) {
   constexpr uint32_t kSetsPerPool = 64, kBindingsPerSet = 8;
+  if (k.interface.bindings > kBindingsPerSet) throw BackendError("vulkan: too many bindings in a kernel");
   if (pools_.empty() || sets_in_pool_ == kSetsPerPool) {
     const std::array<vk::DescriptorPoolSize, 2> sizes{
         vk::DescriptorPoolSize(vk::DescriptorType::eStorageBuffer, kSetsPerPool * kBindingsPerSet),
@@ -444,19 +493,37 @@ void Batch::dispatch(Kernel& k, const std::vector<const Buffer*>& buffers, const
                                                                     kSetsPerPool, sizes));
     sets_in_pool_ = 0;
   }
-  if (k.bindings > kBindingsPerSet) throw BackendError("vulkan: too many bindings in a kernel");
   vk::DescriptorSetLayout layout = *k.set_layout;
   vk::raii::DescriptorSets sets(ctx_.device(), vk::DescriptorSetAllocateInfo(*pools_.back(), layout));
   ++sets_in_pool_;
   sets_.push_back(std::move(sets[0]));
-  const vk::DescriptorSet set = *sets_.back();
+  return *sets_.back();
+}
+
+void Batch::record_dispatch(Kernel& k, std::initializer_list<Binding> bindings, const void* push,
+                            uint32_t push_bytes, uint32_t groups_x, uint32_t groups_y) {
+  const KernelLayout& in = k.interface;
+  if (push_bytes != in.push_bytes)
+    throw BackendError(std::string("vulkan: kernel ") + in.name + " takes " + std::to_string(in.push_bytes) +
+                       " push-constant bytes, given " + std::to_string(push_bytes));
+  uint32_t given = 0;
+  for (const Binding& b : bindings) {
+    if (b.index >= in.bindings || (given >> b.index) & 1u || !b.buffer)
+      throw BackendError(std::string("vulkan: kernel ") + in.name + ": binding " + std::to_string(b.index) +
+                         " is out of range, repeated or null");
+    given |= 1u << b.index;
+  }
+  if (bindings.size() != in.bindings)
+    throw BackendError(std::string("vulkan: kernel ") + in.name + " has " + std::to_string(in.bindings) +
+                       " bindings, given " + std::to_string(bindings.size()));
+  if (groups_x == 0 || groups_y == 0) return;
+  const vk::DescriptorSet set = allocate_set(k);
   std::vector<vk::DescriptorBufferInfo> infos;
-  for (const Buffer* b : buffers) infos.emplace_back(b->handle(), 0, VK_WHOLE_SIZE);
+  for (const Binding& b : bindings) infos.emplace_back(b.buffer->handle(), 0, VK_WHOLE_SIZE);
   std::vector<vk::WriteDescriptorSet> writes;
-  for (uint32_t i = 0; i < infos.size(); ++i)
-    writes.emplace_back(set, i, 0, 1,
-                        (k.uniform_mask >> i) & 1u ? vk::DescriptorType::eUniformBuffer : vk::DescriptorType::eStorageBuffer,
-                        nullptr, &infos[i]);
+  size_t i = 0;
+  for (const Binding& b : bindings)
+    writes.emplace_back(set, b.index, 0, 1, descriptor_type(in, b.index), nullptr, &infos[i++]);
   ctx_.device().updateDescriptorSets(writes, {});
   cmd_.bindPipeline(vk::PipelineBindPoint::eCompute, *k.pipeline);
   cmd_.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *k.layout, 0, set, {});

@@ -1,19 +1,24 @@
 // The Vulkan context of the compute backend: instance (with the validation layer and a debug
-// messenger when ANYRIG_VALIDATION=1), physical device choice, logical device and compute
-// queue, buffers, kernels (pipelines built from the embedded SPIR-V with specialization
-// constants, through a pipeline cache kept on disk), command batches with timestamp queries.
+// messenger when ANYRIG_VALIDATION=1, read by core/environment.hpp), physical device choice,
+// logical device and compute queue, buffers, kernels (pipelines built from the embedded SPIR-V
+// with specialization constants, through a pipeline cache kept on disk), command batches with
+// timestamp queries.
 // RAII throughout (vulkan_raii.hpp); every Vulkan failure surfaces as vk::SystemError naming
 // the call, which VulkanCompute turns into anyrig::BackendError. See docs/VULKAN.md.
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <vulkan/vulkan_raii.hpp>
+
+#include "vulkan_interface.hpp"
 
 namespace anyrig::vkc {
 
@@ -23,9 +28,6 @@ struct MessageSink {
   std::vector<std::string> messages;
 };
 
-/// Whether ANYRIG_VALIDATION=1 asks for the validation layer.
-bool validation_requested();
-
 /// One physical device as listed: enumeration index, name, type.
 struct DeviceInfo {
   uint32_t index = 0;
@@ -33,6 +35,9 @@ struct DeviceInfo {
   vk::PhysicalDeviceType type = vk::PhysicalDeviceType::eOther;
   uint32_t api_version = 0;
 };
+
+/// "discrete GPU", "integrated GPU", "virtual GPU", "CPU" or "other".
+const char* device_type_name(vk::PhysicalDeviceType type);
 
 class Context;
 
@@ -54,16 +59,19 @@ class Buffer {
   void* mapped_ = nullptr;
 };
 
-/// A compute pipeline: kernel name + specialization constants, bindings storage buffers (or
-/// uniform buffers, uniform_mask)
-/// in set 0, one push-constant block.
+/// A compute pipeline: a kernel's layout (its buffers in set 0, one push-constant block) and
+/// specialization constants.
 struct Kernel {
   vk::raii::DescriptorSetLayout set_layout;
   vk::raii::PipelineLayout layout;
   vk::raii::Pipeline pipeline;
-  uint32_t bindings;
-  uint32_t push_bytes;
-  uint32_t uniform_mask;  // bit i: binding i is a uniform buffer (else a storage buffer)
+  KernelLayout interface;
+};
+
+/// One buffer at one binding of a kernel (an enumerator of vulkan_interface.hpp).
+struct Binding {
+  uint32_t index;
+  const Buffer* buffer;
 };
 
 class Batch;
@@ -92,10 +100,9 @@ class Context {
   /// Pending validation messages (taken, i.e. cleared).
   std::vector<std::string> take_messages();
 
-  /// Kernel by name (the .comp stem) and specialization constants (constant_id 0, 1, ...);
-  /// bit i of uniform_mask makes binding i a uniform buffer (every other one is a storage buffer).
-  Kernel& kernel(const std::string& name, uint32_t bindings, uint32_t push_bytes,
-                 const std::vector<int32_t>& spec, uint32_t uniform_mask = 0);
+  /// The kernel of that layout (vulkan_interface.hpp) with these specialization constants
+  /// (constant_id 0, 1, ...), built on first use.
+  Kernel& kernel(const KernelLayout& layout, const std::vector<int32_t>& spec);
 
   /// Writes `bytes` into the buffer: fill(dst) writes them into host memory (the mapped buffer
   /// itself, or a staging buffer copied over afterwards).
@@ -126,6 +133,12 @@ class Context {
   void add_device_ms(double ms) { device_ms_ += ms; }
 
  private:
+  // The constructor's steps, in order.
+  void create_instance();
+  void choose_physical_device(int device);
+  void create_device();
+  void open_pipeline_cache();
+
   std::unique_ptr<MessageSink> sink_;  // outlives the instance and its messenger
   bool validation_ = false;
   vk::raii::Context context_;
@@ -156,8 +169,14 @@ class Context {
 class Batch {
  public:
   explicit Batch(Context& ctx);
-  void dispatch(Kernel& k, const std::vector<const Buffer*>& buffers, const void* push,
-                uint32_t push_bytes, uint32_t groups_x, uint32_t groups_y = 1);
+  /// Records a dispatch of k with every one of its bindings given once and its push-constant
+  /// struct; throws BackendError when either does not match the kernel's layout.
+  template <class Push>
+  void dispatch(Kernel& k, std::initializer_list<Binding> bindings, const Push& push, uint32_t groups_x,
+                uint32_t groups_y = 1) {
+    static_assert(std::is_trivially_copyable_v<Push>);
+    record_dispatch(k, bindings, &push, sizeof push, groups_x, groups_y);
+  }
   /// Makes every earlier compute or transfer write visible to every later compute or transfer.
   void barrier();
   void fill(const Buffer& dst, uint32_t value);
@@ -166,6 +185,10 @@ class Batch {
   void submit();
 
  private:
+  void record_dispatch(Kernel& k, std::initializer_list<Binding> bindings, const void* push, uint32_t push_bytes,
+                       uint32_t groups_x, uint32_t groups_y);
+  vk::DescriptorSet allocate_set(const Kernel& k);
+
   Context& ctx_;
   vk::raii::CommandBuffer cmd_{nullptr};
   vk::raii::QueryPool queries_{nullptr};

@@ -8,7 +8,7 @@ namespace {
 
 const bool registered = [] {
   anyrig::register_backend({"vulkan", [](int device) { return anyrig::make_vulkan_compute(device); },
-                            [] { return anyrig::list_vulkan_devices(); }});
+                            [] { return anyrig::describe_vulkan_devices(); }});
   return true;
 }();
 

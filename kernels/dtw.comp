@@ -9,22 +9,20 @@
 //   cost(i,j) = |a_i - b_j|, D(i,j) = cost + min(D(i-1,j), D(i,j-1), D(i-1,j-1)),
 //   D(0,0) = 0, D(i,0) = D(0,j) = inf; result D(la, lb).
 #extension GL_EXT_control_flow_attributes : require
-layout(local_size_x = 64) in;
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const int C4 = 1;  // frame stride in vec4s (channels padded with zeros)
 layout(constant_id = 1) const int W = 64;  // block width
 layout(constant_id = 2) const int C = 3;   // channels (<= 4 * C4)
 layout(constant_id = 3) const int RB = 4;  // rows a wavefront
 
-layout(std430, set = 0, binding = 0) readonly buffer ABuf { vec4 a[]; };  // pairs x la x C4
-layout(std430, set = 0, binding = 1) readonly buffer BBuf { vec4 b[]; };  // pairs x lb x C4
-layout(std430, set = 0, binding = 2) buffer EBuf { float edge[]; };        // pairs x la
-layout(std430, set = 0, binding = 3) writeonly buffer RBuf { float result[]; };
+layout(std430, set = 0, binding = DTW_A) readonly buffer ABuf { vec4 a[]; };  // pairs x la x C4
+layout(std430, set = 0, binding = DTW_B) readonly buffer BBuf { vec4 b[]; };  // pairs x lb x C4
+layout(std430, set = 0, binding = DTW_EDGE) buffer EBuf { float edge[]; };        // pairs x la
+layout(std430, set = 0, binding = DTW_RESULT) writeonly buffer RBuf { float result[]; };
 
-layout(push_constant) uniform Push {
-  uint pairs;
-  uint la;
-  uint lb;
-} pc;
+layout(push_constant) uniform DtwPushBlock { DtwPush pc; };
 
 // RK rows i .. i+RK-1 (0-based rows of a) over the current block.
 #define DTW_ROWS(RK)                                                                     \

@@ -9,20 +9,18 @@
 // (on llvmpipe one invocation is one SIMD lane and there is no other parallelism to hide
 // the chain latency of one step behind).
 #extension GL_EXT_control_flow_attributes : require
-layout(local_size_x = 64) in;
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const int N = 9;
 layout(constant_id = 1) const int R = 2;
 
-layout(std430, set = 0, binding = 0) readonly buffer GBuf { float m[]; };       // problems x N x N
-layout(std430, set = 0, binding = 1) readonly buffer BBuf { float b[]; };       // columns x N (alpha B)
-layout(std430, set = 0, binding = 2) readonly buffer PBuf { uint problem[]; };  // columns / R
-layout(std430, set = 0, binding = 3) writeonly buffer TBuf { float theta[]; };  // columns x N
+layout(std430, set = 0, binding = GD_M) readonly buffer GBuf { float m[]; };       // problems x N x N
+layout(std430, set = 0, binding = GD_B) readonly buffer BBuf { float b[]; };       // columns x N (alpha B)
+layout(std430, set = 0, binding = GD_PROBLEM) readonly buffer PBuf { uint problem[]; };  // columns / R
+layout(std430, set = 0, binding = GD_THETA) writeonly buffer TBuf { float theta[]; };  // columns x N
 
-layout(push_constant) uniform Push {
-  uint groups;  // invocations with work (columns / R)
-  uint iterations;
-  float alpha;  // unused here (M and B carry it)
-} pc;
+layout(push_constant) uniform GdPushBlock { GdPush pc; };
 
 void main() {
   const uint v = gl_GlobalInvocationID.x;

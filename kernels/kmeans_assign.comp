@@ -1,21 +1,22 @@
 #version 450
-// k-means, fused assignment + accumulation, for small k*(d+1) (the host picks it when
-// k*(d+1) <= 512 and the k*d centroids fit a uniform buffer). Grid-stride over groups of P
-// consecutive points of one chunk: each invocation finds the nearest centroid of each point
-// (squared Euclidean, ties to the lowest index), rewrites the labels, counts changed labels,
-// and accumulates the one-hot cluster sums and counts of its points in registers (K*(D+1)
-// floats: unrolled loops, no dynamic indexing). It then writes them as one *partial*:
+// k-means, fused assignment + accumulation, for small k*(d+1) (the host picks it up to
+// VulkanOptions::kmeans_fused_max_slots, where the k*d centroids fit a uniform buffer).
+// Grid-stride over groups of P consecutive points of one chunk: each invocation finds the
+// nearest centroid of each point (squared Euclidean, ties to the lowest index), rewrites the
+// labels, counts changed labels, and accumulates the cluster sums and counts of its points
+// (K*(D+1) floats, unrolled loops; see ACC below). It then writes them as one *partial*:
 // partial[part_base + invocation][c*(D+1) + j], j == D being the count. kmeans_update.comp adds
 // the partials in a fixed order: deterministic centroids.
 //
 // Why it looks like this (lavapipe, docs/VULKAN.md "k-means pass 2"): the centroids come
-// from a uniform buffer, copied into registers once (reading them inside the loop, even at
-// constant offsets, was 5x slower on llvmpipe); P points a trip share each centroid register
-// and, in the one-hot pass, each accumulator's load/blend/store (the K*(D+1) accumulators do
-// not fit in registers). P = 2 measured best (4 and 8 spill more than they save). No barriers,
-// no shared memory, no subgroups.
+// from a uniform buffer, copied into registers once (llvmpipe does not make loads inside the
+// loop cheap, even at constant offsets); P points a trip share each centroid register and, in
+// the one-hot pass, each accumulator's load/blend/store (the K*(D+1) accumulators do not fit
+// in registers; more points a trip spill more). No barriers, no shared memory, no subgroups.
 #extension GL_EXT_control_flow_attributes : require
-layout(local_size_x = 64) in;
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;  // a multiple of 4: the host pads with zeros
 // 0: labels only (the last assignment of a run, whose sums nobody reads: no partials written);
@@ -28,16 +29,13 @@ layout(constant_id = 3) const int P = 2;  // points per loop trip
 const int S = K * (D + 1);
 const int D4 = D / 4;
 
-layout(std430, set = 0, binding = 0) readonly buffer PBuf { vec4 pts[]; };        // n x D/4
-layout(std430, set = 0, binding = 1) buffer LBuf { int labels[]; };               // n
-layout(std140, set = 0, binding = 2) uniform CBuf { vec4 cent[K * D4]; };         // K x D
-layout(std430, set = 0, binding = 3) writeonly buffer SBuf { float partial[]; };  // parts x S
-layout(std430, set = 0, binding = 4) buffer FBuf { uint changed; };
+layout(std430, set = 0, binding = ASSIGN_POINTS) readonly buffer PBuf { vec4 pts[]; };        // n x D/4
+layout(std430, set = 0, binding = ASSIGN_LABELS) buffer LBuf { int labels[]; };               // n
+layout(std140, set = 0, binding = ASSIGN_CENTROIDS) uniform CBuf { vec4 cent[K * D4]; };         // K x D
+layout(std430, set = 0, binding = ASSIGN_PARTIALS) writeonly buffer SBuf { float partial[]; };  // parts x S
+layout(std430, set = 0, binding = ASSIGN_CHANGED) buffer FBuf { uint changed; };
 
-layout(push_constant) uniform Push {
-  uint n;          // points in this chunk
-  uint part_base;  // first partial of this dispatch
-} pc;
+layout(push_constant) uniform KMeansAssignPushBlock { KMeansAssignPush pc; };
 
 void main() {
   vec4 cv[K * D4];  // read once: loads inside the loop cost far more, even at constant offsets
@@ -47,7 +45,7 @@ void main() {
   uint my_changed = 0u;
   const float INF = uintBitsToFloat(0x7f800000u);
 
-  const uint stride = gl_NumWorkGroups.x * 64u;
+  const uint stride = gl_NumWorkGroups.x * WORKGROUP_SIZE;
   const uint groups = (pc.n + uint(P) - 1u) / uint(P);
   for (uint g = gl_GlobalInvocationID.x; g < groups; g += stride) {
     float x[P * D];

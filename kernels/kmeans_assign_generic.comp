@@ -3,23 +3,23 @@
 // of the chunk (grid-stride), nearest centroid by squared Euclidean distance, ties to the
 // lowest index; rewrites the label and counts changed labels. kmeans_reduce.comp then
 // forms the partial sums.
-layout(local_size_x = 64) in;
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;
 
-layout(std430, set = 0, binding = 0) readonly buffer PBuf { float pts[]; };
-layout(std430, set = 0, binding = 1) buffer LBuf { int labels[]; };
-layout(std430, set = 0, binding = 2) readonly buffer CBuf { float cent[]; };
-layout(std430, set = 0, binding = 3) buffer FBuf { uint changed; };
+layout(std430, set = 0, binding = GENERIC_POINTS) readonly buffer PBuf { float pts[]; };
+layout(std430, set = 0, binding = GENERIC_LABELS) buffer LBuf { int labels[]; };
+layout(std430, set = 0, binding = GENERIC_CENTROIDS) readonly buffer CBuf { float cent[]; };
+layout(std430, set = 0, binding = GENERIC_CHANGED) buffer FBuf { uint changed; };
 
-layout(push_constant) uniform Push {
-  uint n;
-} pc;
+layout(push_constant) uniform KMeansGenericPushBlock { KMeansGenericPush pc; };
 
 void main() {
   const float INF = uintBitsToFloat(0x7f800000u);
   uint my_changed = 0u;
-  const uint stride = gl_NumWorkGroups.x * 64u;
+  const uint stride = gl_NumWorkGroups.x * WORKGROUP_SIZE;
   for (uint p = gl_GlobalInvocationID.x; p < pc.n; p += stride) {
     const uint xb = p * uint(D);
     float best = INF;

@@ -2,20 +2,18 @@
 // k-means partial sums for any k and d: invocation (slot, chunk) adds, over the `chunk_points`
 // points of its chunk, the coordinate j (or 1 for the count slot j == D) of the points
 // labelled c, slot = c*(D+1) + j. Writes partial[part_base + chunk][slot].
-layout(local_size_x = 64) in;
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;
 const int S = K * (D + 1);
 
-layout(std430, set = 0, binding = 0) readonly buffer PBuf { float pts[]; };
-layout(std430, set = 0, binding = 1) readonly buffer LBuf { int labels[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer SBuf { float partial[]; };
+layout(std430, set = 0, binding = REDUCE_POINTS) readonly buffer PBuf { float pts[]; };
+layout(std430, set = 0, binding = REDUCE_LABELS) readonly buffer LBuf { int labels[]; };
+layout(std430, set = 0, binding = REDUCE_PARTIALS) writeonly buffer SBuf { float partial[]; };
 
-layout(push_constant) uniform Push {
-  uint n;
-  uint part_base;
-  uint chunk_points;
-} pc;
+layout(push_constant) uniform KMeansReducePushBlock { KMeansReducePush pc; };
 
 void main() {
   const uint slot = gl_GlobalInvocationID.x;

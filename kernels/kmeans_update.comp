@@ -1,17 +1,17 @@
 #version 450
 // k-means centroid update: centroid value (c, j) = sum of the partials' sums / sum of their
 // counts, partials added in index order (deterministic); an empty cluster keeps its centroid.
-layout(local_size_x = 64) in;
+#extension GL_GOOGLE_include_directive : require
+#include "interface.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
 layout(constant_id = 0) const int K = 31;
 layout(constant_id = 1) const int D = 8;
 const int S = K * (D + 1);
 
-layout(std430, set = 0, binding = 0) readonly buffer SBuf { float partial[]; };
-layout(std430, set = 0, binding = 1) buffer CBuf { float cent[]; };
+layout(std430, set = 0, binding = UPDATE_PARTIALS) readonly buffer SBuf { float partial[]; };
+layout(std430, set = 0, binding = UPDATE_CENTROIDS) buffer CBuf { float cent[]; };
 
-layout(push_constant) uniform Push {
-  uint parts;
-} pc;
+layout(push_constant) uniform KMeansUpdatePushBlock { KMeansUpdatePush pc; };
 
 void main() {
   const uint e = gl_GlobalInvocationID.x;

@@ -28,11 +28,8 @@
 #include "generation/generate.hpp"
 #include "learning/model.hpp"
 #include "synthesis/synth.hpp"
-#ifdef ANYRIG_HAVE_VULKAN
-#include "vulkan_compute.hpp"
 #include "test_support.hpp"
 #include "learning/train.hpp"
-#endif
 
 using namespace anyrig;
 using anyrig::testing::data_dir;
@@ -72,12 +69,10 @@ const bool kValidationSet = [] {
 
 /// "" when a Vulkan device answers, else why not.
 std::string no_vulkan_reason() {
-#ifdef ANYRIG_HAVE_VULKAN
-  if (list_vulkan_devices().empty()) return "no Vulkan device present";
+  const BackendFactory* vulkan = find_backend("vulkan");
+  if (!vulkan) return "this build has no Vulkan backend";
+  if (vulkan->devices().devices.empty()) return "no Vulkan device present";
   return "";
-#else
-  return "this build has no Vulkan backend";
-#endif
 }
 
 #define REQUIRE_VULKAN()                                       \

@@ -8,15 +8,21 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <limits>
+#include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "test_support.hpp"
 #include "compute/compute.hpp"
+#include "core/environment.hpp"
 #include "core/error.hpp"
 #include "vulkan_compute.hpp"
+#include "vulkan_interface.hpp"
+#include "vulkan_kernels.hpp"
 
 namespace {
 
@@ -28,10 +34,7 @@ const bool kValidationSet = [] {
   return true;
 }();
 
-bool validation_wanted() {
-  const char* v = std::getenv("ANYRIG_VALIDATION");
-  return v && std::string(v) == "1";
-}
+bool validation_wanted() { return anyrig::environment().validation; }
 
 std::unique_ptr<anyrig::VulkanCompute> make_gpu(const anyrig::VulkanOptions& o = {}) {
   return anyrig::make_vulkan_compute(-1, o);
@@ -189,10 +192,171 @@ TEST(Vulkan, ReportsKernelTimeAndKeepsAPipelineCache) {
   {
     auto gpu = make_gpu();
     gpu->dtw(anyrig::testing::random_dtw_batch(64, 20, 20, 3, 2));
-    EXPECT_GT(gpu->last_kernel_ms(), 0.0);
+    ASSERT_TRUE(gpu->last_device_ms().has_value());
+    EXPECT_GT(*gpu->last_device_ms(), 0.0);
     path = gpu->pipeline_cache_path();
   }
-  if (!path.empty()) EXPECT_TRUE(std::filesystem::exists(path)) << path;
+  if (!path.empty()) {
+    EXPECT_TRUE(std::filesystem::exists(path)) << path;
+  }
+  auto cpu = anyrig::make_cpu_compute();
+  cpu->dtw(anyrig::testing::random_dtw_batch(4, 20, 20, 3, 2));
+  EXPECT_FALSE(cpu->last_device_ms().has_value());
+}
+
+TEST(Vulkan, TheRegisteredBackendListsItsDevicesAndTheOneAutoOpens) {
+  REQUIRE_VULKAN();
+  const anyrig::BackendFactory* vulkan = anyrig::find_backend("vulkan");
+  ASSERT_NE(vulkan, nullptr);
+  const anyrig::DeviceList list = vulkan->devices();
+  const auto plain = anyrig::list_vulkan_devices();
+  ASSERT_EQ(list.devices.size(), plain.size());
+  for (size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_EQ(list.devices[i].index, static_cast<int>(i));
+    EXPECT_EQ(list.devices[i].name, plain[i].name);
+    EXPECT_TRUE(std::set<std::string>({"discrete GPU", "integrated GPU", "virtual GPU", "CPU", "other"})
+                    .count(list.devices[i].type))
+        << list.devices[i].type;
+  }
+  ASSERT_GE(list.automatic, 0) << list.why_none;
+  ASSERT_LT(list.automatic, static_cast<int>(list.devices.size()));
+  EXPECT_EQ(vulkan->make(-1)->name(), "vulkan: " + list.devices[list.automatic].name);
+}
+
+TEST(Vulkan, OptionsOutOfRangeAreRefused) {
+  // Checked before any device is opened: no device needed.
+  EXPECT_NO_THROW(anyrig::check_vulkan_options({}));
+  auto refused = [](void (*set)(anyrig::VulkanOptions&)) {
+    anyrig::VulkanOptions o;
+    set(o);
+    try {
+      anyrig::check_vulkan_options(o);
+      return false;
+    } catch (const std::invalid_argument&) {
+      return true;
+    }
+  };
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.gd_columns = 0; }));
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.gd_columns = 9; }));
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.dtw_block = 0; }));
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.dtw_rows = -1; }));
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.kmeans_points_per_trip = 9; }));
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.kmeans_points_per_invocation = 0; }));
+  EXPECT_TRUE(refused([](anyrig::VulkanOptions& o) { o.kmeans_indexed_above_slots = -1; }));
+  EXPECT_FALSE(refused([](anyrig::VulkanOptions& o) { o.gd_columns = 8; }));
+  EXPECT_THROW(anyrig::make_vulkan_compute(-1, [] {
+                 anyrig::VulkanOptions o;
+                 o.kmeans_points_per_trip = 0;
+                 return o;
+               }()),
+               std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The kernels' interface: what each embedded SPIR-V module declares against the host's
+// vulkan_interface.hpp.
+
+/// What a compute module declares to the host: its workgroup size, the size of its
+/// push-constant block, and its buffers in set 0 (binding -> whether a uniform buffer).
+struct ModuleInterface {
+  uint32_t local_size_x = 0;
+  uint32_t push_bytes = 0;
+  std::map<uint32_t, bool> bindings;
+  bool other_sets = false;
+};
+
+/// Reads the few instructions that say it (SPIR-V 1.3 words: a 5-word header, then each
+/// instruction's word count and opcode in its first word).
+ModuleInterface reflect(const uint32_t* words, size_t count) {
+  enum : uint32_t {
+    OpExecutionMode = 16, OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeStruct = 30,
+    OpTypePointer = 32, OpVariable = 59, OpDecorate = 71, OpMemberDecorate = 72,
+    LocalSize = 17, Binding = 33, DescriptorSet = 34, Offset = 35,
+    Uniform = 2, PushConstant = 9, StorageBuffer = 12,
+  };
+  std::map<uint32_t, uint32_t> scalar_bytes, vector_of, vector_size, pointee, set_of, binding_of;
+  std::map<uint32_t, std::vector<uint32_t>> members;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> offsets;
+  std::map<uint32_t, std::pair<uint32_t, uint32_t>> variable;  // id -> (pointer type, storage class)
+  ModuleInterface out;
+  for (size_t i = 5; i < count;) {
+    const uint32_t n = words[i] >> 16, op = words[i] & 0xFFFFu;
+    const uint32_t* w = words + i;
+    if (n == 0 || i + n > count) throw std::runtime_error("malformed SPIR-V");
+    if (op == OpExecutionMode && w[2] == LocalSize) out.local_size_x = w[3];
+    if (op == OpTypeInt || op == OpTypeFloat) scalar_bytes[w[1]] = w[2] / 8;
+    if (op == OpTypeVector) vector_of[w[1]] = w[2], vector_size[w[1]] = w[3];
+    if (op == OpTypeStruct) members[w[1]].assign(w + 2, w + n);
+    if (op == OpTypePointer) pointee[w[1]] = w[3];
+    if (op == OpVariable) variable[w[2]] = {w[1], w[3]};
+    if (op == OpDecorate && w[2] == Binding) binding_of[w[1]] = w[3];
+    if (op == OpDecorate && w[2] == DescriptorSet) set_of[w[1]] = w[3];
+    if (op == OpMemberDecorate && w[3] == Offset) offsets[{w[1], w[2]}] = w[4];
+    i += n;
+  }
+  std::function<uint32_t(uint32_t)> size_of = [&](uint32_t type) -> uint32_t {
+    if (scalar_bytes.count(type)) return scalar_bytes[type];
+    if (vector_of.count(type)) return vector_size[type] * size_of(vector_of[type]);
+    uint32_t end = 0;
+    for (uint32_t m = 0; m < members.at(type).size(); ++m)
+      end = std::max(end, offsets.at({type, m}) + size_of(members[type][m]));
+    return end;
+  };
+  for (const auto& [id, pv] : variable) {
+    const auto [pointer, storage] = pv;
+    if (storage == PushConstant) out.push_bytes = size_of(pointee.at(pointer));
+    if (!binding_of.count(id)) continue;
+    if (set_of[id] != 0) out.other_sets = true;
+    out.bindings[binding_of[id]] = storage == Uniform;
+    EXPECT_TRUE(storage == Uniform || storage == StorageBuffer) << "binding " << binding_of[id];
+  }
+  return out;
+}
+
+/// How a module's declarations differ from a host layout ("" where they agree).
+std::string disagreement(const ModuleInterface& m, const anyrig::vkc::KernelLayout& layout) {
+  std::string out;
+  auto say = [&](const std::string& what) { out += (out.empty() ? "" : "; ") + what; };
+  if (m.local_size_x != anyrig::vkc::kWorkgroupSize) say("local_size_x " + std::to_string(m.local_size_x));
+  if (m.push_bytes != layout.push_bytes)
+    say("push constants " + std::to_string(m.push_bytes) + " bytes, host " + std::to_string(layout.push_bytes));
+  if (m.other_sets) say("a buffer outside set 0");
+  if (m.bindings.size() != layout.bindings)
+    say(std::to_string(m.bindings.size()) + " bindings, host " + std::to_string(layout.bindings));
+  for (const auto& [b, uniform] : m.bindings)
+    if (b >= layout.bindings || uniform != (((layout.uniform_mask >> b) & 1u) != 0))
+      say("binding " + std::to_string(b) + (uniform ? " is a uniform buffer" : " is a storage buffer"));
+  return out;
+}
+
+const anyrig::vkc::KernelBinary* embedded(const std::string& name) {
+  for (const auto& b : anyrig::vkc::kernel_binaries())
+    if (name == b.name) return &b;
+  return nullptr;
+}
+
+TEST(VulkanInterface, EveryKernelDeclaresTheLayoutTheHostUses) {
+  // No device needed: the SPIR-V is embedded in the binary.
+  ASSERT_EQ(anyrig::vkc::kernel_binaries().size(), std::size(anyrig::vkc::kKernelLayouts))
+      << "a kernel without a KernelLayout in host/vulkan_interface.hpp";
+  for (const anyrig::vkc::KernelLayout& layout : anyrig::vkc::kKernelLayouts) {
+    const anyrig::vkc::KernelBinary* bin = embedded(layout.name);
+    ASSERT_NE(bin, nullptr) << "no embedded kernel " << layout.name;
+    EXPECT_EQ(disagreement(reflect(bin->words, bin->count), layout), "") << layout.name;
+  }
+}
+
+TEST(VulkanInterface, TheCheckSeesALayoutThatDisagrees) {
+  const anyrig::vkc::KernelBinary* gd = embedded("gd");
+  ASSERT_NE(gd, nullptr);
+  const ModuleInterface m = reflect(gd->words, gd->count);
+  EXPECT_EQ(disagreement(m, anyrig::vkc::kGdKernel), "");
+  // gd_wide's push block is 4 bytes longer; kmeans_assign has five bindings, one uniform.
+  EXPECT_EQ(disagreement(m, anyrig::vkc::kGdWideKernel), "push constants 8 bytes, host 12");
+  EXPECT_NE(disagreement(m, anyrig::vkc::kKMeansAssignKernel).find("4 bindings, host 5"), std::string::npos);
+  anyrig::vkc::KernelLayout uniform = anyrig::vkc::kGdKernel;
+  uniform.uniform_mask = 1u << anyrig::vkc::kGdB;
+  EXPECT_EQ(disagreement(m, uniform), "binding 1 is a storage buffer");
 }
 
 // ---------------------------------------------------------------------------------------------

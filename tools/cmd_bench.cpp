@@ -3,15 +3,11 @@
 // The full suite is the Google Benchmark binary (build/anyrig_bench, docs/BENCHMARKS.md).
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <functional>
-#include <map>
 #include <memory>
 #include <optional>
-#include <random>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,70 +17,47 @@
 #include "compute/workloads.hpp"
 #include "core/error.hpp"
 
-#ifdef ANYRIG_HAVE_VULKAN
-#include "vulkan_compute.hpp"
-#endif
-
 namespace anyrig::cli {
 
 namespace {
 
+constexpr const char* kNoVulkanBuild =
+    "this anyrig was built without Vulkan (libvulkan-dev and glslang-tools were missing)";
+
 // ------------------------------------------------------------------------------------------
 // devices
 
-/// Preference of `auto` (device -1) by the type list_vulkan_devices() prints, as the host
-/// driver ranks them: discrete, integrated, virtual, CPU, other.
-int type_rank(const std::string& line) {
-  if (line.find("(discrete GPU)") != std::string::npos) return 0;
-  if (line.find("(integrated GPU)") != std::string::npos) return 1;
-  if (line.find("(virtual GPU)") != std::string::npos) return 2;
-  if (line.find("(CPU)") != std::string::npos) return 3;
-  return 4;
+/// "0: llvmpipe (LLVM 15.0.6, 256 bits) (CPU)"
+std::string device_line(const ComputeDevice& d) {
+  return std::to_string(d.index) + ": " + d.name + " (" + d.type + ")";
 }
 
 int cmd_devices(const std::string& json_path) {
-#ifdef ANYRIG_HAVE_VULKAN
-  const std::vector<std::string> devices = list_vulkan_devices();
-  json j = {{"vulkan", true}, {"devices", devices}, {"auto", nullptr}};
-  if (devices.empty()) {
+  const BackendFactory* vulkan = find_backend("vulkan");
+  if (!vulkan) {
+    std::printf("%s; only --backend cpu runs\n", kNoVulkanBuild);
+    write_json(json_path, {{"vulkan", false}, {"devices", json::array()}, {"auto", nullptr}});
+    return 0;
+  }
+  const DeviceList list = vulkan->devices();
+  std::vector<std::string> lines;
+  for (const ComputeDevice& d : list.devices) lines.push_back(device_line(d));
+  json j = {{"vulkan", true}, {"devices", lines}, {"auto", nullptr}};
+  if (lines.empty()) {
     std::printf("no Vulkan device answered (the loader found none); --backend auto runs on the CPU\n");
     write_json(json_path, j);
     return 0;
   }
-  // Ask the driver which device auto takes (it also skips devices without a compute queue or
-  // Vulkan 1.1), then find that device in the list by name, best type first.
-  int picked = -1;
-  std::string why;
-  try {
-    auto gpu = make_vulkan_compute(-1);
-    std::string name = gpu->name();
-    const std::string prefix = "vulkan: ";
-    if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
-    for (int i = 0; i < static_cast<int>(devices.size()); ++i) {
-      const std::string& d = devices[i];
-      const auto colon = d.find(": ");
-      const std::string dname = colon == std::string::npos ? d : d.substr(colon + 2);
-      if (dname.rfind(name + " (", 0) != 0) continue;
-      if (picked < 0 || type_rank(d) < type_rank(devices[picked])) picked = i;
-    }
-  } catch (const std::exception& e) {
-    why = e.what();
-  }
   std::printf("Vulkan devices (--device N):\n");
-  for (int i = 0; i < static_cast<int>(devices.size()); ++i)
-    std::printf("  %s%s\n", devices[i].c_str(), i == picked ? "   <- auto" : "");
-  if (picked < 0)
+  for (const ComputeDevice& d : list.devices)
+    std::printf("  %s%s\n", device_line(d).c_str(), d.index == list.automatic ? "   <- auto" : "");
+  if (list.automatic < 0)
     std::printf("auto: no device can run the backend (%s); --backend auto runs on the CPU\n",
-                why.empty() ? "none matched" : why.c_str());
-  j["auto"] = picked < 0 ? json(nullptr) : json(picked);
+                list.why_none.empty() ? "none matched" : list.why_none.c_str());
+  else
+    j["auto"] = list.automatic;
   write_json(json_path, j);
   return 0;
-#else
-  std::printf("this anyrig was built without Vulkan (libvulkan-dev and glslang-tools were missing); "
-              "only --backend cpu runs\n");
-  write_json(json_path, {{"vulkan", false}, {"devices", json::array()}, {"auto", nullptr}});
-  return 0;
-#endif
 }
 
 // ------------------------------------------------------------------------------------------
@@ -134,113 +107,114 @@ std::string faster(double cpu_time, double vk_time) {
   return cpu_time < vk_time ? "CPU " + fmt(vk_time / cpu_time, "%.2fx") : "Vulkan " + fmt(cpu_time / vk_time, "%.2fx");
 }
 
-int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const std::string& json_path) {
+void check_bench_args(const BenchArgs& a) {
   if (a.reps < 1) throw std::invalid_argument("bench: --repetitions must be at least 1");
   if (a.dtw_pairs < 1) throw std::invalid_argument("bench: --dtw-pairs must be at least 1");
   for (int n : a.points)
     if (n < 31) throw std::invalid_argument("bench: --points must be at least 31 (k = 31)");
   if (a.points.empty()) throw std::invalid_argument("bench: --points needs at least one size");
+}
 
-  const bool want_cpu = backend != "vulkan";
-  const bool want_vk = backend != "cpu";
-  std::unique_ptr<Compute> cpu;
-  if (want_cpu) cpu = make_cpu_compute();
-  std::unique_ptr<Compute> vk;
-  std::string vk_name, vk_note;
-  std::function<double()> kernel_ms = [] { return std::nan(""); };
-#ifdef ANYRIG_HAVE_VULKAN
-  if (want_vk) {
-    try {
-      auto v = make_vulkan_compute(device, VulkanOptions{});
-      VulkanCompute* raw = v.get();
-      kernel_ms = [raw] { return raw->last_kernel_ms(); };
-      vk_name = v->name();
-      vk = std::move(v);
-    } catch (const std::exception& e) {
-      if (backend == "vulkan") throw BackendError(std::string("--backend vulkan: ") + e.what());
-      vk_note = std::string("no Vulkan device: ") + e.what();
-    }
+/// The backends a run times: the CPU unless --backend vulkan, Vulkan unless --backend cpu.
+/// Vulkan asked for by name must open; under auto it may be absent, with a note saying why.
+struct BenchBackends {
+  bool want_vk = false;
+  std::unique_ptr<Compute> cpu, vk;
+  std::string vk_note;  ///< why vk is absent, where it was wanted
+};
+
+BenchBackends open_backends(const std::string& backend, int device) {
+  BenchBackends b;
+  b.want_vk = backend != "cpu";
+  if (backend != "vulkan") b.cpu = make_cpu_compute();
+  if (!b.want_vk) return b;
+  const BackendFactory* vulkan = find_backend("vulkan");
+  if (!vulkan) {
+    if (backend == "vulkan") throw BackendError(std::string("--backend vulkan: ") + kNoVulkanBuild);
+    b.vk_note = "built without Vulkan";
+    return b;
   }
-#else
-  if (backend == "vulkan")
-    throw BackendError("--backend vulkan: this anyrig was built without Vulkan (libvulkan-dev and glslang-tools were missing)");
-  if (want_vk) vk_note = "built without Vulkan";
-#endif
-  progress(std::string("bench: CPU ") + (cpu ? "(Eigen, double, " + std::to_string(std::thread::hardware_concurrency()) + " threads)" : "skipped") +
-           "; Vulkan " + (vk ? vk_name.substr(std::string("vulkan: ").size()) + " (float)" : (want_vk ? vk_note : "skipped")) +
-           "; median of " + std::to_string(a.reps) + " after one warm-up");
+  try {
+    b.vk = vulkan->make(device);
+  } catch (const std::exception& e) {
+    if (backend == "vulkan") throw BackendError(std::string("--backend vulkan: ") + e.what());
+    b.vk_note = std::string("no Vulkan device: ") + e.what();
+  }
+  return b;
+}
 
-  struct Row {
-    std::string label, unit;
-    std::optional<double> cpu, vk;     // the reported figure
-    std::optional<double> cpu_ms, vk_ms;  // median wall time of one call
-    std::optional<double> vk_kernel_ms;
-    bool higher_is_better = false;
-  };
+/// "Vulkan: skipped" or "Vulkan: no Vulkan device: ..." where Vulkan does not run.
+std::string vulkan_absent(const BenchBackends& b) {
+  return "Vulkan: " + (b.want_vk ? b.vk_note : std::string("skipped"));
+}
+
+/// One case of the table.
+struct Row {
+  Row(std::string l, std::string u) : label(std::move(l)), unit(std::move(u)) {}
+  std::string label, unit;
+  std::optional<double> cpu, vk;        // the reported figure
+  std::optional<double> cpu_ms, vk_ms;  // median wall time of one call
+  std::optional<double> vk_device_ms;   // device time of the last call
+};
+
+/// Times op on each backend into row (medians) and detail[key] (every repetition).
+void time_case(const BenchBackends& b, int reps, const std::string& key, const std::function<void(Compute&)>& op,
+               Row& row, json& detail) {
+  json d = json::object();
+  if (b.cpu) {
+    progress("bench: " + row.label + " on the CPU");
+    const Timing t = measure(reps, [&] { op(*b.cpu); });
+    row.cpu_ms = t.median_ms;
+    d["cpu_ms"] = t.ms;
+  }
+  if (b.vk) {
+    progress("bench: " + row.label + " on Vulkan");
+    const Timing t = measure(reps, [&] { op(*b.vk); });
+    row.vk_ms = t.median_ms;
+    row.vk_device_ms = b.vk->last_device_ms();
+    d["vulkan_ms"] = t.ms;
+    if (row.vk_device_ms) d["vulkan_kernel_ms_last"] = *row.vk_device_ms;
+  }
+  detail[key] = d;
+}
+
+/// The cases: gradient descent at CMU scale, DTW 120 x 120 with 3 channels, then one Lloyd
+/// iteration (k = 31, d = 8) at each --points size.
+std::vector<Row> run_cases(const BenchArgs& a, const BenchBackends& b, json& detail) {
   std::vector<Row> rows;
-  json detail = json::object();
-  auto run_both = [&](const std::string& key, const std::function<void(Compute&)>& op, Row& row) {
-    json d = json::object();
-    if (cpu) {
-      progress("bench: " + row.label + " on the CPU");
-      const Timing t = measure(a.reps, [&] { op(*cpu); });
-      row.cpu_ms = t.median_ms;
-      d["cpu_ms"] = t.ms;
-    }
-    if (vk) {
-      progress("bench: " + row.label + " on Vulkan");
-      const Timing t = measure(a.reps, [&] { op(*vk); });
-      row.vk_ms = t.median_ms;
-      row.vk_kernel_ms = kernel_ms();
-      d["vulkan_ms"] = t.ms;
-      if (std::isfinite(*row.vk_kernel_ms)) d["vulkan_kernel_ms_last"] = *row.vk_kernel_ms;
-    }
-    detail[key] = d;
-  };
-
-  // Gradient descent at CMU scale.
   {
     const auto ps = gd_workload(a.seed);
     const GdParams params;  // alpha 0.01, 1000 iterations
-    Row r;
-    r.label = "gradient descent 31 x 720 x 1000, n = 9";
-    r.unit = "ms";
-    run_both("gd", [&](Compute& c) { (void)c.gradient_descent(ps, params); }, r);
+    Row r{"gradient descent 31 x 720 x 1000, n = 9", "ms"};
+    time_case(b, a.reps, "gd", [&](Compute& c) { (void)c.gradient_descent(ps, params); }, r, detail);
     r.cpu = r.cpu_ms;
     r.vk = r.vk_ms;
     rows.push_back(r);
   }
-  // DTW 120 x 120, 3 channels.
   {
-    const DtwBatch b = dtw_workload(a.dtw_pairs, a.seed + 1);
+    const DtwBatch batch = dtw_workload(a.dtw_pairs, a.seed + 1);
     const double cells = static_cast<double>(a.dtw_pairs) * 120.0 * 120.0;
-    Row r;
-    r.label = "DTW 120 x 120, 3 ch, " + std::to_string(a.dtw_pairs) + " pairs";
-    r.unit = "cells/s";
-    r.higher_is_better = true;
-    run_both("dtw", [&](Compute& c) { (void)c.dtw(b); }, r);
+    Row r{"DTW 120 x 120, 3 ch, " + std::to_string(a.dtw_pairs) + " pairs", "cells/s"};
+    time_case(b, a.reps, "dtw", [&](Compute& c) { (void)c.dtw(batch); }, r, detail);
     if (r.cpu_ms) r.cpu = cells / (*r.cpu_ms * 1e-3);
     if (r.vk_ms) r.vk = cells / (*r.vk_ms * 1e-3);
     rows.push_back(r);
   }
-  // One Lloyd iteration, k = 31, d = 8, at each size.
-  std::vector<std::size_t> kmeans_rows;
   for (int n : a.points) {
     RowMatrix x, init;
     kmeans_workload(n, a.seed + 2, x, init);
-    Row r;
-    r.label = "k-means iteration " + std::to_string(n) + " x 8, k = 31";
-    r.unit = "ms";
-    run_both("kmeans_" + std::to_string(n), [&](Compute& c) { (void)c.kmeans(x, init, 1); }, r);
+    Row r{"k-means iteration " + std::to_string(n) + " x 8, k = 31", "ms"};
+    time_case(b, a.reps, "kmeans_" + std::to_string(n), [&](Compute& c) { (void)c.kmeans(x, init, 1); }, r, detail);
     r.cpu = r.cpu_ms;
     r.vk = r.vk_ms;
-    kmeans_rows.push_back(rows.size());
     rows.push_back(r);
   }
+  return rows;
+}
 
-  // The table.
+void print_table(const std::vector<Row>& rows, const BenchBackends& b, int reps) {
   std::printf("anyrig bench: CPU (Eigen, double) against %s; median of %d after one warm-up\n",
-              vk ? vk_name.c_str() : ("Vulkan: " + (want_vk ? vk_note : std::string("skipped"))).c_str(), a.reps);
+              b.vk ? b.vk->name().c_str() : vulkan_absent(b).c_str(), reps);
   std::printf("%-42s %-8s %12s %12s %10s  %s\n", "case", "unit", "CPU", "Vulkan", "CPU/Vulkan", "faster");
   for (const Row& r : rows) {
     const char* f = r.unit == "ms" ? "%.4g" : "%.3g";
@@ -251,30 +225,31 @@ int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const 
     std::printf("%-42s %-8s %12s %12s %10s  %s\n", r.label.c_str(), r.unit.c_str(), c.c_str(), v.c_str(),
                 ratio.c_str(), fast.c_str());
   }
-  if (vk && std::isfinite(rows[0].vk_kernel_ms.value_or(std::nan(""))))
+  if (b.vk && rows[0].vk_device_ms)
     std::printf("(Vulkan times are wall time per call, upload and readback included; device time of the last "
                 "call from timestamp queries is in --json)\n");
+}
 
-  // --json: the keys the issue fixes, then extras.
+/// The --json document: the headline keys (gd, DTW, the first k-means size), then the rest.
+json bench_json(const std::vector<Row>& rows, const BenchBackends& b, const BenchArgs& a, json detail) {
   auto ratio = [](const Row& r) { return r.cpu && r.vk ? json(*r.cpu / *r.vk) : json(nullptr); };
   const Row& gd = rows[0];
   const Row& dtw = rows[1];
-  const Row& km = rows[kmeans_rows[0]];  // the first size (CMU scale by default)
+  const Row& km = rows[2];  // the first size (CMU scale by default)
   json by_points = json::object();
-  for (std::size_t q = 0; q < kmeans_rows.size(); ++q) {
-    const std::size_t i = kmeans_rows[q];
-    const int n = a.points[q];
-    by_points[std::to_string(n)] = {{"cpu", opt_json(rows[i].cpu)}, {"vulkan", opt_json(rows[i].vk)},
-                                    {"ratio_cpu_over_vulkan", ratio(rows[i])}};
+  for (std::size_t q = 0; q < a.points.size(); ++q) {
+    const Row& r = rows[2 + q];
+    by_points[std::to_string(a.points[q])] = {
+        {"cpu", opt_json(r.cpu)}, {"vulkan", opt_json(r.vk)}, {"ratio_cpu_over_vulkan", ratio(r)}};
   }
   char when[64];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%S%z", std::localtime(&now));
-  json kernel = json::object();
+  json device_ms = json::object();
   for (const Row& r : rows)
-    if (r.vk_kernel_ms && std::isfinite(*r.vk_kernel_ms)) kernel[r.label] = *r.vk_kernel_ms;
-  json j = {
-      {"device", vk ? json(vk_name) : json(nullptr)},
+    if (r.vk_device_ms) device_ms[r.label] = *r.vk_device_ms;
+  return {
+      {"device", b.vk ? json(b.vk->name()) : json(nullptr)},
       {"gd_ms", {{"cpu", opt_json(gd.cpu)}, {"vulkan", opt_json(gd.vk)}}},
       {"dtw_cells_per_s", {{"cpu", opt_json(dtw.cpu)}, {"vulkan", opt_json(dtw.vk)}}},
       {"kmeans_iteration_ms", {{"cpu", opt_json(km.cpu)}, {"vulkan", opt_json(km.vk)}}},
@@ -282,16 +257,28 @@ int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const 
       {"kmeans_iteration_ms_by_points", by_points},
       {"ratio_cpu_over_vulkan",
        {{"gd_ms", ratio(gd)}, {"dtw_cells_per_s", ratio(dtw)}, {"kmeans_iteration_ms", ratio(km)}}},
-      {"vulkan_kernel_ms_last", kernel},
-      {"vulkan_note", vk_note.empty() ? json(nullptr) : json(vk_note)},
+      {"vulkan_kernel_ms_last", device_ms},
+      {"vulkan_note", b.vk_note.empty() ? json(nullptr) : json(b.vk_note)},
       {"repetitions", a.reps},
       {"dtw_pairs", a.dtw_pairs},
       {"seed", a.seed},
       {"cpu_threads", std::thread::hardware_concurrency()},
       {"time", when},
-      {"timings_ms", detail},
+      {"timings_ms", std::move(detail)},
   };
-  write_json(json_path, j);
+}
+
+int cmd_bench(const BenchArgs& a, const std::string& backend, int device, const std::string& json_path) {
+  check_bench_args(a);
+  const BenchBackends b = open_backends(backend, device);
+  progress(std::string("bench: CPU ") +
+           (b.cpu ? "(Eigen, double, " + std::to_string(std::thread::hardware_concurrency()) + " threads)" : "skipped") +
+           "; " + (b.vk ? b.vk->name() + " (float)" : vulkan_absent(b)) + "; median of " + std::to_string(a.reps) +
+           " after one warm-up");
+  json detail = json::object();
+  const std::vector<Row> rows = run_cases(a, b, detail);
+  print_table(rows, b, a.reps);
+  write_json(json_path, bench_json(rows, b, a, std::move(detail)));
   return 0;
 }
 

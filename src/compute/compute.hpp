@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,11 @@ class Compute {
 
   /// One distance per pair.
   virtual std::vector<double> dtw(const DtwBatch& batch) = 0;
+
+  /// Device time of the last operation in ms (Vulkan: timestamp queries, summed over its
+  /// submits, transfers included, host conversions not); none where the backend has no device
+  /// clock (the CPU).
+  virtual std::optional<double> last_device_ms() const { return std::nullopt; }
 };
 
 /// The argument checks every backend makes, with the same messages: std::invalid_argument for
@@ -79,13 +85,28 @@ void check_dtw_arguments(const DtwBatch& batch);
 /// The Eigen reference backend.
 std::unique_ptr<Compute> make_cpu_compute();
 
+/// One device a backend can run on.
+struct ComputeDevice {
+  int index = 0;     ///< as --device takes it (enumeration order)
+  std::string name;  ///< the driver's name: "llvmpipe (LLVM 15.0.6, 256 bits)"
+  std::string type;  ///< "discrete GPU", "integrated GPU", "virtual GPU", "CPU" or "other"
+};
+
+/// A backend's devices and the one it runs on when no device is named (device -1).
+struct DeviceList {
+  std::vector<ComputeDevice> devices;  ///< empty when the driver finds none
+  int automatic = -1;                  ///< the index device -1 opens; -1 when none opens
+  std::string why_none;                ///< why not, where automatic is -1 and there are devices
+};
+
 /// A backend other than the CPU reference, built as its own target (host/: Vulkan) and
 /// registered with register_backend() when that target is linked in, so that the library never
 /// includes it (docs/ARCHITECTURE.md).
 struct BackendFactory {
-  std::string name;                                        ///< as --backend spells it: "vulkan"
+  std::string name;                                          ///< as --backend spells it: "vulkan"
   std::function<std::unique_ptr<Compute>(int device)> make;  ///< device -1: the best one
-  std::function<std::vector<std::string>()> devices;       ///< one line a device; never throws
+  /// The devices, and which one make(-1) opens (found by opening it); never throws.
+  std::function<DeviceList()> devices;
 };
 void register_backend(BackendFactory factory);
 /// The registered backend of that name, or nullptr.
