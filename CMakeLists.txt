@@ -47,6 +47,9 @@ endfunction()
 anyrig_stage(core Eigen3::Eigen Threads::Threads)
 anyrig_stage(rig core)
 anyrig_stage(compute core)
+# The CPU reference's numbers must not depend on the instruction set: no a*b+c contracted into
+# a fused multiply-add, which GCC does by default wherever the target has FMA (docs/COMPUTE.md).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/compute/compute_cpu.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 anyrig_stage(motion rig)
 anyrig_stage(synthesis motion)
 anyrig_stage(learning motion compute nlohmann_json::nlohmann_json)

@@ -1,4 +1,4 @@
-// Backend choice: --backend cpu|vulkan|auto.
+// Backend choice: --backend cpu|cpu-fast|vulkan|auto.
 #include "compute/compute.hpp"
 
 #include <cmath>
@@ -70,11 +70,15 @@ std::unique_ptr<Compute> make_compute(const std::string& backend, int device, st
     if (chosen) *chosen = line;
   };
   if (backend == "cpu") {
-    say("backend: cpu (Eigen)");
+    say("backend: cpu (reference)");
     return make_cpu_compute();
   }
+  if (backend == "cpu-fast") {
+    say("backend: cpu-fast (SIMD)");
+    return make_cpu_fast_compute();
+  }
   if (backend != "vulkan" && backend != "auto")
-    throw UsageError("unknown backend '" + backend + "' (expected cpu, vulkan or auto)");
+    throw UsageError("unknown backend '" + backend + "' (expected cpu, cpu-fast, vulkan or auto)");
   const BackendFactory* vulkan = find_backend("vulkan");
   if (!vulkan) {
     if (backend == "vulkan")

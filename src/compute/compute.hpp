@@ -1,7 +1,8 @@
 // The compute interface: the data-parallel steps of training and evaluation. The algorithms
 // (kmeans.cpp, regression.cpp, dtw.cpp, evaluate.cpp) call it and never know which backend
-// runs: CpuCompute (Eigen, this folder) is the reference; VulkanCompute (host/, kernels/)
-// runs the same steps as GLSL compute shaders.
+// runs: the CPU reference (compute_cpu.cpp, plain loops, the same bits on every instruction
+// set) is the one the others are judged by; its SIMD fast path (compute_cpu_fast.cpp) and
+// VulkanCompute (host/, kernels/, GLSL compute shaders) run the same steps.
 #pragma once
 #include <Eigen/Core>
 #include <functional>
@@ -76,8 +77,14 @@ void check_kmeans_arguments(const RowMatrix& points, const RowMatrix& init, int 
 void check_gd_arguments(const std::vector<GramProblem>& problems, const GdParams& params);
 void check_dtw_arguments(const DtwBatch& batch);
 
-/// The Eigen reference backend.
+/// The CPU reference backend ("cpu"): plain loops in double precision, no fused multiply-add,
+/// the same bits with or without -march=native and on any thread count.
 std::unique_ptr<Compute> make_cpu_compute();
+
+/// The CPU fast path ("cpu-fast"): the same steps with SIMD inner loops, double precision;
+/// its last bits depend on the instruction set it was built for (docs/COMPUTE.md gives its
+/// tested distance from the reference).
+std::unique_ptr<Compute> make_cpu_fast_compute();
 
 /// A backend other than the CPU reference, built as its own target (host/: Vulkan) and
 /// registered with register_backend() when that target is linked in, so that the library never
@@ -91,10 +98,10 @@ void register_backend(BackendFactory factory);
 /// The registered backend of that name, or nullptr.
 const BackendFactory* find_backend(const std::string& name);
 
-/// "cpu", "vulkan" or "auto" (Vulkan where a device answers, else the CPU). `device` picks a
-/// Vulkan device by index (-1: the best one). `chosen`, when given, receives a line saying
-/// which backend runs and why. Throws UsageError for an unknown name and BackendError when
-/// "vulkan" is asked for and no device answers.
+/// "cpu" (the reference), "cpu-fast", "vulkan" or "auto" (Vulkan where a device answers, else
+/// the CPU reference). `device` picks a Vulkan device by index (-1: the best one). `chosen`,
+/// when given, receives a line saying which backend runs and why. Throws UsageError for an
+/// unknown name and BackendError when "vulkan" is asked for and no device answers.
 std::unique_ptr<Compute> make_compute(const std::string& backend, int device = -1,
                                       std::string* chosen = nullptr);
 

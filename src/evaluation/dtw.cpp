@@ -1,33 +1,11 @@
 #include "evaluation/dtw.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <limits>
 #include <stdexcept>
 
 #include "learning/features.hpp"
 
 namespace anyrig {
-
-double dtw_reference(const double* a, int la, const double* b, int lb, int channels) {
-  if (la <= 0 || lb <= 0) return 0.0;
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> prev(lb + 1, inf), cur(lb + 1, inf);
-  prev[0] = 0.0;
-  for (int i = 1; i <= la; ++i) {
-    cur[0] = inf;
-    for (int j = 1; j <= lb; ++j) {
-      double s = 0;
-      for (int c = 0; c < channels; ++c) {
-        const double d = a[(i - 1) * channels + c] - b[(j - 1) * channels + c];
-        s += d * d;
-      }
-      cur[j] = std::sqrt(s) + std::min({prev[j], cur[j - 1], prev[j - 1]});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[lb];
-}
 
 std::vector<double> curve_dtw(const RowMatrix& predicted, const RowMatrix& truth, int T,
                               CurveGroup group, Compute& compute, int use_frames) {

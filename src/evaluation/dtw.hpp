@@ -1,14 +1,11 @@
 // Dynamic time warping between predicted and true curves (paper IV-E, SPEC step 12).
-// The DP itself runs on the compute backend (Compute::dtw); this file arranges joint curves
-// into batches and keeps a plain reference recursion for tests and documentation.
+// The DP itself runs on the compute backend (Compute::dtw; its plain definition for one pair is
+// dtw_reference in compute/dtw_reference.hpp); this file arranges joint curves into batches.
 #pragma once
 #include "compute/compute.hpp"
+#include "compute/dtw_reference.hpp"
 
 namespace anyrig {
-
-/// Plain O(la*lb) DTW of two curves (row-major, `channels` values per frame): Euclidean local
-/// cost, D(i,j) = cost(i,j) + min(D(i-1,j), D(i,j-1), D(i-1,j-1)), returns D(la, lb).
-double dtw_reference(const double* a, int la, const double* b, int lb, int channels);
 
 /// Channel group of the six-channel targets: 0 = translation (tx,ty,tz), 1 = rotation.
 enum class CurveGroup { translation = 0, rotation = 1 };
