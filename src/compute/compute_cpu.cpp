@@ -160,57 +160,75 @@ namespace {
 
 using cpu::KMeansPass;
 
+/// cpu::NearestFn of the reference: each point's squared distances to all centroids, summed
+/// over the dimensions in order (the loop over the centroids inside, over a transposed copy,
+/// so that it vectorises without changing any sum), then the first strict minimum.
 void nearest_reference(const KMeansPass& ps, std::int64_t lo, std::int64_t hi, int* labels) {
+  const int k = ps.k, d = ps.d;
+  std::vector<double> ct(static_cast<size_t>(k) * d), s(static_cast<size_t>(k));  // ct[c*k + j]
+  for (int j = 0; j < k; ++j)
+    for (int c = 0; c < d; ++c) ct[static_cast<size_t>(c) * k + j] = ps.centroids[static_cast<size_t>(j) * d + c];
   for (std::int64_t i = lo; i < hi; ++i) {
-    const double* p = ps.points + i * ps.d;
-    double best = std::numeric_limits<double>::infinity();
-    int label = 0;
-    for (int j = 0; j < ps.k; ++j) {
-      const double* cj = ps.centroids + static_cast<size_t>(j) * ps.d;
-      double s = 0.0;
-      for (int c = 0; c < ps.d; ++c) {
-        const double t = p[c] - cj[c];
-        s += t * t;
-      }
-      if (s < best) {
-        best = s;
-        label = j;
+    const double* p = ps.points + i * d;
+    std::fill(s.begin(), s.end(), 0.0);
+    for (int c = 0; c < d; ++c) {
+      const double pc = p[c];
+      const double* row = ct.data() + static_cast<size_t>(c) * k;
+      for (int j = 0; j < k; ++j) {
+        const double t = pc - row[j];
+        s[j] += t * t;
       }
     }
+    double best = std::numeric_limits<double>::infinity();
+    int label = 0;
+    for (int j = 0; j < k; ++j)
+      if (s[j] < best) {
+        best = s[j];
+        label = j;
+      }
     labels[i - lo] = label;
   }
 }
 
-/// Targets a gradient-descent task: 64 columns keep theta, the residual and B of n = 9 in L1.
+/// Targets a gradient-descent task (a block of the work spread over the threads).
 constexpr Eigen::Index kGdBlock = 64;
+/// Targets run together through all iterations: a row of the residual stays in registers.
+constexpr int kGdStrip = 8;
 
 /// `iterations` steps of theta <- theta - alpha * r, r = G theta - B (each entry of G theta
-/// summed over j in order, then B subtracted), on columns [col, col + w) of one problem. The
-/// innermost loops run over the columns, which are independent.
+/// summed over j in order from 0.0, then B subtracted; theta updated after the whole r), on
+/// columns [col, col + w) of one problem, kGdStrip columns at a time (the last strip padded
+/// with zero columns, which stay zero). The loops over a strip's columns are independent
+/// lanes: vectorising them changes no rounding.
 void gd_block_reference(const GramProblem& pr, Eigen::Index col, Eigen::Index w, RowMatrix& theta,
                         const GdParams& params) {
   const Eigen::Index n = pr.G.rows();
-  const size_t size = static_cast<size_t>(n * w);
-  std::vector<double> th(size, 0.0), r(size), b(size);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index t = 0; t < w; ++t) b[i * w + t] = pr.B(i, col + t);
+  const double* G = pr.G.data();  // row-major n x n
   const double alpha = params.alpha;
-  for (int it = 0; it < params.iterations; ++it) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double* ri = r.data() + i * w;
-      std::fill(ri, ri + w, 0.0);
-      for (Eigen::Index j = 0; j < n; ++j) {
-        const double g = pr.G(i, j);
-        const double* thj = th.data() + j * w;
-        for (Eigen::Index t = 0; t < w; ++t) ri[t] += g * thj[t];
+  std::vector<double> th(static_cast<size_t>(n) * kGdStrip), r(th.size()), b(th.size());
+  for (Eigen::Index c0 = 0; c0 < w; c0 += kGdStrip) {
+    const int cols = static_cast<int>(std::min<Eigen::Index>(kGdStrip, w - c0));
+    std::fill(th.begin(), th.end(), 0.0);
+    std::fill(b.begin(), b.end(), 0.0);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int t = 0; t < cols; ++t) b[i * kGdStrip + t] = pr.B(i, col + c0 + t);
+    for (int it = 0; it < params.iterations; ++it) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        double acc[kGdStrip] = {};
+        for (Eigen::Index j = 0; j < n; ++j) {
+          const double g = G[i * n + j];
+          // Not unrolled first, so that GCC vectorises this loop over t (one vector op a j)
+          // rather than the loop over j with shuffles, which runs several times slower.
+#pragma GCC unroll 1
+          for (int t = 0; t < kGdStrip; ++t) acc[t] += g * th[j * kGdStrip + t];
+        }
+        for (int t = 0; t < kGdStrip; ++t) r[i * kGdStrip + t] = acc[t] - b[i * kGdStrip + t];
       }
-      const double* bi = b.data() + i * w;
-      for (Eigen::Index t = 0; t < w; ++t) ri[t] -= bi[t];
+      for (size_t e = 0; e < th.size(); ++e) th[e] -= alpha * r[e];
     }
-    for (size_t e = 0; e < size; ++e) th[e] -= alpha * r[e];
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int t = 0; t < cols; ++t) theta(i, col + c0 + t) = th[i * kGdStrip + t];
   }
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index t = 0; t < w; ++t) theta(i, col + t) = th[i * w + t];
 }
 
 /// Pairs a DTW task.
