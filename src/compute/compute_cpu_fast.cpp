@@ -392,6 +392,9 @@ inline v8d dtw_cell(v8d cost, v8d up, v8d diag, v8d left) {
   return cost + min8(min8(up, diag), left);
 }
 
+/// The DP of one tile of 8 pairs, written into result[first_pair ..]. One function of about 90
+/// lines on purpose: the two rows' running cells (left, diag, up) stay in registers across the
+/// column loop, which a split into helpers would pass through memory.
 template <int C>  // C > 0: fixed channel count; C == 0: runtime `channels`
 void dtw_tile(const DtwBatch& b, int first_pair, int prefetch_pair, double* result,
               std::vector<v8d>& buf) {
