@@ -145,6 +145,7 @@ class VulkanComputeImpl final : public VulkanCompute {
   }
 
   std::string name() const override { return "vulkan: " + ctx_.device_name(); }
+  std::string device_type() const override { return device_type_name(ctx_.device_info().type); }
   std::optional<double> last_device_ms() const override { return last_ms_; }
   bool validation_enabled() const override { return ctx_.validation_enabled(); }
   std::string pipeline_cache_path() const override { return ctx_.pipeline_cache_path(); }

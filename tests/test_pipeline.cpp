@@ -271,8 +271,10 @@ TEST(EndToEnd, GaitCyclesAlignTheWalksAndBeatAllPoints) {
   const auto clips = synth_set(21, 40);
   auto cpu = make_cpu_compute();
   EvaluateOptions e;
-  e.cycle_frames = 32;
-  const SplitReport r = evaluate_split(clips, TrainOptions{}, e, *cpu);
+  TrainOptions cycles;
+  cycles.alignment = Alignment::cycles;
+  cycles.frames = 32;
+  const SplitReport r = evaluate_split(clips, cycles, e, *cpu);
   EXPECT_EQ(r.train.frames, 32);
   EXPECT_GT(r.train.clips, r.train_clips);  // several cycles per training clip
   ASSERT_TRUE(std::isfinite(r.method.dtw_translation));

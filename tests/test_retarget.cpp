@@ -480,7 +480,7 @@ class GeneratedWalk : public ::testing::Test {
   void SetUp() override {
     if (!model_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
   }
-  static int per_cycle() { return static_cast<int>(std::lround(model_->cycle_seconds * model_->fps)); }
+  static int per_cycle() { return static_cast<int>(std::lround(model_->cycle_seconds * model_->clip.fps)); }
   static Motion walk(const WalkRig& r, int cycles, bool in_place = false, bool plant = true) {
     WalkOptions w;
     w.cycles = cycles;
@@ -511,7 +511,7 @@ TEST_F(GeneratedWalk, HasCyclesTimesTheCycleDurationInFrames) {
       EXPECT_EQ(m.frames, cycles * per) << r.name;
       EXPECT_EQ(m.channels, r.bvh.skeleton.channel_count()) << r.name;
       EXPECT_EQ(m.values.size(), static_cast<std::size_t>(m.frames) * m.channels) << r.name;
-      EXPECT_NEAR(m.frame_time, 1.0 / model_->fps, 1e-12) << r.name;
+      EXPECT_NEAR(m.frame_time, 1.0 / model_->clip.fps, 1e-12) << r.name;
     }
 }
 

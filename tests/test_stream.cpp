@@ -236,7 +236,7 @@ TEST(Stream, SynthSourceModelEqualsTrainModelOnMaterialisedClips) {
   const SynthClipSource source(40, 11);
   std::vector<Clip> clips;
   for (int i = 0; i < 40; ++i) clips.push_back(prepare_clip(synth_clip(11, i).bvh, ClipOptions{}));
-  for (const char* solver : {"gd", "exact"}) {
+  for (const Solver solver : {Solver::gd, Solver::exact}) {
     TrainOptions o;
     o.regression.solver = solver;
     const Model a = train_model_streaming(source, o, *cpu);
@@ -247,8 +247,8 @@ TEST(Stream, SynthSourceModelEqualsTrainModelOnMaterialisedClips) {
     EXPECT_EQ(a.train_sources, b.train_sources);
     double worst = 0;
     for (int c = 0; c < a.k(); ++c) worst = std::max(worst, rel_diff(b.theta[c], a.theta[c]));
-    std::printf("%s: coefficients %.3g relative\n", solver, worst);
-    EXPECT_LT(worst, 2e-6) << solver;
+    std::printf("%s: coefficients %.3g relative\n", solver_name(solver), worst);
+    EXPECT_LT(worst, 2e-6) << solver_name(solver);
   }
 }
 
@@ -294,7 +294,7 @@ TEST(Stream, ModelEqualsTheInMemoryPipeline) {
   auto cpu = make_cpu_compute();
   const SynthClipSource source(40, 11);
   const std::vector<Clip> clips = prepared(source);
-  for (const char* solver : {"gd", "exact"}) {
+  for (const Solver solver : {Solver::gd, Solver::exact}) {
     TrainOptions o;
     o.regression.solver = solver;
     const InMemory ref = in_memory(clips, o, *cpu);
@@ -309,10 +309,10 @@ TEST(Stream, ModelEqualsTheInMemoryPipeline) {
     EXPECT_EQ(m.train_joints, rep.joints);
     // The rows are added into the Gram sums in the order cluster_grams() adds them, so both
     // solvers give the in-memory coefficients (to the last bit, checked to 1e-12 relative).
-    const auto& want = std::string(solver) == "gd" ? ref.gd : ref.exact;
+    const auto& want = solver == Solver::gd ? ref.gd : ref.exact;
     double worst = 0;
     for (int c = 0; c < m.k(); ++c) worst = std::max(worst, rel_diff(want[c], m.theta[c]));
-    EXPECT_LT(worst, 1e-12) << solver;
+    EXPECT_LT(worst, 1e-12) << solver_name(solver);
     EXPECT_EQ(rep.exact_cost, regression_cost(ref.grams, ref.exact));
     // and train_model over the same clips in memory is the same model, bit for bit
     const Model v = train_model(clips, o, *cpu);

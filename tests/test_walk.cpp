@@ -286,7 +286,7 @@ namespace {
 
 void print_rows(const std::string& title, const WalkEvaluation& ev) {
   std::printf("[quality] %s: %d train clips, %d test clips (%d cycles), solver %s ridge %g\n", title.c_str(),
-              ev.train_clips, ev.test_clips, ev.test_cycles, ev.solver.c_str(), ev.ridge);
+              ev.train_clips, ev.test_clips, ev.test_cycles, solver_name(ev.solver), ev.ridge);
   for (const auto& [row, q] : ev.rows)
     std::printf("[quality]   %-24s pose %8.3f cm  stride %6.3f  skate %7.3f cm/s  penetration %7.3f cm  (%d clips)\n",
                 row.c_str(), q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm,
@@ -411,7 +411,7 @@ TEST_F(CmuWalks, SelectSolverReturnsTheBestOfWhatItTried) {
     std::printf("[select] try_gd %d: %d %s folds, gradient descent %.6g ->", try_gd, sel.folds, sel.split.c_str(),
                 sel.gd_error);
     for (std::size_t r = 0; r < sel.ridges.size(); ++r) std::printf(" %g:%.6g", sel.ridges[r], sel.cv_error[r]);
-    std::printf(" -> %s (ridge %g)\n", sel.solver.c_str(), sel.ridge);
+    std::printf(" -> %s (ridge %g)\n", solver_name(sel.solver), sel.ridge);
     EXPECT_EQ(sel.ridges, so.ridges);
     ASSERT_EQ(sel.cv_error.size(), so.ridges.size());
     for (double e : sel.cv_error) {
@@ -421,13 +421,13 @@ TEST_F(CmuWalks, SelectSolverReturnsTheBestOfWhatItTried) {
     EXPECT_EQ(sel.split, "subject");  // eight subjects
     EXPECT_EQ(sel.folds, 5);
     const double best = *std::min_element(sel.cv_error.begin(), sel.cv_error.end());
-    ASSERT_TRUE(sel.solver == "exact" || sel.solver == "gd") << sel.solver;
+    ASSERT_TRUE(sel.solver == Solver::exact || sel.solver == Solver::gd);
     EXPECT_EQ(out.regression.solver, sel.solver);
     EXPECT_EQ(out.method, Method::walk);
     if (!try_gd) {
       EXPECT_TRUE(std::isnan(sel.gd_error));
     }
-    if (sel.solver == "gd") {
+    if (sel.solver == Solver::gd) {
       // gradient descent won: it was tried and beat every ridge
       EXPECT_TRUE(try_gd);
       EXPECT_TRUE(std::isfinite(sel.gd_error));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/fileio.hpp"
@@ -16,10 +17,41 @@ void write_json(const std::string& path, const json& j) {
   progress("wrote " + path);
 }
 
+namespace {
+
+CLI::Validator bounded(double lo, bool open, double hi) {
+  std::ostringstream desc;
+  desc << (open ? "> " : ">= ") << lo;
+  if (hi < 1e300) desc << ", <= " << hi;
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0;
+        std::istringstream in(text);
+        in >> v;
+        const bool number = in && (in >> std::ws).eof() && std::isfinite(v);
+        if (!number || (open ? !(v > lo) : !(v >= lo)) || v > hi) {
+          std::ostringstream m;
+          m << "'" << text << "' must be a number " << (open ? "above " : "of at least ") << lo;
+          if (hi < 1e300) m << " and at most " << hi;
+          return m.str();
+        }
+        return "";
+      },
+      desc.str());
+}
+
+}  // namespace
+
+CLI::Validator above(double lo, double hi) { return bounded(lo, true, hi); }
+CLI::Validator at_least(double lo, double hi) { return bounded(lo, false, hi); }
+
 void add_backend(CLI::App* app, Globals& g) {
-  app->add_option("--backend", g.backend, "cpu, vulkan or auto (Vulkan where a device answers)")
-      ->check(CLI::IsMember({"cpu", "vulkan", "auto"}));
-  app->add_option("--device", g.device, "Vulkan device index (see anyrig devices)");
+  app->add_option("--backend", g.backend,
+                  "cpu (the reference), cpu-fast (SIMD), vulkan, or auto (a hardware GPU through Vulkan where "
+                  "there is one, else cpu)")
+      ->check(CLI::IsMember({"cpu", "cpu-fast", "vulkan", "auto"}));
+  app->add_option("--device", g.device, "Vulkan device index (see anyrig devices); -1: the best one")
+      ->check(at_least(-1, 1 << 20));
 }
 
 std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options) {
@@ -32,15 +64,21 @@ std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& 
 void TrainArgs::add(CLI::App* app, bool data_required) {
   auto* d = app->add_option("--data", data, "BVH files or folders of them")->expected(1, -1);
   if (data_required) d->required();
-  app->add_option("--fps", fps, "common frame rate (the paper's 30)");
-  app->add_option("--frames", frames, "common length T (default: the shortest training clip)");
+  app->add_option("--fps", fps, "common frame rate (the paper's 30)")->check(at_least(1, 1000));
+  app->add_option("--frames", frames,
+                  "common length T (default: 60 frames a gait cycle; with --paper the shortest training clip)")
+      ->check(at_least(2, 100000))
+      ->default_str("");
   app->add_option("--features", features,
                   "position,offset,depth,children[,curve] (default: all four with --paper, else position,offset)");
-  app->add_option("--k", k, "clusters (default: the largest joint count)");
-  app->add_option("--solver", solver, "gd (gradient descent, the paper's), exact, or auto (gd with --paper, else exact)");
-  app->add_option("--alpha", alpha, "gradient descent learning rate");
-  app->add_option("--iters", iters, "gradient descent iterations");
-  app->add_option("--ridge", ridge, "ridge term of the exact solve (default: 0 with --paper, else chosen by cross-validation)");
+  app->add_option("--k", k, "clusters (default: the largest joint count)")->check(at_least(1))->default_str("");
+  app->add_option("--solver", solver, "gd (gradient descent, the paper's), exact, or auto (gd with --paper, else exact)")
+      ->check(CLI::IsMember({"auto", "gd", "exact"}));
+  app->add_option("--alpha", alpha, "gradient descent learning rate")->check(above(0));
+  app->add_option("--iters", iters, "gradient descent iterations")->check(at_least(1, 100000000));
+  app->add_option("--ridge", ridge, "ridge term of the exact solve (default: 0 with --paper, else chosen by cross-validation)")
+      ->check(at_least(0))
+      ->default_str("");
   app->add_flag("--paper", paper,
                 "the paper's method: the first T frames of each clip, rotations regressed (default: gait cycles, "
                 "canonical reference, positions solved on the rig)");
@@ -51,7 +89,9 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
       ->check(CLI::IsMember({"none", "xcorr"}));
   app->add_flag("--turns", turns, "keep walking cycles that turn (default: straight walking only)");
   app->add_option("--gait-cycles", gait_cycles,
-                  "frames per time-normalised walking cycle (default 60); with --paper, train the paper's method on cycles");
+                  "frames per time-normalised walking cycle (default 60); with --paper, train the paper's method on cycles")
+      ->check(at_least(2, 100000))
+      ->default_str("");
 }
 
 TrainOptions TrainArgs::options() const {
@@ -61,26 +101,21 @@ TrainOptions TrainArgs::options() const {
   o.frames = frames;
   if (features != "auto") o.features = FeatureSet::parse(features);
   o.kmeans.k = k;
-  if (solver != "auto") o.regression.solver = solver;
+  if (solver != "auto") o.regression.solver = parse_solver(solver);
   o.regression.alpha = alpha;
   o.regression.iterations = iters;
   if (ridge >= 0) o.regression.ridge = ridge;  // else the method's; select() may choose another
-  if (gait_cycles < 0 || gait_cycles == 1) throw std::invalid_argument("--gait-cycles needs at least 2 frames");
-  if (gait_cycles > 0) o.frames = gait_cycles;
-  if (align != "none" && !paper) throw std::invalid_argument("--align is for --paper (the walk method aligns gait cycles)");
-  if (align != "none" && gait_cycles > 0) throw std::invalid_argument("--align and --gait-cycles are two ways to align: choose one");
+  if (gait_cycles > 0) {
+    if (frames > 0 && frames != gait_cycles) throw UsageError("--frames and --gait-cycles name two lengths: give one");
+    o.frames = gait_cycles;
+  }
+  if (align != "none" && !paper) throw UsageError("--align is for --paper (the walk method aligns gait cycles)");
+  if (align != "none" && gait_cycles > 0) throw UsageError("--align and --gait-cycles are two ways to align: choose one");
+  if (paper && align == "xcorr") o.alignment = Alignment::xcorr;
+  if (paper && gait_cycles > 0) o.alignment = Alignment::cycles;
   if (turns) o.gait.max_turn_degrees = 180;
   o.check();
   return o;
-}
-
-int TrainArgs::xcorr_frames(const std::vector<Clip>& clips) const {
-  if (frames > 0) return frames;
-  int shortest = 1 << 30;
-  for (const Clip& c : clips) shortest = std::min(shortest, c.frames);
-  const int T = shortest - static_cast<int>(std::lround(1.2 * fps));
-  if (T < 2) throw InputError("--align xcorr: the shortest clip (" + std::to_string(shortest) + " frames) leaves no room for a lag; give --frames");
-  return T;
 }
 
 }  // namespace anyrig::cli

@@ -28,6 +28,11 @@ struct Command {
   std::function<int()> run;
 };
 
+/// Checks of option values with one-line messages: a number above `lo` (or at least `lo`), and
+/// at most `hi`.
+CLI::Validator above(double lo, double hi = 1e300);
+CLI::Validator at_least(double lo, double hi = 1e300);
+
 /// A progress line on stderr ("anyrig: ...").
 void progress(const std::string& line);
 /// Writes `j` to `path` atomically (nothing when path is empty) and says so.
@@ -37,24 +42,24 @@ void add_backend(CLI::App* app, Globals& g);
 /// Reads and prepares the clips named by files or folders.
 std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options);
 
-/// The options of the commands that train (train, evaluate, reproduce).
+/// The options of the commands that train (train, evaluate): what the command line says,
+/// turned into TrainOptions by options(). Values of 0 (or "auto") mean "not given": the
+/// method's default.
 struct TrainArgs {
   std::vector<std::string> data;
   double fps = 30.0;
   int frames = 0;
   std::string features = "auto";  ///< auto: the paper's four for --paper, position,offset for the walk method
   int k = 0;
-  std::string solver = "auto";  ///< auto: gd for --paper, exact for the walk method
+  std::string solver = "auto";  ///< auto: gd for --paper, exact (or chosen by cross-validation) for the walk method
   double alpha = 0.01;
   int iters = 1000;
   double ridge = -1;            ///< < 0: 0 for --paper, chosen by cross-validation for the walk method
   bool no_heading = false;
   bool paper = false;           ///< the paper's method (first T frames, rotations regressed)
-  int gait_cycles = 0;  ///< > 0: train on straight walking cycles time-normalised to this many frames
+  int gait_cycles = 0;  ///< > 0: frames per walking cycle; with --paper, train the paper's method on cycles
   std::string align = "none";  ///< --paper: "xcorr" aligns each clip's T frames to the first clip's by cross-correlation
   bool turns = false;   ///< cycles may turn (the default keeps straight walking only)
-  /// T for --align xcorr: --frames, else the shortest clip less 1.2 s (room for a lag of a cycle).
-  int xcorr_frames(const std::vector<Clip>& clips) const;
 
   void add(CLI::App* app, bool data_required = true);
   TrainOptions options() const;  ///< throws std::invalid_argument

@@ -1,23 +1,23 @@
-// The core commands: info, synth, train, generate, evaluate.
+// The core commands: info, synth, train, generate, evaluate. Each turns its arguments into the
+// library's option structs, runs the library, and prints or writes what comes back.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
-#include "rig/bvh.hpp"
 #include "cli.hpp"
-#include "report_json.hpp"
 #include "compute/compute.hpp"
-#include "evaluation/dtw.hpp"
 #include "core/error.hpp"
+#include "core/fileio.hpp"
 #include "evaluation/evaluate.hpp"
 #include "evaluation/evaluate_walk.hpp"
-#include "core/fileio.hpp"
-#include "motion/gait.hpp"
+#include "evaluation/walk_figures.hpp"
 #include "generation/generate.hpp"
-#include "evaluation/plot.hpp"
 #include "learning/select.hpp"
+#include "motion/gait.hpp"
+#include "report_json.hpp"
+#include "rig/bvh.hpp"
 #include "synthesis/synth.hpp"
 
 namespace anyrig::cli {
@@ -32,19 +32,28 @@ std::string fixed(double v, int digits = 4) {
   return s.str();
 }
 
-std::string units_guess(double height) {
-  if (height >= 1.2 && height <= 2.3) return "metres";
-  if (height >= 120 && height <= 230) return "centimetres";
-  if (height >= 1200 && height <= 2300) return "millimetres";
-  if (height >= 47 && height <= 91) return "inches";
-  if (height >= 21 && height <= 41) return "CMU units (1 = 0.0564 m)";
-  return "unknown";
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void print_scores(const char* label, const Scores& s) {
   std::printf("  %-14s translation %10.4f   rotation %10.2f deg   (%d joints)\n", label, s.dtw_translation,
               s.dtw_rotation, s.joints);
 }
+
+void print_quality(const char* label, const WalkQuality& q) {
+  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
+              q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm);
+}
+
+json quality_json(const WalkQuality& q) {
+  return {{"pose_error_cm", finite_or_null(q.pose_error_cm)}, {"stride_ratio", finite_or_null(q.stride_ratio)},
+          {"foot_skate_cm_per_s", finite_or_null(q.foot_skate_cm_per_s)},
+          {"penetration_cm", finite_or_null(q.penetration_cm)}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// info, synth
 
 int cmd_info(const std::string& file, const std::string& json_path) {
   const BvhFile b = read_bvh(file);
@@ -78,254 +87,185 @@ int cmd_info(const std::string& file, const std::string& json_path) {
   return 0;
 }
 
-int cmd_synth(const std::string& out, int rigs, std::uint64_t seed, double seconds) {
-  SynthParams p;
-  p.rigs = rigs;
-  p.seed = seed;
-  p.seconds = seconds;
+int cmd_synth(const std::string& out, const SynthParams& p) {
   p.check();
-  progress("writing " + std::to_string(rigs) + " procedural walk(s), seed " + std::to_string(seed));
+  progress("writing " + std::to_string(p.rigs) + " procedural walk(s), seed " + std::to_string(p.seed));
   const auto paths = write_synth(out, p);
   std::printf("wrote %zu BVH file(s) to %s\n", paths.size(), out.c_str());
   return 0;
 }
 
-int cmd_train(const TrainArgs& a, const std::string& out, const std::string& backend, int device,
-              const std::string& json_path) {
+// ---------------------------------------------------------------------------------------------
+// train
+
+json selection_json(const Selection& sel) {
+  return {{"ridges", sel.ridges}, {"cv_error", sel.cv_error}, {"gd_error", finite_or_null(sel.gd_error)},
+          {"solver", solver_name(sel.solver)}, {"ridge", sel.ridge}, {"folds", sel.folds}, {"split", sel.split}};
+}
+
+void print_training(const TrainReport& rep, const Model& model, const TrainOptions& chosen, bool selected,
+                    const std::string& out) {
+  std::printf("trained on %d clips, %d joints: k = %d, T = %d frames, k-means %d iterations%s\n", rep.clips,
+              rep.joints, rep.k, rep.frames, rep.kmeans_iterations, rep.kmeans_converged ? "" : " (not converged)");
+  std::printf("cost (mean squared residual / 2): gradient descent %s, exact solve %s%s\n",
+              std::isnan(rep.gd_cost) ? "diverged" : fixed(rep.gd_cost, 6).c_str(), fixed(rep.exact_cost, 6).c_str(),
+              chosen.regression.ridge > 0 ? (" (ridge " + fixed(chosen.regression.ridge, 6) + ")").c_str() : "");
+  std::printf("method: %s; solver: %s%s; backend: %s\n", method_name(model.method),
+              solver_name(chosen.regression.solver), selected ? " (chosen by cross-validation)" : "",
+              rep.backend.c_str());
+  if (model.method == Method::walk)
+    std::printf("walk: %d gait cycles, mean cycle %.3f s\n", model.train_cycles, model.cycle_seconds);
+  std::printf("model written to %s\n", out.c_str());
+}
+
+int cmd_train(const TrainArgs& a, const std::string& out, const Globals& g) {
   const TrainOptions opt = a.options();
   std::string chosen;
-  auto compute = make_compute(backend, device, &chosen);
+  auto compute = make_compute(g.backend, g.device, &chosen);
   progress(chosen);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Clip> clips = load(a.data, opt.clip);
-  double seconds_select = 0;
-  if (a.paper && a.align == "xcorr") {
-    const int T = a.xcorr_frames(clips);
-    clips = xcorr_aligned(clips, clips.front(), T);
-    progress("aligned " + std::to_string(clips.size()) + " clips to " + clips.front().source +
-             " by cross-correlation, " + std::to_string(T) + " frames each");
-  }
-  if (a.paper && a.gait_cycles > 0) {
-    std::vector<std::string> skipped;
-    const std::size_t files = clips.size();
-    clips = walking_cycles(clips, a.gait_cycles, GaitOptions{}, &skipped);
-    progress(std::to_string(clips.size()) + " straight walking cycles from " + std::to_string(files - skipped.size()) +
-             " of " + std::to_string(files) + " clips, " + std::to_string(a.gait_cycles) + " frames each");
-    if (clips.empty()) throw InputError("train: no straight walking cycle found in any clip");
-  }
-  const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::vector<Clip> clips = load(a.data, opt.clip);
+  const double read_s = seconds_since(t0);
   TrainOptions chosen_opt = opt;
   json selection = nullptr;
+  double select_s = 0;
   if (a.select()) {
     const auto t1 = std::chrono::steady_clock::now();
     if (clips.size() >= 2) {
       Selection sel;
       chosen_opt = select_solver(clips, opt, SelectionOptions{}, *compute, &sel, progress);
-      selection = {{"ridges", sel.ridges}, {"cv_error", sel.cv_error},
-                   {"gd_error", std::isfinite(sel.gd_error) ? json(sel.gd_error) : json(nullptr)},
-                   {"solver", sel.solver}, {"ridge", sel.ridge}, {"folds", sel.folds}, {"split", sel.split}};
+      selection = selection_json(sel);
     } else {
       progress("one clip: no cross-validation; exact solve with ridge " + fixed(kWalkRidge, 3));
     }
-    seconds_select = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    select_s = seconds_since(t1);
   }
   TrainReport rep;
   const Model model = train_model(clips, chosen_opt, *compute, &rep, progress);
   rep.seconds["read"] = read_s;
-  if (a.select()) rep.seconds["select"] = seconds_select;
+  if (a.select()) rep.seconds["select"] = select_s;
   save_model(out, model);
-  std::printf("trained on %d clips, %d joints: k = %d, T = %d frames, k-means %d iterations%s\n", rep.clips,
-              rep.joints, rep.k, rep.frames, rep.kmeans_iterations, rep.kmeans_converged ? "" : " (not converged)");
-  std::printf("cost (mean squared residual / 2): gradient descent %s, exact solve %s%s\n",
-              std::isnan(rep.gd_cost) ? "diverged" : fixed(rep.gd_cost, 6).c_str(), fixed(rep.exact_cost, 6).c_str(),
-              chosen_opt.regression.ridge > 0 ? (" (ridge " + fixed(chosen_opt.regression.ridge, 6) + ")").c_str() : "");
-  std::printf("method: %s; solver: %s%s; backend: %s\n", method_name(model.method),
-              chosen_opt.regression.solver.c_str(), a.select() ? " (chosen by cross-validation)" : "",
-              rep.backend.c_str());
-  if (model.method == Method::walk)
-    std::printf("walk: %d gait cycles, mean cycle %.3f s\n", model.train_cycles, model.cycle_seconds);
-  std::printf("model written to %s\n", out.c_str());
-  json sec = rep.seconds;
-  write_json(json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
-                         {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
-                         {"backend", rep.backend}, {"solver", chosen_opt.regression.solver},
-                         {"ridge", chosen_opt.regression.ridge}, {"selection", selection},
-                         {"method", method_name(model.method)}, {"cycles", model.train_cycles},
-                         {"cycle_seconds", model.cycle_seconds},
-                         {"gd_cost", std::isnan(rep.gd_cost) ? json(nullptr) : json(rep.gd_cost)},
-                         {"exact_cost", rep.exact_cost}, {"seconds", sec}, {"model", out}});
+  print_training(rep, model, chosen_opt, a.select(), out);
+  write_json(g.json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
+                           {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
+                           {"backend", rep.backend}, {"solver", solver_name(chosen_opt.regression.solver)},
+                           {"ridge", chosen_opt.regression.ridge}, {"selection", selection},
+                           {"method", method_name(model.method)}, {"cycles", model.train_cycles},
+                           {"cycle_seconds", model.cycle_seconds}, {"gd_cost", finite_or_null(rep.gd_cost)},
+                           {"exact_cost", rep.exact_cost}, {"seconds", json(rep.seconds)}, {"model", out}});
   return 0;
 }
 
+// ---------------------------------------------------------------------------------------------
+// generate
+
 struct GenerateArgs {
   std::string model, rig, out, plots;
-  int frames = 0, cycles = 1;
+  int frames = 0;   ///< 0: not given (one cycle, or the paper model's T)
+  int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
 };
 
-void print_quality(const char* label, const WalkQuality& q) {
-  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
-              q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm);
+/// The rig's own motion, prepared as the model prepares its clips, with its straight walking
+/// cycles; where it has none, `cycles` is empty.
+struct OwnWalk {
+  Clip truth;
+  std::vector<Clip> cycles;
+};
+OwnWalk own_walk(const Rig& rig, const BvhFile& file, const Model& model) {
+  OwnWalk w;
+  w.truth = prepare_clip(rig, file.motion, file.source, model.clip);
+  w.cycles = true_cycles(w.truth, GaitOptions{});
+  return w;
 }
 
-json quality_json(const WalkQuality& q) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"pose_error_cm", num(q.pose_error_cm)}, {"stride_ratio", num(q.stride_ratio)},
-          {"foot_skate_cm_per_s", num(q.foot_skate_cm_per_s)}, {"penetration_cm", num(q.penetration_cm)}};
-}
-
-// A clip's positions time-normalised to `T` frames (phase t/T) in the joints x 6T layout of the
-// figures (translation only).
-RowMatrix phase_curves(const Clip& c, int T) {
-  const int n = c.rig.size();
-  RowMatrix m = RowMatrix::Zero(n, kChannels * T);
-  for (int t = 0; t < T; ++t) {
-    const double s = static_cast<double>(t) * c.frames / T;
-    const int i0 = std::min(static_cast<int>(s), c.frames - 1), i1 = std::min(i0 + 1, c.frames - 1);
-    const double u = s - i0;
-    for (int j = 0; j < n; ++j) {
-      const Vec3 p = (1 - u) * c.pos(i0, j) + u * c.pos(i1, j);
-      for (int a = 0; a < 3; ++a) m(j, target_index(a, t, T)) = p[a];
-    }
+// Scores a walk model's walk for a rig against the rig's own walking cycles, and draws it.
+void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file, WalkOptions w, json& j) {
+  const OwnWalk own = own_walk(rig, file, model);
+  if (own.cycles.empty()) {
+    std::printf("the rig's own motion has no straight walking cycle to score against\n");
+    return;
   }
-  return m;
+  w.cycles = 1;
+  w.frames = 0;
+  w.in_place = false;
+  const Clip one = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
+  const QualityOptions quality;
+  const WalkQuality q = mean_quality(one, own.cycles, quality);
+  std::printf("against the rig's own %zu walking cycle(s):\n", own.cycles.size());
+  print_quality("generated", q);
+  j.update(quality_json(q));
+  if (a.plots.empty()) return;
+  w.cycles = 2;
+  const Clip two = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
+  char sub[160];
+  std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
+                std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
+                q.foot_skate_cm_per_s);
+  const WalkFigures figures{a.plots, std::filesystem::path(a.rig).stem().string(), sub, quality};
+  const std::vector<std::string> paths = write_walk_figures(figures, own.truth, find_cycles(own.truth, GaitOptions{}), one, two);
+  progress("wrote " + paths[0] + " and " + paths[1]);
 }
 
-// The lowest point of each foot (leg tip or its parent) over a clip, in cm for a 170 cm body.
-std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int count) {
-  const RigLayout& L = c.rig.layout;
-  std::vector<std::vector<double>> h(2);
-  for (int l = 0; l < 2 && l < static_cast<int>(L.leg_tips.size()); ++l) {
-    const int tip = L.leg_tips[l];
-    for (int f = first; f < std::min(c.frames, first + count); ++f)
-      h[l].push_back(170.0 * c.pos(f, lowest_foot_joint(c, tip, f)).y());
-  }
-  return h;
+json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file) {
+  WalkOptions w;
+  w.cycles = a.cycles > 0 ? a.cycles : 1;
+  w.frames = a.frames;
+  w.in_place = a.in_place;
+  w.plant_feet = !a.no_plant;
+  w = walk_options_for(model, w);
+  w.check();
+  const Motion motion = generate_walk(model, rig, w);
+  write_bvh(a.out, file.skeleton, motion);
+  const int per = w.cycle_frames();
+  const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
+  std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(), rig.size(),
+              motion.frames, w.fps, cycles, w.cycle_seconds, a.in_place ? ", in place" : "");
+  json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", w.fps},
+            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}};
+  if (file.motion.frames >= 2) score_walk(a, model, rig, file, w, j);
+  return j;
 }
 
-// Side-view strip of one generated and one real cycle, and foot height over two cycles.
-void write_walk_figures(const std::string& dir, const std::string& stem, const Rig& rig, const Clip& truth,
-                        const std::vector<GaitCycle>& cycles, const Clip& generated_one, const Clip& generated_two,
-                        const std::string& subtitle) {
-  std::filesystem::create_directories(dir);
-  const Clip real = cycle_clip(truth, cycles.front(), cycles.front().end - cycles.front().start, 0);
-  PoseFigure pf;
-  pf.title = "generated and real walk, one gait cycle, side view: " + stem;
-  pf.subtitle = subtitle;
-  for (const Joint& j : rig.skeleton.joints) pf.parents.push_back(j.parent);
-  pf.frames = 30;
-  pf.truth = phase_curves(real, pf.frames);
-  pf.predicted = phase_curves(generated_one, pf.frames);
-  pf.show = {0, 6, 12, 18, 24};
-  pf.centre = rig.layout.hub;
-  pf.fps = pf.frames / (real.frames / truth.fps);
-  const std::string strip = dir + "/" + stem + "_strip.png";
-  write_pose_figure(strip, pf);
-  SeriesFigure sf;
-  sf.title = "foot height over time: " + stem;
-  sf.subtitle = subtitle + "; solid: generated (feet planted), dashed: the real walk";
-  sf.xlabel = "time (s)";
-  sf.ylabel = "lowest point of the foot (cm, 170 cm body)";
-  const auto gen = foot_heights(generated_two, 0, generated_two.frames);
-  const auto tru = foot_heights(truth, cycles.front().start, generated_two.frames);
-  const char* side[] = {"left", "right"};
-  for (int l = 0; l < 2; ++l) {
-    SeriesFigure::Series g{std::string("generated, ") + side[l] + " foot", {}, gen[l], l, false};
-    for (std::size_t i = 0; i < gen[l].size(); ++i) g.x.push_back(i / generated_two.fps);
-    SeriesFigure::Series t{std::string("real, ") + side[l] + " foot", {}, tru[l], l, true};
-    for (std::size_t i = 0; i < tru[l].size(); ++i) t.x.push_back(i / truth.fps);
-    sf.series.push_back(std::move(g));
-    sf.series.push_back(std::move(t));
-  }
-  const std::string feet = dir + "/" + stem + "_feet.png";
-  write_series_figure(feet, sf);
-  progress("wrote " + strip + " and " + feet);
-}
-
-int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, const std::string& json_path) {
-  const Model model = load_model(a.model);
-  const BvhFile rig = read_bvh(a.rig);
-  const Rig target = make_rig(rig.skeleton, &rig.motion, rig.source, model.reference);
-  if (model.method == Method::walk) {
-    WalkOptions w;
-    w.cycles = a.cycles;
-    w.in_place = a.in_place;
-    w.plant_feet = !a.no_plant;
-    w.fps = model.fps;
-    w.cycle_seconds = model.cycle_seconds;
-    w.check();
-    const int per = w.cycle_frames();
-    if (a.frames > 0) w.cycles = (a.frames + per - 1) / per;  // exactly this many frames: enough cycles, then cut
-    Motion motion = generate_walk(model, target, w);
-    if (a.frames > 0) {
-      motion.frames = a.frames;
-      motion.values.resize(static_cast<std::size_t>(a.frames) * motion.channels);
-    }
-    write_bvh(a.out, rig.skeleton, motion);
-    std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(),
-                rig.skeleton.size(), motion.frames, model.fps, w.cycles, model.cycle_seconds,
-                a.in_place ? ", in place" : "");
-    json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
-              {"method", "walk"}, {"cycles", w.cycles}, {"in_place", a.in_place}};
-    if (rig.motion.frames >= 2) {
-      // The rig came with its own walk: score against its straight walking cycles.
-      ClipOptions co;
-      co.fps = model.fps;
-      co.heading = model.heading;
-      co.reference = model.reference;
-      const Clip truth = prepare_clip(target, rig.motion, rig.source, co);
-      const std::vector<Clip> cycles = true_cycles(truth, GaitOptions{});
-      if (cycles.empty()) {
-        std::printf("the rig's own motion has no straight walking cycle to score against\n");
-      } else {
-        w.cycles = 1;
-        w.in_place = false;
-        const Clip pred = motion_as_clip(target, generate_walk(model, target, w), rig.source);
-        const WalkQuality q = mean_quality(pred, cycles, QualityOptions{});
-        std::printf("against the rig's own %zu walking cycle(s):\n", cycles.size());
-        print_quality("generated", q);
-        j.update(quality_json(q));
-        if (!a.plots.empty()) {
-          w.cycles = 2;
-          const Clip two = motion_as_clip(target, generate_walk(model, target, w), rig.source);
-          char sub[160];
-          std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
-                        std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
-                        q.foot_skate_cm_per_s);
-          write_walk_figures(a.plots, std::filesystem::path(a.rig).stem().string(), target, truth,
-                             find_cycles(truth, GaitOptions{}), pred, two, sub);
-        }
-      }
-    }
-    write_json(json_path, j);
-    return 0;
-  }
+json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
+                         Compute& compute) {
+  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty())
+    throw UsageError("--cycles, --in-place, --no-plant and --plots are for walk models; " + a.model +
+                     " is a --paper model");
   GenerateOptions g;
   g.frames = a.frames;
-  const RowMatrix curves = predict_curves(model, target);
-  const Motion motion = curves_to_motion(target, curves, model.frames, model.fps, g);
-  write_bvh(a.out, rig.skeleton, motion);
-  std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.skeleton.size(), motion.frames,
-              model.fps);
-  json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
+  const RowMatrix curves = predict_curves(model, rig);
+  const Motion motion = curves_to_motion(rig, curves, model.frames, model.clip.fps, g);
+  write_bvh(a.out, file.skeleton, motion);
+  std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.size(), motion.frames,
+              model.clip.fps);
+  json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", model.clip.fps},
             {"method", "paper"}};
-  if (rig.motion.frames >= 2) {
+  if (file.motion.frames >= 2) {
     // The rig came with its own walk (the generator's ground truth, say): score against it.
-    ClipOptions co;
-    co.fps = model.fps;
-    co.heading = model.heading;
-    co.reference = model.reference;
-    const Clip truth = prepare_clip(target, rig.motion, rig.source, co);
-    auto compute = make_compute(backend, device);
-    const Scores s = score_curves({curves}, {truth}, model.frames, *compute);
+    const Clip truth = prepare_clip(rig, file.motion, file.source, model.clip);
+    const Scores s = score_curves({curves}, {truth}, model.frames, compute);
     std::printf("DTW error against the rig's own motion (%d frames): translation %.4f (height 1), rotation %.2f deg\n",
                 std::min(model.frames, truth.frames), s.dtw_translation, s.dtw_rotation);
     j["dtw_translation"] = s.dtw_translation;
     j["dtw_rotation"] = s.dtw_rotation;
   }
-  write_json(json_path, j);
+  return j;
+}
+
+int cmd_generate(const GenerateArgs& a, const Globals& g) {
+  const Model model = load_model(a.model);
+  auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
+  const BvhFile file = read_bvh(a.rig);
+  const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model.clip.reference);
+  const json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file)
+                                              : generate_paper_file(a, model, rig, file, *compute);
+  write_json(g.json_path, j);
   return 0;
 }
+
+// ---------------------------------------------------------------------------------------------
+// evaluate
 
 struct EvaluateArgs {
   std::string model;
@@ -336,14 +276,13 @@ struct EvaluateArgs {
 };
 
 json walk_json(const WalkEvaluation& ev) {
-  json j = json::object();
   auto row = [&](const std::string& name) -> json {
     json r = ev.rows.count(name) ? quality_json(ev.rows.at(name)) : json::object();
     if (ev.dtw.count(name)) r.update(scores_json(ev.dtw.at(name)));
     if (ev.scored.count(name)) r["clips_scored"] = ev.scored.at(name);
     return r;
   };
-  j = row("method");
+  json j = row("method");
   json b = json::object();
   for (const char* name : {"paper", "all_points", "nearest_joint", "nearest_joint_relative", "real_walk"})
     if (ev.rows.count(name)) b[name] = row(name);
@@ -354,7 +293,7 @@ json walk_json(const WalkEvaluation& ev) {
   j["test_sources"] = ev.test_sources;
   j["skipped"] = ev.skipped;
   j["cycle_seconds"] = ev.cycle_seconds;
-  if (!ev.solver.empty()) j["solver"] = ev.solver, j["ridge"] = ev.ridge;
+  if (ev.train_clips > 0) j["solver"] = solver_name(ev.solver), j["ridge"] = ev.ridge;
   if (ev.rows.count("method") && ev.rows.count("real_walk"))
     j["real_walk_foot_skate_cm_per_s"] = ev.rows.at("real_walk").foot_skate_cm_per_s;
   return j;
@@ -367,10 +306,27 @@ void print_walk(const std::string& title, const WalkEvaluation& ev) {
     if (ev.rows.count(name)) print_quality(name, ev.rows.at(name));
 }
 
-int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::string& backend, int device,
-                      const std::string& json_path) {
+// A walk model file scored on every clip given (and on each family).
+json evaluate_walk_model_file(const TrainArgs& a, const EvaluateArgs& e, const WalkEvaluateOptions& w) {
+  const Model model = load_model(e.model);
+  if (model.method != Method::walk) throw InputError(e.model, 0, "a --paper model: evaluate it with --paper");
+  const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, model.clip), w);
+  print_walk("model " + e.model, ev);
+  json j = walk_json(ev);
+  json fam = json::object();
+  for (const std::string& f : e.families) {
+    const WalkEvaluation fe = evaluate_walk_model(model, load({f}, model.clip), w);
+    print_walk(f, fe);
+    fam[f] = walk_json(fe);
+  }
+  if (!e.families.empty()) j["families"] = fam;
+  j["model"] = e.model;
+  return j;
+}
+
+int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const Globals& g) {
   std::string chosen;
-  auto compute = make_compute(backend, device, &chosen);
+  auto compute = make_compute(g.backend, g.device, &chosen);
   progress(chosen);
   WalkEvaluateOptions w;
   w.split.split = e.split;
@@ -378,26 +334,8 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::stri
   w.by_subject = e.by != "clip";
   w.select = a.select();
   w.check();
-  json j;
   if (!e.model.empty()) {
-    const Model model = load_model(e.model);
-    if (model.method != Method::walk) throw InputError(e.model, 0, "a --paper model: evaluate it with --paper");
-    ClipOptions co;
-    co.fps = model.fps;
-    co.heading = model.heading;
-    co.reference = model.reference;
-    const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, co), w);
-    print_walk("model " + e.model, ev);
-    j = walk_json(ev);
-    json fam = json::object();
-    for (const std::string& f : e.families) {
-      const WalkEvaluation fe = evaluate_walk_model(model, load({f}, co), w);
-      print_walk(f, fe);
-      fam[f] = walk_json(fe);
-    }
-    if (!e.families.empty()) j["families"] = fam;
-    j["model"] = e.model;
-    write_json(json_path, j);
+    write_json(g.json_path, evaluate_walk_model_file(a, e, w));
     return 0;
   }
   const TrainOptions walk = a.options();
@@ -408,7 +346,7 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::stri
   const std::vector<Clip> paper_clips = load(a.data, paper.clip);
   const WalkEvaluation ev = evaluate_walk_split(clips, paper_clips, walk, paper, w, *compute, progress);
   print_walk(std::string("split by ") + (w.by_subject ? "subject" : "clip") + " (seed " + std::to_string(e.seed) + ")", ev);
-  j = walk_json(ev);
+  json j = walk_json(ev);
   j["split"] = w.by_subject ? "subject" : "clip";
   json fam = json::object();
   for (const std::string& f : e.families) {
@@ -419,44 +357,22 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::stri
   }
   if (!e.families.empty()) j["families"] = fam;
   j["backend"] = compute->name();
-  write_json(json_path, j);
+  write_json(g.json_path, j);
   return 0;
 }
 
-int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& backend, int device,
-                 const std::string& json_path) {
-  if (!a.paper) return cmd_evaluate_walk(a, ea, backend, device, json_path);
-  if (!ea.families.empty()) throw UsageError("--family is for the walk method (leave out --paper)");
-  if (ea.by == "subject") throw UsageError("--by subject is for the walk method (reproduce splits by subject for the paper's)");
-  const std::string& model_path = ea.model;
-  const double split = ea.split;
-  const std::uint64_t seed = ea.seed;
-  std::string chosen;
-  auto compute = make_compute(backend, device, &chosen);
-  progress(chosen);
-  if (!model_path.empty()) {
-    const Model model = load_model(model_path);
-    ClipOptions co;
-    co.fps = model.fps;
-    co.heading = model.heading;
-    const std::vector<Clip> clips = load(a.data, co);
-    const Scores s = evaluate_model(model, clips, *compute);
-    std::printf("model %s on %zu clip(s), T = %d\n", model_path.c_str(), clips.size(), model.frames);
-    print_scores("model", s);
-    write_json(json_path, {{"dtw_translation", s.dtw_translation}, {"dtw_rotation", s.dtw_rotation},
-                           {"joints", s.joints}, {"by_depth", scores_json(s)["by_depth"]}, {"test_clips", clips.size()},
-                           {"model", model_path}});
-    return 0;
-  }
-  const TrainOptions opt = a.options();
-  EvaluateOptions e;
-  e.split = split;
-  e.seed = seed;
-  e.cycle_frames = a.gait_cycles;
-  e.check();
-  const std::vector<Clip> clips = load(a.data, opt.clip);
-  if (a.align == "xcorr") e.xcorr_frames = a.xcorr_frames(clips);
-  const SplitReport r = evaluate_split(clips, opt, e, *compute, progress);
+// A paper model file scored on every clip given.
+json evaluate_paper_model_file(const TrainArgs& a, const EvaluateArgs& e, Compute& compute) {
+  const Model model = load_model(e.model);
+  const std::vector<Clip> clips = load(a.data, model.clip);
+  const Scores s = evaluate_model(model, clips, compute);
+  std::printf("model %s on %zu clip(s), T = %d\n", e.model.c_str(), clips.size(), model.frames);
+  print_scores("model", s);
+  return {{"dtw_translation", s.dtw_translation}, {"dtw_rotation", s.dtw_rotation}, {"joints", s.joints},
+          {"by_depth", scores_json(s)["by_depth"]}, {"test_clips", clips.size()}, {"model", e.model}};
+}
+
+void print_split(const SplitReport& r, std::uint64_t seed) {
   std::printf("split by clip: %d train, %d test (seed %llu), T = %d; mean DTW per joint\n", r.train_clips,
               r.test_clips, static_cast<unsigned long long>(seed), r.train.frames);
   print_scores("method", r.method);
@@ -466,6 +382,27 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& 
   for (const auto& [d, g] : r.method.by_depth)
     std::printf("    depth %2d: translation %8.4f   rotation %9.2f deg   (%d joints)\n", d, g.dtw_translation,
                 g.dtw_rotation, g.joints);
+}
+
+int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& e, const Globals& g) {
+  if (!a.paper) return cmd_evaluate_walk(a, e, g);
+  if (!e.families.empty()) throw UsageError("--family is for the walk method (leave out --paper)");
+  if (e.by == "subject") throw UsageError("--by subject is for the walk method (reproduce splits by subject for the paper's)");
+  std::string chosen;
+  auto compute = make_compute(g.backend, g.device, &chosen);
+  progress(chosen);
+  if (!e.model.empty()) {
+    write_json(g.json_path, evaluate_paper_model_file(a, e, *compute));
+    return 0;
+  }
+  const TrainOptions opt = a.options();
+  EvaluateOptions eo;
+  eo.split = e.split;
+  eo.seed = e.seed;
+  eo.check();
+  const std::vector<Clip> clips = load(a.data, opt.clip);
+  const SplitReport r = evaluate_split(clips, opt, eo, *compute, progress);
+  print_split(r, e.seed);
   json j = scores_json(r.method);
   j["baselines"] = {{"all_points", scores_json(r.all_points)}, {"nearest_joint", scores_json(r.nearest_joint)}};
   j["train_clips"] = r.train_clips;
@@ -473,7 +410,7 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& 
   j["test_sources"] = r.test_sources;
   j["frames"] = r.train.frames;
   j["backend"] = compute->name();
-  write_json(json_path, j);
+  write_json(g.json_path, j);
   return 0;
 }
 
@@ -482,12 +419,10 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& 
 std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   struct State {
     std::string info_file, synth_out, model_out;
-    EvaluateArgs eval;
-    int synth_rigs = 40;
-    GenerateArgs gen;
-    std::uint64_t synth_seed = 1;
-    double synth_seconds = 4.0;
+    SynthParams synth;
     TrainArgs train_args, eval_args;
+    GenerateArgs gen;
+    EvaluateArgs eval;
   };
   auto s = std::make_shared<State>();
   std::vector<Command> out;
@@ -498,9 +433,9 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
 
   auto* synth = app.add_subcommand("synth", "write procedural walk clips on varied humanoid rigs");
   synth->add_option("--out", s->synth_out, "output folder")->required();
-  synth->add_option("--rigs", s->synth_rigs, "number of clips");
-  synth->add_option("--seed", s->synth_seed, "seed (same seed, same bytes)");
-  synth->add_option("--seconds", s->synth_seconds, "length of each walk");
+  synth->add_option("--rigs", s->synth.rigs, "number of clips")->check(at_least(1, 1000000));
+  synth->add_option("--seed", s->synth.seed, "seed (same seed, same bytes)");
+  synth->add_option("--seconds", s->synth.seconds, "length of each walk")->check(above(0, 3600));
 
   auto* train = app.add_subcommand("train", "train a model (k-means + regression per cluster)");
   s->train_args.add(train);
@@ -512,11 +447,17 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   gen->add_option("--model", s->gen.model, "model file")->required();
   gen->add_option("--rig", s->gen.rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
   gen->add_option("-o,--out", s->gen.out, "BVH file to write")->required();
-  gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)");
-  gen->add_option("--cycles", s->gen.cycles, "gait cycles to write; the last flows into the first (walk models)");
+  auto* frames = gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)")
+                     ->check(at_least(1, 10000000))
+                     ->default_str("");
+  gen->add_option("--cycles", s->gen.cycles, "gait cycles to write, the last flowing into the first (walk models; default 1)")
+      ->check(at_least(1, 100000))
+      ->default_str("")
+      ->excludes(frames);
   gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models)");
   gen->add_option("--plots", s->gen.plots,
-                  "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder");
+                  "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder "
+                  "(walk models)");
   gen->add_flag("--no-plant", s->gen.no_plant, "keep the predicted root path and height, feet unplanted (walk models)");
   gen->add_option("--json", g.json_path, "write a summary as JSON");
   add_backend(gen, g);
@@ -524,7 +465,7 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   auto* eval = app.add_subcommand("evaluate", "split, train, score held-out clips (and other rig families) against baselines");
   s->eval_args.add(eval, true);
   eval->add_option("--model", s->eval.model, "score this model on every clip given instead of splitting");
-  eval->add_option("--split", s->eval.split, "share of clips (or subjects) for training");
+  eval->add_option("--split", s->eval.split, "share of clips (or subjects) for training")->check(above(0, 0.999));
   eval->add_option("--seed", s->eval.seed, "seed of the split");
   eval->add_option("--by", s->eval.by, "split by subject or clip (default: subject, or clip with --paper)")
       ->check(CLI::IsMember({"auto", "subject", "clip"}));
@@ -534,14 +475,10 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   add_backend(eval, g);
 
   out.push_back({info, [s, &g] { return cmd_info(s->info_file, g.json_path); }});
-  out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth_rigs, s->synth_seed, s->synth_seconds); }});
-  out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g.backend, g.device, g.json_path); }});
-  out.push_back({gen, [s, &g] {
-    return cmd_generate(s->gen, g.backend, g.device, g.json_path);
-  }});
-  out.push_back({eval, [s, &g] {
-    return cmd_evaluate(s->eval_args, s->eval, g.backend, g.device, g.json_path);
-  }});
+  out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth); }});
+  out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g); }});
+  out.push_back({gen, [s, &g] { return cmd_generate(s->gen, g); }});
+  out.push_back({eval, [s, &g] { return cmd_evaluate(s->eval_args, s->eval, g); }});
   return out;
 }
 

@@ -80,21 +80,30 @@ std::unique_ptr<Compute> make_compute(const std::string& backend, int device, st
   if (backend != "vulkan" && backend != "auto")
     throw UsageError("unknown backend '" + backend + "' (expected cpu, cpu-fast, vulkan or auto)");
   const BackendFactory* vulkan = find_backend("vulkan");
+  const bool named = backend == "vulkan" || device >= 0;  // a Vulkan device was asked for by name
   if (!vulkan) {
-    if (backend == "vulkan")
-      throw BackendError("--backend vulkan: this anyrig was built without Vulkan (libvulkan-dev and glslang-tools were missing)");
+    if (named)
+      throw BackendError(std::string(backend == "vulkan" ? "--backend vulkan" : "--device") +
+                         ": this anyrig was built without Vulkan (libvulkan-dev and glslang-tools were missing)");
     say("backend: cpu (auto: built without Vulkan)");
     return make_cpu_compute();
   }
+  std::unique_ptr<Compute> gpu;
   try {
-    auto gpu = vulkan->make(device);
-    say("backend: " + gpu->name() + (backend == "auto" ? " (auto: a Vulkan device answered)" : ""));
-    return gpu;
+    gpu = vulkan->make(device);
   } catch (const std::exception& e) {
-    if (backend == "vulkan") throw BackendError(std::string("--backend vulkan: ") + e.what());
+    if (named) throw BackendError(std::string(backend == "vulkan" ? "--backend vulkan: " : "--device: ") + e.what());
     say(std::string("backend: cpu (auto: no Vulkan device: ") + e.what() + ")");
     return make_cpu_compute();
   }
+  if (!named && gpu->device_type() == "CPU") {
+    // a CPU renderer runs the shaders slower than the CPU backend runs the same steps
+    say("backend: cpu (auto: the only Vulkan device, " + gpu->name().substr(gpu->name().find(' ') + 1) +
+        ", is a CPU renderer; --backend vulkan runs on it)");
+    return make_cpu_compute();
+  }
+  say("backend: " + gpu->name() + (backend == "auto" ? " (auto: a " + gpu->device_type() + " answered)" : ""));
+  return gpu;
 }
 
 }  // namespace anyrig

@@ -74,6 +74,10 @@ class Compute {
   /// submits, transfers included, host conversions not); none where the backend has no device
   /// clock (the CPU).
   virtual std::optional<double> last_device_ms() const { return std::nullopt; }
+
+  /// What runs the work, in the words of ComputeDevice::type: "CPU" for the CPU backends and
+  /// for a Vulkan CPU renderer (lavapipe), else the GPU's type ("discrete GPU", ...).
+  virtual std::string device_type() const { return "CPU"; }
 };
 
 /// The argument checks every backend makes, with the same messages: std::invalid_argument for
@@ -119,10 +123,12 @@ void register_backend(BackendFactory factory);
 /// The registered backend of that name, or nullptr.
 const BackendFactory* find_backend(const std::string& name);
 
-/// "cpu" (the reference), "cpu-fast", "vulkan" or "auto" (Vulkan where a device answers, else
-/// the CPU reference). `device` picks a Vulkan device by index (-1: the best one). `chosen`,
-/// when given, receives a line saying which backend runs and why. Throws UsageError for an
-/// unknown name and BackendError when "vulkan" is asked for and no device answers.
+/// "cpu" (the reference), "cpu-fast", "vulkan" or "auto": a hardware GPU through Vulkan where
+/// one answers, else the CPU reference (a Vulkan CPU renderer such as lavapipe is slower than
+/// the CPU backend, so auto passes it by). `device` picks a Vulkan device by index (-1: the
+/// best one); naming one (>= 0) asks for Vulkan on it, as "vulkan" does. `chosen`, when given,
+/// receives a line saying which backend runs and why. Throws UsageError for an unknown name and
+/// BackendError when Vulkan is asked for and the device does not answer.
 std::unique_ptr<Compute> make_compute(const std::string& backend, int device = -1,
                                       std::string* chosen = nullptr);
 

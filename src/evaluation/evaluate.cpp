@@ -130,17 +130,15 @@ SplitReport evaluate_split(const std::vector<Clip>& clips, const TrainOptions& t
   for (int i : tr) train.push_back(clips[i]);
   for (int i : te) test.push_back(clips[i]);
   TrainOptions options = train_options;
-  if (eval.cycle_frames > 0) {
-    train = walking_cycles(train, eval.cycle_frames, GaitOptions{});
-    test = walking_cycles(test, eval.cycle_frames, GaitOptions{});
-    if (train.empty() || test.empty())
-      throw InputError("evaluate: no straight walking cycle found on one side of the split");
-    options.frames = eval.cycle_frames;
-  } else if (eval.xcorr_frames > 0) {
+  if (options.alignment != Alignment::first_frames) {
+    // the window is found on every clip, before the split, so that both sides are cut alike
+    if (options.alignment == Alignment::xcorr && options.frames == 0) options.frames = xcorr_frames(clips, options.clip.fps);
     const Clip reference = train.front();
-    train = xcorr_aligned(train, reference, eval.xcorr_frames);
-    test = xcorr_aligned(test, reference, eval.xcorr_frames);
-    options.frames = eval.xcorr_frames;
+    int frames = options.frames;
+    train = align_paper_clips(train, options, reference, frames);
+    test = align_paper_clips(test, options, reference, frames);
+    options.frames = frames;
+    options.alignment = Alignment::first_frames;
   }
   SplitReport rep;
   rep.train_clips = static_cast<int>(tr.size());
@@ -149,9 +147,10 @@ SplitReport evaluate_split(const std::vector<Clip>& clips, const TrainOptions& t
   if (progress)
     progress("split: " + std::to_string(rep.train_clips) + " clips to train, " + std::to_string(rep.test_clips) +
              " held out (seed " + std::to_string(eval.seed) + ")" +
-             (eval.cycle_frames > 0 ? "; as gait cycles: " + std::to_string(train.size()) + " to train, " +
-                                          std::to_string(test.size()) + " held out"
-                                    : std::string()));
+             (train_options.alignment == Alignment::cycles
+                  ? "; as gait cycles: " + std::to_string(train.size()) + " to train, " + std::to_string(test.size()) +
+                        " held out"
+                  : std::string()));
   const Model model = train_model(train, options, compute, &rep.train, progress);
   rep.method = evaluate_model(model, test, compute);
   TrainOptions one = options;

@@ -32,13 +32,6 @@ Scores score_curves(const std::vector<RowMatrix>& predicted, const std::vector<C
 struct EvaluateOptions {
   double split = 0.8;      ///< share of clips for training
   std::uint64_t seed = 1;  ///< the shuffle before the split
-  /// > 0: after the split, both sides become their straight walking cycles, time-normalised
-  /// to this many frames (gait.hpp), so training averages aligned steps. 0: the paper's first
-  /// T frames of each clip.
-  int cycle_frames = 0;
-  /// > 0 (and cycle_frames 0): both sides are cut to this many frames from their best lag
-  /// against the first training clip by cross-correlation (gait.hpp: xcorr_aligned).
-  int xcorr_frames = 0;
   void check() const;      ///< throws std::invalid_argument
 };
 
@@ -53,7 +46,10 @@ struct SplitReport {
 void split_clips(int count, const EvaluateOptions& options, std::vector<int>& train, std::vector<int>& test);
 
 /// Train on the training share, predict the held-out clips' joints from their reference pose
-/// alone, score the method and both baselines. Needs at least two clips.
+/// alone, score the method and both baselines. Needs at least two clips. Where the training
+/// options align the paper's clips (TrainOptions::alignment), both sides are cut the same way
+/// after the split: cycles to T frames, or aligned by cross-correlation to the first training
+/// clip over a window found on all the clips.
 SplitReport evaluate_split(const std::vector<Clip>& clips, const TrainOptions& train,
                            const EvaluateOptions& options, Compute& compute, const Progress& progress = {});
 

@@ -117,7 +117,7 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
       const Clip& p = paper_test[i];
       const RowMatrix curves = predict_curves(*s.paper, p.rig);
       add("paper", mean_quality(positions_as_clip(c, p.rig.reference, c.rig.reference, predicted_positions(curves, s.paper->frames),
-                                                  s.paper->frames, s.paper->frames / s.paper->fps),
+                                                  s.paper->frames, s.paper->frames / s.paper->clip.fps),
                                 truths, s.quality));
     }
     // a real walk of another subject on the same skeleton
@@ -219,10 +219,7 @@ WalkEvaluation evaluate_walk_split(const std::vector<Clip>& clips, const std::ve
     throw std::invalid_argument("evaluate_walk_split: paper clips must match the clips");
   std::vector<int> tr, te;
   if (options.by_subject) {
-    std::vector<std::string> subjects;
-    for (const Clip& c : clips) subjects.push_back(c.subject);
-    std::sort(subjects.begin(), subjects.end());
-    subjects.erase(std::unique(subjects.begin(), subjects.end()), subjects.end());
+    const std::vector<std::string> subjects = subjects_of(clips);
     if (subjects.size() < 2) throw InputError("evaluate: splitting by subject needs clips of at least two subjects");
     std::vector<int> str, ste;
     split_clips(static_cast<int>(subjects.size()), options.split, str, ste);

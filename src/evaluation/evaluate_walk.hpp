@@ -50,7 +50,7 @@ struct WalkEvaluation {
   std::vector<std::string> test_sources, skipped;  ///< skipped: held-out clips with no straight cycle
   TrainReport train;
   double cycle_seconds = 0;
-  std::string solver;        ///< the walk model's solver ...
+  Solver solver = Solver::exact;  ///< the walk model's solver ...
   double ridge = 0;          ///< ... and ridge (exact)
 };
 

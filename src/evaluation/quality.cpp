@@ -46,11 +46,6 @@ void QualityOptions::check() const {
   gait.check();
 }
 
-int lowest_foot_joint(const Clip& c, int tip, int frame) {
-  const int above = c.rig.skeleton.joints[tip].parent;
-  return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
-}
-
 double foot_skate_cm_per_s(const Clip& walk, const QualityOptions& options) {
   options.check();
   const FootContacts fc = foot_contacts(walk, options.gait);

@@ -26,10 +26,6 @@ struct WalkQuality {
   double true_foot_skate_cm_per_s = std::numeric_limits<double>::quiet_NaN();  ///< of the true walk
 };
 
-/// A foot's lowest joint at a frame: leg tip `tip`, or its parent where that is lower. The one
-/// rule for "where the foot is" of foot_skate_cm_per_s, penetration_cm and generate's plots.
-int lowest_foot_joint(const Clip& c, int tip, int frame);
-
 /// Mean horizontal speed (cm/s) of each foot's lowest joint (its leg tip or the tip's parent,
 /// whichever is lower at the later frame) over every pair of consecutive frames in which
 /// foot_contacts says that foot is planted, both feet pooled. NaN when no such pair exists.

@@ -455,14 +455,6 @@ std::vector<RowMatrix> gd_closed_form(const std::vector<ClusterGram>& grams, dou
 
 namespace {
 
-std::vector<std::string> distinct_subjects(const std::vector<Clip>& clips) {
-  std::vector<std::string> subjects;
-  for (const Clip& c : clips) subjects.push_back(c.subject);
-  std::sort(subjects.begin(), subjects.end());
-  subjects.erase(std::unique(subjects.begin(), subjects.end()), subjects.end());
-  return subjects;
-}
-
 // T: `frames` when given, else the shortest clip's length.
 int common_frames(const std::vector<Clip>& clips, int frames) {
   if (frames > 0) return frames;
@@ -714,7 +706,7 @@ ReproduceReport reproduce(const std::vector<Clip>& clips, const ReproduceOptions
                           const Progress& progress) {
   o.check();
   if (clips.size() < 5) throw InputError("reproduce: needs at least five clips, got " + std::to_string(clips.size()));
-  const std::vector<std::string> subjects = distinct_subjects(clips);
+  const std::vector<std::string> subjects = subjects_of(clips);
   if (subjects.size() < 2) throw InputError("reproduce: needs clips of at least two subjects");
   const Study s{o, compute, progress, common_frames(clips, o.frames)};
   ReproduceReport r = configured_report(clips, static_cast<int>(subjects.size()), s);

@@ -73,18 +73,22 @@ std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMa
   return positions;
 }
 
-Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options) {
+WalkOptions walk_options_for(const Model& model, WalkOptions options) {
+  if (options.fps == 0) options.fps = model.clip.fps;
+  if (options.cycle_seconds == 0) options.cycle_seconds = model.cycle_seconds;
+  if (options.stance.empty()) options.stance = model.stance;
+  return options;
+}
+
+Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options) {
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
-  options.fps = model.fps;
-  options.cycle_seconds = model.cycle_seconds;
-  options.stance = model.stance;
   const RowMatrix curves = predict_curves(model, rig);
-  return solve_walk(rig, walk_positions(model, rig, curves), model.frames, options);
+  return solve_walk(rig, walk_positions(model, rig, curves), model.frames, walk_options_for(model, options));
 }
 
 Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options) {
   const RowMatrix curves = predict_curves(model, rig);
-  return curves_to_motion(rig, curves, model.frames, model.fps, options);
+  return curves_to_motion(rig, curves, model.frames, model.clip.fps, options);
 }
 
 }  // namespace anyrig

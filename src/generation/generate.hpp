@@ -29,11 +29,14 @@ std::vector<Vec3> predicted_positions(const RowMatrix& curves, int frames);
 /// parent-relative predictions put together from the model's hub path.
 std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMatrix& curves);
 
+/// `options` with what it leaves unset taken from a walk model: the rate (fps 0), the cycle's
+/// duration (cycle_seconds 0) and the stance schedule (empty).
+WalkOptions walk_options_for(const Model& model, WalkOptions options);
+
 /// A walk for `rig` from a Method::walk model: predicted positions solved on the rig
-/// (solve_walk) at the model's rate and cycle duration. `options.fps` and
-/// `options.cycle_seconds` are taken from the model. Throws std::invalid_argument for a
+/// (solve_walk) with walk_options_for(model, options). Throws std::invalid_argument for a
 /// paper model.
-Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options);
+Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options);
 
 /// Predict and convert in one step (the paper's method).
 Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options);

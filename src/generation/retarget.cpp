@@ -6,6 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "core/interpolate.hpp"
+
 namespace anyrig {
 
 namespace {
@@ -25,11 +27,9 @@ Vec3 path_offset(const Skeleton& s, int j) {
 // Periodic linear interpolation of a series of T values at phase u in [0, T): value T is
 // value 0 plus `drift`.
 Vec3 periodic_at(const std::vector<Vec3>& x, double u, const Vec3& drift) {
-  const int T = static_cast<int>(x.size());
-  const int i0 = std::clamp(static_cast<int>(std::floor(u)), 0, T - 1);
-  const double t = u - i0;
-  const Vec3 b = i0 + 1 < T ? x[i0 + 1] : x[0] + drift;
-  return (1 - t) * x[i0] + t * b;
+  const Bracket b = bracket_periodic(u, static_cast<int>(x.size()));
+  const Vec3 next = b.i1 > b.i0 ? x[b.i1] : Vec3(x[0] + drift);
+  return lerp(x[b.i0], next, b.t);
 }
 
 // Removes the jump from the last value to the first: the value one step past the end
@@ -46,10 +46,13 @@ void close_loop(std::vector<Vec3>& x, const Vec3& keep) {
 
 int WalkOptions::cycle_frames() const { return std::max(2, static_cast<int>(std::lround(cycle_seconds * fps))); }
 
+int WalkOptions::total_frames() const { return frames > 0 ? frames : cycles * cycle_frames(); }
+
 void WalkOptions::check() const {
   if (cycles < 1) throw std::invalid_argument("--cycles must be at least 1");
-  if (!(cycle_seconds > 0) || !std::isfinite(cycle_seconds)) throw std::invalid_argument("cycle duration must be positive");
-  if (!(fps > 0) || !std::isfinite(fps)) throw std::invalid_argument("fps must be positive");
+  if (frames < 0) throw std::invalid_argument("--frames must be positive");
+  if (!(cycle_seconds >= 0) || !std::isfinite(cycle_seconds)) throw std::invalid_argument("cycle duration must be positive");
+  if (!(fps >= 0) || !std::isfinite(fps)) throw std::invalid_argument("fps must be positive");
   if (!(stance_height > 0)) throw std::invalid_argument("stance height must be positive");
 }
 
@@ -157,6 +160,7 @@ Motion solve_walk(const Rig& r, const std::vector<Vec3>& P, int T, const WalkOpt
   const Skeleton& rig = r.skeleton;
   const Reference& ref = r.reference;
   o.check();
+  if (!(o.fps > 0) || !(o.cycle_seconds > 0)) throw std::invalid_argument("solve_walk: the rate and the cycle duration must be set");
   const int n = rig.size();
   if (T < 2 || P.size() != static_cast<std::size_t>(T) * n)
     throw std::invalid_argument("solve_walk: positions must be T >= 2 frames x the rig's joints");
@@ -245,10 +249,9 @@ Motion solve_walk(const Rig& r, const std::vector<Vec3>& P, int T, const WalkOpt
     // training cycles, 0.25 or less counts as swing, 0.75 or more as stance), else how near
     // the ground the foot is
     auto scheduled_weight = [&](int l, int i) {
-      const double u = static_cast<double>(i) * T / per;
-      const int i0 = std::min(static_cast<int>(std::floor(u)), T - 1), i1 = (i0 + 1) % T;
-      const double t = u - i0;
-      const double share = (1 - t) * o.stance[static_cast<std::size_t>(l) * T + i0] + t * o.stance[static_cast<std::size_t>(l) * T + i1];
+      const Bracket b = bracket_periodic(static_cast<double>(i) * T / per, T);
+      const double* stance = o.stance.data() + static_cast<std::size_t>(l) * T;
+      const double share = lerp(stance[b.i0], stance[b.i1], b.t);
       return std::clamp((share - 0.25) / 0.5, 0.0, 1.0);
     };
     std::vector<double> dy(per);
@@ -293,7 +296,7 @@ Motion solve_walk(const Rig& r, const std::vector<Vec3>& P, int T, const WalkOpt
 
   // 4. Repeat the cycle; the root carries on by one cycle's travel each time.
   Motion m;
-  m.frames = per * o.cycles;
+  m.frames = o.total_frames();
   m.channels = rig.channel_count();
   m.frame_time = 1.0 / o.fps;
   m.values.assign(static_cast<std::size_t>(m.frames) * m.channels, 0.0);

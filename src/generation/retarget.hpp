@@ -12,19 +12,25 @@ namespace anyrig {
 
 struct WalkOptions {
   int cycles = 1;              ///< gait cycles to write; each flows into the next (and the last into the first)
+  /// > 0: exactly this many frames, as many cycles as that takes with the last one cut (`cycles`
+  /// is then not used); 0: `cycles` whole cycles.
+  int frames = 0;
   bool in_place = false;       ///< keep the hub over the origin (no horizontal root travel)
   bool plant_feet = true;      ///< ground the lowest foot each frame, root travel from the stance feet
-  double cycle_seconds = 1.1;  ///< duration of one cycle
-  double fps = 30.0;           ///< rate of the written motion
+  double cycle_seconds = 0;    ///< duration of one cycle; 0: the model's (generate_walk)
+  double fps = 0;              ///< rate of the written motion; 0: the model's (generate_walk)
   /// Stance weight falls from 1 to 0 as a foot rises this far (heights) above the lower one
   /// (where no stance schedule is given).
   double stance_height = 0.02;
   /// The learned stance schedule (Model::stance: 2 x T shares of planted cycles, left foot
-  /// first, over the T input phases); empty: from the feet's heights alone.
+  /// first, over the T input phases); empty: from the feet's heights alone (generate_walk
+  /// gives the model's).
   std::vector<double> stance;
   void check() const;          ///< throws std::invalid_argument
-  /// Frames of one written cycle: cycle_seconds at fps, at least 2.
+  /// Frames of one written cycle: cycle_seconds at fps, at least 2 (both must be set).
   int cycle_frames() const;
+  /// Frames written: `frames`, or `cycles` whole cycles.
+  int total_frames() const;
 };
 
 /// Local rotations of every joint that point each bone of `rig` at the `targets` (world

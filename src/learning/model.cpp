@@ -104,18 +104,18 @@ void save_model(const std::filesystem::path& path, const Model& m) {
   json j;
   j["format"] = Model::kFormatName;
   j["version"] = Model::kFormatVersion;
-  j["config"] = {{"fps", m.fps},
+  j["config"] = {{"fps", m.clip.fps},
                  {"frames", m.frames},
                  {"features", m.features.to_string()},
                  {"k", m.k()},
-                 {"solver", m.solver},
-                 {"alpha", m.alpha},
-                 {"iterations", m.iterations},
-                 {"ridge", m.ridge},
-                 {"heading", m.heading},
+                 {"solver", solver_name(m.regression.solver)},
+                 {"alpha", m.regression.alpha},
+                 {"iterations", m.regression.iterations},
+                 {"ridge", m.regression.ridge},
+                 {"heading", m.clip.heading},
                  {"rotation_order", m.rotation_order},
                  {"method", method_name(m.method)},
-                 {"reference", reference_mode_name(m.reference)},
+                 {"reference", reference_mode_name(m.clip.reference)},
                  {"cycle_seconds", m.cycle_seconds},
                  {"cycles", m.train_cycles},
                  {"stance", m.stance},
@@ -155,20 +155,20 @@ Model load_model(const std::filesystem::path& path) {
   try {
     const json& c = Reader{j}.at("config");
     Reader rc{c};
-    m.fps = rc.at("fps").get<double>();
+    m.clip.fps = rc.at("fps").get<double>();
     m.frames = rc.at("frames").get<int>();
     m.features = FeatureSet::parse(rc.at("features").get<std::string>());
     const int k = rc.at("k").get<int>();
-    m.solver = rc.at("solver").get<std::string>();
-    m.alpha = rc.at("alpha").get<double>();
-    m.iterations = rc.at("iterations").get<int>();
-    m.ridge = rc.at("ridge").get<double>();
-    m.heading = rc.at("heading").get<bool>();
+    m.regression.solver = parse_solver(rc.at("solver").get<std::string>());
+    m.regression.alpha = rc.at("alpha").get<double>();
+    m.regression.iterations = rc.at("iterations").get<int>();
+    m.regression.ridge = rc.at("ridge").get<double>();
+    m.clip.heading = rc.at("heading").get<bool>();
     m.rotation_order = rc.at("rotation_order").get<std::string>();
     if (m.rotation_order != "ZYX") throw std::runtime_error("unknown rotation order " + m.rotation_order);
     // keys added for the walk method; a model written before them is the paper's
     if (c.contains("method")) m.method = parse_method(c.at("method").get<std::string>());
-    if (c.contains("reference")) m.reference = parse_reference_mode(c.at("reference").get<std::string>());
+    if (c.contains("reference")) m.clip.reference = parse_reference_mode(c.at("reference").get<std::string>());
     if (c.contains("cycle_seconds")) m.cycle_seconds = c.at("cycle_seconds").get<double>();
     if (c.contains("cycles")) m.train_cycles = c.at("cycles").get<int>();
     if (c.contains("stance")) m.stance = c.at("stance").get<std::vector<double>>();
@@ -182,7 +182,7 @@ Model load_model(const std::filesystem::path& path) {
     if (m.method == Method::walk && m.hub_path.size() != static_cast<std::size_t>(m.frames))
       throw std::runtime_error("a walk model needs its hub_path");
     if (m.method == Method::walk && !(m.cycle_seconds > 0)) throw std::runtime_error("a walk model needs cycle_seconds > 0");
-    if (!(m.fps > 0) || m.frames < 1 || k < 1) throw std::runtime_error("fps, frames and k must be positive");
+    if (!(m.clip.fps > 0) || m.frames < 1 || k < 1) throw std::runtime_error("fps, frames and k must be positive");
     const int f = m.features.rig_count();
     const int dims = f + (m.features.curve ? 3 * m.frames : 0);
     Reader r{j};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "learning/features.hpp"
+#include "learning/regression.hpp"
 #include "motion/clip.hpp"
 
 namespace anyrig {
@@ -30,18 +31,13 @@ struct Model {
   static constexpr int kFormatVersion = 1;
   static constexpr const char* kFormatName = "anyrig-model";
 
-  // training configuration
-  double fps = 30.0;
-  int frames = 0;
-  FeatureSet features;
-  std::string solver = "gd";
-  double alpha = 0.01;
-  int iterations = 1000;
-  double ridge = 0.0;
-  bool heading = true;
-  std::string rotation_order = "ZYX";  ///< order of the rotation targets (canonical_order())
+  // how it was trained: the options of train_model that a prediction depends on
   Method method = Method::paper;
-  ReferenceMode reference = ReferenceMode::paper;  ///< how reference poses were found
+  ClipOptions clip;                ///< rate, heading and reference pose of the training clips
+  int frames = 0;                  ///< T, frames of every target curve
+  FeatureSet features;
+  RegressionOptions regression;    ///< the solver that made theta, with its alpha, iterations, ridge
+  std::string rotation_order = "ZYX";  ///< order of the rotation targets (canonical_order())
   double cycle_seconds = 0;        ///< walk: mean duration of the training cycles
   int train_cycles = 0;            ///< walk: cycles trained on
   std::vector<double> stance;      ///< walk: stance_schedule() of the training cycles (2 x frames)

@@ -10,9 +10,15 @@
 
 namespace anyrig {
 
+const char* solver_name(Solver solver) { return solver == Solver::gd ? "gd" : "exact"; }
+
+Solver parse_solver(const std::string& name) {
+  if (name == "gd") return Solver::gd;
+  if (name == "exact") return Solver::exact;
+  throw std::invalid_argument("unknown solver '" + name + "' (gd or exact)");
+}
+
 void RegressionOptions::check() const {
-  if (solver != "gd" && solver != "exact")
-    throw std::invalid_argument("--solver must be gd or exact, not '" + solver + "'");
   if (!(alpha > 0) || !std::isfinite(alpha)) throw std::invalid_argument("--alpha must be positive");
   if (iterations < 1) throw std::invalid_argument("--iters must be at least 1");
   if (!(ridge >= 0) || !std::isfinite(ridge)) throw std::invalid_argument("--ridge must be zero or positive");
@@ -59,8 +65,8 @@ double regression_cost(const std::vector<ClusterGram>& grams, const std::vector<
   return values ? total / values : 0.0;
 }
 
-std::vector<RowMatrix> fit_gradient_descent(const std::vector<ClusterGram>& grams,
-                                            const RegressionOptions& options, Compute& compute) {
+GradientDescentFit try_gradient_descent(const std::vector<ClusterGram>& grams, const RegressionOptions& options,
+                                        Compute& compute) {
   options.check();
   std::vector<GramProblem> problems;
   problems.reserve(grams.size());
@@ -76,7 +82,9 @@ std::vector<RowMatrix> fit_gradient_descent(const std::vector<ClusterGram>& gram
   GdParams params;
   params.alpha = options.alpha;
   params.iterations = options.iterations;
-  std::vector<RowMatrix> theta = compute.gradient_descent(problems, params);
+  GradientDescentFit fit;
+  fit.theta = compute.gradient_descent(problems, params);
+  const std::vector<RowMatrix>& theta = fit.theta;
   // Divergence: a non-finite or growing cost (the cost at theta = 0 is where it starts), or a
   // step beyond the stable range, which grows the cost along the stiffest direction.
   std::vector<RowMatrix> zero;
@@ -92,9 +100,16 @@ std::vector<RowMatrix> fit_gradient_descent(const std::vector<ClusterGram>& gram
       msg << "; cluster " << worst_cluster << " has curvature " << worst_curvature
           << ", so alpha must stay below " << bound;
     msg << " (try a smaller --alpha, or --solver exact); no model was written";
-    throw UsageError(msg.str());
+    fit.divergence = msg.str();
   }
-  return theta;
+  return fit;
+}
+
+std::vector<RowMatrix> fit_gradient_descent(const std::vector<ClusterGram>& grams,
+                                            const RegressionOptions& options, Compute& compute) {
+  GradientDescentFit fit = try_gradient_descent(grams, options, compute);
+  if (fit.diverged()) throw UsageError(fit.divergence);
+  return std::move(fit.theta);
 }
 
 std::vector<RowMatrix> fit_exact(const std::vector<ClusterGram>& grams, double ridge) {

@@ -10,8 +10,13 @@
 
 namespace anyrig {
 
+/// How the coefficients are fitted: batch gradient descent (the paper's) or the exact solve.
+enum class Solver { gd, exact };
+const char* solver_name(Solver solver);  ///< "gd" or "exact"
+Solver parse_solver(const std::string& name);  ///< throws std::invalid_argument naming the choices
+
 struct RegressionOptions {
-  std::string solver = "gd";  ///< "gd" (the paper's) or "exact"
+  Solver solver = Solver::gd;
   double alpha = 0.01;        ///< gradient descent learning rate (paper: 0.01)
   int iterations = 1000;      ///< gradient descent iterations (paper: 1000)
   double ridge = 0.0;         ///< exact solve: lambda added to G's diagonal (bias excluded); 0: minimum-norm
@@ -33,8 +38,16 @@ std::vector<ClusterGram> cluster_grams(const RowMatrix& X, const RowMatrix& Y,
 /// Mean over every row and target of (x.theta - y)^2 / 2, from the Gram statistics.
 double regression_cost(const std::vector<ClusterGram>& grams, const std::vector<RowMatrix>& theta);
 
-/// Gradient descent for every cluster on the backend. Detects divergence, a non-finite or
-/// growing cost or a step beyond 2 / (largest curvature), and throws UsageError naming alpha.
+/// Gradient descent for every cluster on the backend, with its divergence test: a non-finite or
+/// growing cost, or a step beyond 2 / (largest curvature).
+struct GradientDescentFit {
+  std::vector<RowMatrix> theta;
+  std::string divergence;  ///< why it diverged, naming alpha; empty where it did not
+  bool diverged() const { return !divergence.empty(); }
+};
+GradientDescentFit try_gradient_descent(const std::vector<ClusterGram>& grams, const RegressionOptions& options,
+                                        Compute& compute);
+/// try_gradient_descent's coefficients; throws UsageError with its message where it diverged.
 std::vector<RowMatrix> fit_gradient_descent(const std::vector<ClusterGram>& grams,
                                             const RegressionOptions& options, Compute& compute);
 

@@ -44,10 +44,7 @@ TrainOptions select_solver(const std::vector<Clip>& clips, const TrainOptions& b
   base.check();
   if (base.method != Method::walk) throw std::invalid_argument("select_solver: the walk method's options");
   // folds: subjects round-robin in sorted order; clips when there is one subject
-  std::vector<std::string> subjects;
-  for (const Clip& c : clips) subjects.push_back(c.subject);
-  std::sort(subjects.begin(), subjects.end());
-  subjects.erase(std::unique(subjects.begin(), subjects.end()), subjects.end());
+  const std::vector<std::string> subjects = subjects_of(clips);
   const bool by_subject = subjects.size() >= 2;
   const int units = by_subject ? static_cast<int>(subjects.size()) : static_cast<int>(clips.size());
   const int folds = std::min(o.folds, units);
@@ -70,7 +67,7 @@ TrainOptions select_solver(const std::vector<Clip>& clips, const TrainOptions& b
     if (held.empty() || train.empty()) continue;
     // the Gram sums do not depend on the ridge: one training pass per fold, then one solve per ridge
     TrainOptions exact = base;
-    exact.regression.solver = "exact";
+    exact.regression.solver = Solver::exact;
     exact.regression.ridge = 0;
     Model m;
     TrainReport rep;
@@ -110,20 +107,19 @@ TrainOptions select_solver(const std::vector<Clip>& clips, const TrainOptions& b
     if (err[r] < err[best]) best = r;
   TrainOptions out = base;
   if (!err.empty() && !(std::isfinite(gd_err) && gd_err < err[best])) {
-    s.solver = "exact";
+    s.solver = Solver::exact;
     s.ridge = o.ridges[best];
-    out.regression.solver = "exact";
     out.regression.ridge = s.ridge;
   } else {
-    s.solver = "gd";
-    out.regression.solver = "gd";
+    s.solver = Solver::gd;
   }
+  out.regression.solver = s.solver;
   if (progress) {
     std::ostringstream line;
     line << "cross-validated over " << used << " " << s.split << " folds:";
     for (std::size_t r = 0; r < err.size(); ++r) line << " ridge " << o.ridges[r] << " " << err[r] << ";";
-    line << " gradient descent " << gd_err << " -> " << s.solver;
-    if (s.solver == "exact") line << " with ridge " << s.ridge;
+    line << " gradient descent " << gd_err << " -> " << solver_name(s.solver);
+    if (s.solver == Solver::exact) line << " with ridge " << s.ridge;
     progress(line.str());
   }
   if (report) *report = s;

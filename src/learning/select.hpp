@@ -23,7 +23,7 @@ struct Selection {
   std::vector<double> ridges;    ///< as tried
   std::vector<double> cv_error;  ///< per ridge: mean squared error of the held-out position targets
   double gd_error = 0;           ///< the same for gradient descent (NaN where it diverged or was not tried)
-  std::string solver;            ///< the winner: "exact" or "gd"
+  Solver solver = Solver::exact;  ///< the winner
   double ridge = 0;              ///< the winning ridge (exact)
   int folds = 0;
   std::string split;             ///< "subject" or "clip" (fewer than two subjects)

@@ -27,12 +27,18 @@ TrainOptions default_train_options(Method method) {
   const bool paper = method == Method::paper;
   o.clip.reference = paper ? ReferenceMode::paper : ReferenceMode::canonical;
   o.features = FeatureSet::parse(paper ? "position,offset,depth,children" : "position,offset");
-  o.regression.solver = paper ? "gd" : "exact";
+  o.regression.solver = paper ? Solver::gd : Solver::exact;
   o.regression.ridge = paper ? 0.0 : kWalkRidge;
   return o;
 }
 
+const char* alignment_name(Alignment a) {
+  return a == Alignment::first_frames ? "none" : a == Alignment::xcorr ? "xcorr" : "cycles";
+}
+
 void TrainOptions::check() const {
+  if (method == Method::walk && alignment != Alignment::first_frames)
+    throw std::invalid_argument("--align and --gait-cycles with --paper only: the walk method always trains on gait cycles");
   clip.check();
   gait.check();
   kmeans.check();
@@ -75,16 +81,11 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   TrainReport rep;
   rep.backend = compute.name();
   Model model;
-  model.fps = options.clip.fps;
-  model.heading = options.clip.heading;
-  model.reference = options.clip.reference;
   if (options.method != Method::paper)
     throw std::invalid_argument("train_model_streaming: the walk method cuts clips into cycles in memory; use train_model");
+  model.clip = options.clip;
   model.features = options.features;
-  model.solver = options.regression.solver;
-  model.alpha = options.regression.alpha;
-  model.iterations = options.regression.iterations;
-  model.ridge = options.regression.ridge;
+  model.regression = options.regression;
   const FeatureSet& set = options.features;
   const int f = set.rig_count();
 
@@ -217,14 +218,10 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   rep.seconds["grams"] = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<RowMatrix> gd;
-  bool gd_ok = true;
-  try {
-    gd = fit_gradient_descent(grams, options.regression, compute);
-  } catch (const UsageError& e) {
-    if (options.regression.solver == "gd") throw;
-    gd_ok = false;
-  }
+  GradientDescentFit fit = try_gradient_descent(grams, options.regression, compute);
+  if (fit.diverged() && options.regression.solver == Solver::gd) throw UsageError(fit.divergence);
+  const bool gd_ok = !fit.diverged();
+  std::vector<RowMatrix> gd = std::move(fit.theta);
   rep.seconds["gradient_descent"] = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   std::vector<RowMatrix> exact = fit_exact(grams, options.regression.ridge);
@@ -238,7 +235,7 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
     rep.gd_theta = gd_ok ? gd : std::vector<RowMatrix>{};
     if (gd_ok) fill_empty_clusters(rep.gd_theta, grams, model.centroids);
   }
-  model.theta = options.regression.solver == "gd" ? std::move(gd) : std::move(exact);
+  model.theta = options.regression.solver == Solver::gd ? std::move(gd) : std::move(exact);
   fill_empty_clusters(model.theta, grams, model.centroids);
   if (rep.keep_grams) rep.grams = std::move(grams);
 
@@ -253,6 +250,30 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   rep.kmeans_converged = cl.converged;
   if (report) *report = rep;
   return model;
+}
+
+std::vector<Clip> align_paper_clips(const std::vector<Clip>& clips, const TrainOptions& options,
+                                    const Clip& reference, int& frames, const Progress& progress) {
+  auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  if (options.alignment == Alignment::xcorr) {
+    if (frames == 0) frames = xcorr_frames(clips, options.clip.fps);
+    std::vector<Clip> out = xcorr_aligned(clips, reference, frames);
+    say("aligned " + std::to_string(out.size()) + " clips to " + reference.source + " by cross-correlation, " +
+        std::to_string(frames) + " frames each");
+    return out;
+  }
+  if (options.alignment == Alignment::cycles) {
+    if (frames == 0) frames = kWalkFrames;
+    std::vector<std::string> skipped;
+    std::vector<Clip> out = walking_cycles(clips, frames, options.gait, &skipped);
+    say(std::to_string(out.size()) + " straight walking cycles from " + std::to_string(clips.size() - skipped.size()) +
+        " of " + std::to_string(clips.size()) + " clips, " + std::to_string(frames) + " frames each");
+    if (out.empty()) throw InputError("train: no straight walking cycle found in any clip");
+    return out;
+  }
+  return clips;
 }
 
 Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, Compute& compute,
@@ -287,6 +308,12 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     m.stance = stance_schedule(clips, T, options.gait);
     m.hub_path = hub_path;
     return m;
+  }
+  if (options.alignment != Alignment::first_frames) {
+    TrainOptions inner = options;
+    inner.alignment = Alignment::first_frames;
+    const std::vector<Clip> cut = align_paper_clips(clips, options, clips.front(), inner.frames, progress);
+    return train_model(cut, inner, compute, report, progress);
   }
   // The same stages as streaming, over clips already in memory.
   const VectorClipSource source(clips);

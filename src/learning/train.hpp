@@ -30,11 +30,24 @@ constexpr int kWalkFrames = 60;
 /// than two clips) and none is given (docs/PIPELINE.md §14).
 constexpr double kWalkRidge = 0.1;
 
+/// How the paper's method takes its T frames from each clip.
+enum class Alignment {
+  first_frames,  ///< the first T frames (the paper's); T default: the shortest clip
+  /// T frames from the lag at which the stride best matches the first clip's, by
+  /// cross-correlation (the paper's future-work idea); T default: xcorr_frames()
+  xcorr,
+  cycles,  ///< every straight walking cycle, time-normalised to T frames; T default: kWalkFrames
+};
+const char* alignment_name(Alignment a);       ///< "none", "xcorr" or "cycles"
+
 struct TrainOptions {
   Method method = Method::paper;  ///< walk: train_model() cuts the clips into gait cycles first
-  GaitOptions gait;              ///< cycle detection (walk)
+  /// The paper's method only: how T frames are taken from each clip (the walk method always
+  /// trains on gait cycles).
+  Alignment alignment = Alignment::first_frames;
+  GaitOptions gait;              ///< cycle detection (the walk method; the paper's on cycles)
   ClipOptions clip;              ///< resampling rate, heading, reference pose
-  int frames = 0;                ///< T; 0: the shortest training clip after resampling
+  int frames = 0;                ///< T; 0: the method's and alignment's default
   FeatureSet features;           ///< paper default: position, offset, depth, children
   KMeansOptions kmeans;          ///< k = 0: the largest joint count
   RegressionOptions regression;  ///< solver, alpha, iterations, ridge
@@ -63,8 +76,16 @@ struct TrainReport {
   std::vector<RowMatrix> gd_theta;  ///< empty where gradient descent diverged
 };
 
+/// The paper's clips as `options.alignment` cuts them: as they are (first_frames), aligned to
+/// `reference` by cross-correlation (xcorr), or their straight walking cycles (cycles; an
+/// InputError where there is none). `frames`: T, where 0 resolves to the alignment's default
+/// (xcorr: over these clips); on return, the T the clips are cut to (first_frames: unchanged).
+std::vector<Clip> align_paper_clips(const std::vector<Clip>& clips, const TrainOptions& options,
+                                    const Clip& reference, int& frames, const Progress& progress = {});
+
 /// Trains on prepared clips (for Method::walk, prepared with the reference mode the options
-/// name: their walking cycles are cut here; InputError when there are none). `report` and
+/// name: their walking cycles are cut here; InputError when there are none; for the paper's
+/// method, cut first as options.alignment says, against the first clip). `report` and
 /// `progress` may be null/empty. The stages are those
 /// of train_model_streaming() (stream.hpp) over the clips in memory; `report->seconds` has
 /// "joint_table" (both passes over the clips), "kmeans", "gradient_descent", "exact_solve"

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/interpolate.hpp"
 #include "core/parallel.hpp"
 #include "motion/resample.hpp"
 #include "rig/bvh.hpp"
@@ -26,6 +27,14 @@ std::string subject_of(const std::string& path) {
       std::all_of(stem.begin(), stem.begin() + us, [](unsigned char c) { return std::isdigit(c); }))
     return stem.substr(0, us);
   return stem;
+}
+
+std::vector<std::string> subjects_of(const std::vector<Clip>& clips) {
+  std::vector<std::string> subjects;
+  for (const Clip& c : clips) subjects.push_back(c.subject);
+  std::sort(subjects.begin(), subjects.end());
+  subjects.erase(std::unique(subjects.begin(), subjects.end()), subjects.end());
+  return subjects;
 }
 
 namespace {
@@ -95,6 +104,16 @@ void normalise_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<Mat3>
 }
 
 }  // namespace
+
+Vec3 Clip::pos_at(double s, int joint) const {
+  const Bracket b = bracket(s, frames);
+  return lerp(pos(b.i0, joint), pos(b.i1, joint), b.t);
+}
+
+Vec3 Clip::rot_at(double s, int joint) const {
+  const Bracket b = bracket(s, frames);
+  return lerp(rot(b.i0, joint), rot(b.i1, joint), b.t);
+}
 
 void check_clip_frames(const std::string& source, int frames) {
   if (frames < 2)

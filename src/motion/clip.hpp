@@ -38,6 +38,10 @@ struct Clip {
 
   const Vec3& pos(int frame, int joint) const { return position[static_cast<std::size_t>(frame) * rig.size() + joint]; }
   const Vec3& rot(int frame, int joint) const { return rotation[static_cast<std::size_t>(frame) * rig.size() + joint]; }
+  /// Linear interpolation between frames (core/interpolate.hpp), at fractional frame `s`
+  /// clamped to the clip; rotations are unwrapped angles, so blending them stays continuous.
+  Vec3 pos_at(double s, int joint) const;
+  Vec3 rot_at(double s, int joint) const;
 };
 
 /// prepare_clip's refusal of a motion of fewer than two frames (InputError naming `source`), for
@@ -64,6 +68,8 @@ void prepare_posed_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<M
 
 /// The subject of a file: the digits before '_' for names like "02_01", else the stem.
 std::string subject_of(const std::string& path);
+/// The distinct subjects of some clips, sorted.
+std::vector<std::string> subjects_of(const std::vector<Clip>& clips);
 
 /// Reads and prepares every file, in order, two at a time; `progress` (may be empty) is
 /// called with a line per file read.

@@ -5,25 +5,13 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/error.hpp"
+
 namespace anyrig {
 
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-// Linear interpolation of the clip at fractional frame s.
-Vec3 lerp_pos(const Clip& c, double s, int joint) {
-  const int i0 = std::clamp(static_cast<int>(std::floor(s)), 0, c.frames - 1);
-  const int i1 = std::min(i0 + 1, c.frames - 1);
-  const double t = s - i0;
-  return (1 - t) * c.pos(i0, joint) + t * c.pos(i1, joint);
-}
-Vec3 lerp_rot(const Clip& c, double s, int joint) {
-  const int i0 = std::clamp(static_cast<int>(std::floor(s)), 0, c.frames - 1);
-  const int i1 = std::min(i0 + 1, c.frames - 1);
-  const double t = s - i0;
-  return (1 - t) * c.rot(i0, joint) + t * c.rot(i1, joint);  // unwrapped angles: continuous
-}
 
 double ground_angle(const Vec3& d) { return std::atan2(d.x(), d.z()) * kDeg; }
 
@@ -36,6 +24,11 @@ void GaitOptions::check() const {
     throw std::invalid_argument("cycle duration bounds must be positive and increasing");
 }
 
+int lowest_foot_joint(const Clip& c, int tip, int frame) {
+  const int above = c.rig.skeleton.joints[tip].parent;
+  return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
+}
+
 FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {
   o.check();
   const RigLayout& L = clip.rig.layout;
@@ -44,14 +37,11 @@ FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {
   for (std::size_t leg = 0; leg < L.leg_tips.size(); ++leg) {
     // the foot: the leg's last joint and its parent (toe and ankle, or ankle and knee)
     const int tip = L.leg_tips[leg];
-    const int above = clip.rig.skeleton.joints[tip].parent;
     std::vector<double> h(F);
     std::vector<int> low_joint(F);
     for (int f = 0; f < F; ++f) {
-      const double a = clip.pos(f, tip).y();
-      const double b = above >= 0 ? clip.pos(f, above).y() : a;
-      h[f] = std::min(a, b);
-      low_joint[f] = (b < a && above >= 0) ? above : tip;
+      low_joint[f] = lowest_foot_joint(clip, tip, f);
+      h[f] = clip.pos(f, low_joint[f]).y();
     }
     // the floor under the foot: its lowest level within a second either side (stairs and
     // uneven ground, as in CMU subjects 03 and 35, have no single floor)
@@ -151,11 +141,11 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
   for (int t = 0; t < T; ++t) {
     const double s = cycle.start + t * static_cast<double>(cycle.end - cycle.start) / T;
     for (int j = 0; j < n; ++j) {
-      Vec3 p = lerp_pos(clip, s, j);
+      Vec3 p = clip.pos_at(s, j);
       p.x() -= start.x();
       p.z() -= start.z();
       c.position[static_cast<std::size_t>(t) * n + j] = H * p;
-      Vec3 r = lerp_rot(clip, s, j);
+      Vec3 r = clip.rot_at(s, j);
       if (j == 0) {  // the root's world rotation turns with the heading
         const Mat3 R = H * euler_to_matrix(r.data(), canonical_order());
         const Vec3 hint = t > 0 ? c.rotation[static_cast<std::size_t>(t - 1) * n] : r;
@@ -253,6 +243,16 @@ int xcorr_lag(const Clip& reference, const Clip& clip, int T) {
     if (score > best_score) best_score = score, best = lag;
   }
   return best;
+}
+
+int xcorr_frames(const std::vector<Clip>& clips, double fps) {
+  int shortest = 1 << 30;
+  for (const Clip& c : clips) shortest = std::min(shortest, c.frames);
+  const int T = shortest - static_cast<int>(std::lround(kXcorrLagSeconds * fps));
+  if (T < 2)
+    throw InputError("--align xcorr: the shortest clip (" + std::to_string(shortest) +
+                     " frames) leaves no room for a lag; give --frames");
+  return T;
 }
 
 std::vector<Clip> xcorr_aligned(const std::vector<Clip>& clips, const Clip& reference, int T) {

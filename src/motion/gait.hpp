@@ -21,6 +21,10 @@ struct GaitOptions {
   void check() const;            ///< throws std::invalid_argument
 };
 
+/// A foot's lowest joint at a frame: leg tip `tip`, or its parent where that is lower. The one
+/// rule for "where the foot is" of foot_contacts, foot_skate_cm_per_s, penetration_cm and the walk figures.
+int lowest_foot_joint(const Clip& c, int tip, int frame);
+
 /// Per frame, whether each foot (left, then right, as find_layout orders the legs) is planted.
 struct FootContacts {
   std::vector<std::vector<bool>> planted;  ///< [foot][frame]
@@ -75,6 +79,14 @@ namespace anyrig {
 /// leads) best matches the first `frames` frames of `reference`'s, by normalised
 /// cross-correlation. Throws std::invalid_argument when either clip is shorter than `frames`.
 int xcorr_lag(const Clip& reference, const Clip& clip, int frames);
+
+/// Room left for the lag of xcorr_frames(): about one gait cycle.
+constexpr double kXcorrLagSeconds = 1.2;
+
+/// The default window of cross-correlation alignment: the shortest clip less kXcorrLagSeconds
+/// at `fps`, so that every clip has a cycle's worth of lags to choose from. Throws InputError
+/// where that leaves fewer than two frames.
+int xcorr_frames(const std::vector<Clip>& clips, double fps);
 
 /// Each clip's `frames` frames from its best lag against `reference` (xcorr_lag), the hub
 /// moved back to x = z = 0 at the window's first frame.

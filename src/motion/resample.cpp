@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/interpolate.hpp"
 #include "rig/kinematics.hpp"
 
 namespace anyrig {
@@ -32,14 +33,12 @@ Motion resample(const Skeleton& skeleton, const Motion& motion, double fps) {
   out.frames = static_cast<int>(std::floor(duration * fps + 1e-9)) + 1;
   out.values.resize(static_cast<std::size_t>(out.frames) * out.channels);
   for (int f = 0; f < out.frames; ++f) {
-    const double s = f * src / fps;
-    const int i0 = std::min(static_cast<int>(std::floor(s)), motion.frames - 1);
-    const int i1 = std::min(i0 + 1, motion.frames - 1);
-    const double t = s - i0;
-    const double* a = motion.frame(i0);
-    const double* b = motion.frame(i1);
+    const Bracket at = bracket(f * src / fps, motion.frames);
+    const double t = at.t;
+    const double* a = motion.frame(at.i0);
+    const double* b = motion.frame(at.i1);
     double* o = out.frame(f);
-    for (int c = 0; c < out.channels; ++c) o[c] = a[c] + t * (b[c] - a[c]);  // positions; rotations overwritten
+    for (int c = 0; c < out.channels; ++c) o[c] = lerp(a[c], b[c], t);  // positions; rotations overwritten
     for (const Joint& joint : skeleton.joints) {
       if (joint.rotation_channel_count() == 0) continue;
       const Mat3 r = slerp(local_rotation(joint, a), local_rotation(joint, b), t);

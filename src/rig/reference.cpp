@@ -183,6 +183,15 @@ ReferenceMode parse_reference_mode(const std::string& name) {
 }
 
 
+std::string units_guess(double height) {
+  if (height >= 1.2 && height <= 2.3) return "metres";
+  if (height >= 120 && height <= 230) return "centimetres";
+  if (height >= 1200 && height <= 2300) return "millimetres";
+  if (height >= 47 && height <= 91) return "inches";
+  if (height >= 21 && height <= 41) return "CMU units (1 = 0.0564 m)";
+  return "unknown";
+}
+
 Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Motion* motion,
                          const std::string& source, ReferenceMode mode) {
   if (skeleton.size() < 2)

@@ -48,6 +48,11 @@ enum class ReferenceMode {
 const char* reference_mode_name(ReferenceMode mode);
 ReferenceMode parse_reference_mode(const std::string& name);  ///< throws std::invalid_argument
 
+/// The units a rig's height (of its reference pose, in the file's units) most likely is in, for
+/// a standing adult: "metres", "centimetres", "millimetres", "inches", "CMU units (1 = 0.0564
+/// m)" or "unknown".
+std::string units_guess(double height);
+
 /// Finds the reference pose of a rig whose body is `layout`. `motion` may be null or empty.
 /// Throws InputError (naming `source`) for a rig of one joint or of zero height.
 Reference reference_pose(const Skeleton& skeleton, const RigLayout& layout, const Motion* motion,
