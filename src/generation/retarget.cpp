@@ -156,156 +156,197 @@ std::vector<Mat3> solve_rotations(const Skeleton& s, const RigLayout& L, const s
   return solve_carried(s, L, X, &carried, world_out);
 }
 
-Motion solve_walk(const Rig& r, const std::vector<Vec3>& P, int T, const WalkOptions& o) {
-  const Skeleton& rig = r.skeleton;
-  const Reference& ref = r.reference;
-  o.check();
-  if (!(o.fps > 0) || !(o.cycle_seconds > 0)) throw std::invalid_argument("solve_walk: the rate and the cycle duration must be set");
-  const int n = rig.size();
-  if (T < 2 || P.size() != static_cast<std::size_t>(T) * n)
-    throw std::invalid_argument("solve_walk: positions must be T >= 2 frames x the rig's joints");
-  if (!(ref.scale > 0)) throw std::invalid_argument("solve_walk: reference without a scale");
-  const RigLayout& L = r.layout;
-  const int hub = L.hub;
+namespace {
 
-  // 1. One closed cycle: every joint relative to the hub, and the hub's height, loop without a
-  // jump; the hub's predicted ground travel keeps its drift (used without plant_feet).
-  std::vector<std::vector<Vec3>> rel(n, std::vector<Vec3>(T));
-  std::vector<Vec3> hub_path(T);
+// One closed cycle: every joint relative to the hub, and the hub's height, loop without a
+// jump; the hub's predicted ground travel keeps its drift (used without plant_feet).
+struct ClosedCycle {
+  std::vector<std::vector<Vec3>> rel;  ///< [joint][frame] position relative to the hub
+  std::vector<Vec3> hub_path;          ///< [frame]
+  Vec3 drift = Vec3::Zero();           ///< ground travel of one cycle
+};
+ClosedCycle close_cycle(const std::vector<Vec3>& P, int T, int n, int hub) {
+  ClosedCycle c;
+  c.rel.assign(n, std::vector<Vec3>(T));
+  c.hub_path.resize(T);
   for (int t = 0; t < T; ++t) {
-    hub_path[t] = P[static_cast<std::size_t>(t) * n + hub];
-    for (int j = 0; j < n; ++j) rel[j][t] = P[static_cast<std::size_t>(t) * n + j] - hub_path[t];
+    c.hub_path[t] = P[static_cast<std::size_t>(t) * n + hub];
+    for (int j = 0; j < n; ++j) c.rel[j][t] = P[static_cast<std::size_t>(t) * n + j] - c.hub_path[t];
   }
-  for (auto& r : rel) close_loop(r, Vec3::Zero());
-  Vec3 drift = hub_path[T - 1] + (hub_path[T - 1] - hub_path[T - 2]) - hub_path[0];
-  drift.y() = 0;
-  close_loop(hub_path, drift);
+  for (auto& r : c.rel) close_loop(r, Vec3::Zero());
+  c.drift = c.hub_path[T - 1] + (c.hub_path[T - 1] - c.hub_path[T - 2]) - c.hub_path[0];
+  c.drift.y() = 0;
+  close_loop(c.hub_path, c.drift);
+  return c;
+}
 
-  // 2. Per output frame, the rotations that point the rig's bones at the targets.
-  const int per = o.cycle_frames();
-  const double inv = 1.0 / ref.scale;  // normalised -> rig units
-  const int parent_of_hub = rig.joints[hub].parent;
-  const bool hub_moves = hub != 0 && has_position_channels(rig.joints[hub]);
-  struct Frame {
-    std::vector<Mat3> local;
-    Vec3 hub;          // hub position, rig units (ground travel: the prediction's)
-  };
-  std::vector<Frame> frames(per);
+// One output frame: the rotations that point the rig's bones at the targets, and where the
+// hub is (rig units; its ground travel the prediction's).
+struct SolvedFrame {
+  std::vector<Mat3> local;
+  Vec3 hub;
+};
+std::vector<SolvedFrame> solve_frames(const Rig& rig, const ClosedCycle& c, int T, int per) {
+  const int n = rig.size();
+  const double inv = 1.0 / rig.reference.scale;  // normalised -> rig units
+  std::vector<SolvedFrame> frames(per);
   std::vector<Vec3> X(n);
-  const std::vector<Mat3> carried = canonical_locals(rig, L, ref.joints);  // once, not per frame
+  const std::vector<Mat3> carried = canonical_locals(rig.skeleton, rig.layout, rig.reference.joints);
   for (int i = 0; i < per; ++i) {
     const double u = static_cast<double>(i) * T / per;
-    const Vec3 h = periodic_at(hub_path, u, drift) * inv;
-    for (int j = 0; j < n; ++j) X[j] = h + periodic_at(rel[j], u, Vec3::Zero()) * inv;
-    frames[i].local = solve_carried(rig, L, X, &carried, nullptr);
+    const Vec3 h = periodic_at(c.hub_path, u, c.drift) * inv;
+    for (int j = 0; j < n; ++j) X[j] = h + periodic_at(c.rel[j], u, Vec3::Zero()) * inv;
+    frames[i].local = solve_carried(rig.skeleton, rig.layout, X, &carried, nullptr);
     frames[i].hub = h;
   }
+  return frames;
+}
 
-  // Channel values of one frame with the hub at `hub_at` (rig units).
-  auto write_frame = [&](const Frame& f, const Vec3& hub_at, double* out, const double* hint) {
+// Channel values of one frame with the hub at a given place (rig units). A hub below the root
+// with position channels carries the travel, the root staying on the ground under it; else the
+// root moves so that the hub lands there; other position channels keep their OFFSET.
+class FrameWriter {
+ public:
+  explicit FrameWriter(const Rig& rig)
+      : s_(rig.skeleton), hub_(rig.layout.hub), hub_moves_(hub_ != 0 && has_position_channels(s_.joints[hub_])) {}
+  void write(const SolvedFrame& f, const Vec3& hub_at, double* out, const double* hint) const {
     Vec3 root_pos, hub_trans = Vec3::Zero();
-    if (hub == 0) {
+    if (hub_ == 0) {
       root_pos = hub_at;
-    } else if (hub_moves) {  // root on the ground under the hub; the hub carries the rest
+    } else if (hub_moves_) {  // root on the ground under the hub; the hub carries the rest
       root_pos = Vec3(hub_at.x(), 0, hub_at.z());
-      hub_trans = hub_at - (root_pos + path_offset(rig, parent_of_hub));
+      hub_trans = hub_at - (root_pos + path_offset(s_, s_.joints[hub_].parent));
     } else {
-      root_pos = hub_at - path_offset(rig, hub);
+      root_pos = hub_at - path_offset(s_, hub_);
     }
-    for (int j = 0; j < n; ++j) {
-      const Joint& joint = rig.joints[j];
-      Vec3 pos = j == 0 ? root_pos : (j == hub && hub_moves ? hub_trans : joint.offset);
+    for (int j = 0; j < s_.size(); ++j) {
+      const Joint& joint = s_.joints[j];
+      const Vec3 pos = j == 0 ? root_pos : (j == hub_ && hub_moves_ ? hub_trans : joint.offset);
       set_local_rotation(joint, f.local[j], out, hint);
       for (std::size_t c = 0; c < joint.channels.size(); ++c) {
         const ChannelType ch = joint.channels[c];
         if (is_position(ch)) out[joint.first_channel + c] = pos[channel_axis(ch)];
       }
     }
-  };
-
-  // 3. Feet: ground the lowest foot point, and move the body by what the stance feet push.
-  std::vector<Vec3> hub_at(per);
-  Vec3 per_cycle = Vec3::Zero();
-  for (int i = 0; i < per; ++i) hub_at[i] = frames[i].hub;
-  if (o.plant_feet && L.leg_tips.size() == 2) {
-    const int channels = rig.channel_count();
-    std::vector<double> buf(channels);
-    Pose pose;
-    // foot points of each leg: the tip, its End Site and its parent
-    std::vector<std::vector<std::vector<Vec3>>> pts(2, std::vector<std::vector<Vec3>>(per));
-    for (int i = 0; i < per; ++i) {
-      const Vec3 at(0, frames[i].hub.y(), 0);  // hub over the origin: feet relative to it
-      write_frame(frames[i], at, buf.data(), nullptr);
-      forward_kinematics(rig, buf.data(), pose);
-      for (int l = 0; l < 2; ++l) {
-        const int tip = L.leg_tips[l];
-        pts[l][i] = {pose.position[tip], pose.end_site[tip]};
-        if (rig.joints[tip].parent >= 0) pts[l][i].push_back(pose.position[rig.joints[tip].parent]);
-      }
-    }
-    const double lift = o.stance_height * ref.height;
-    const bool scheduled = o.stance.size() == 2 * static_cast<std::size_t>(T);
-    // stance weight of leg l at output frame i: the learned schedule (a share of planted
-    // training cycles, 0.25 or less counts as swing, 0.75 or more as stance), else how near
-    // the ground the foot is
-    auto scheduled_weight = [&](int l, int i) {
-      const Bracket b = bracket_periodic(static_cast<double>(i) * T / per, T);
-      const double* stance = o.stance.data() + static_cast<std::size_t>(l) * T;
-      const double share = lerp(stance[b.i0], stance[b.i1], b.t);
-      return std::clamp((share - 0.25) / 0.5, 0.0, 1.0);
-    };
-    std::vector<double> dy(per);
-    std::vector<Vec3> step(per, Vec3::Zero());
-    for (int i = 0; i < per; ++i) {
-      double low = 1e300;
-      double foot_low[2];
-      std::size_t lowest[2];
-      for (int l = 0; l < 2; ++l) {
-        lowest[l] = 0;
-        for (std::size_t q = 1; q < pts[l][i].size(); ++q)
-          if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
-        foot_low[l] = pts[l][i][lowest[l]].y();
-        low = std::min(low, foot_low[l]);
-      }
-      double w[2], wsum = 0;
-      for (int l = 0; l < 2; ++l) {
-        w[l] = scheduled ? scheduled_weight(l, i) : std::pow(std::clamp(1.0 - (foot_low[l] - low) / lift, 0.0, 1.0), 2);
-        wsum += w[l];
-      }
-      // height: the lowest foot point touches y = 0 (walking always has a foot down; where a
-      // swinging toe dips below the stance foot, no penetration wins over contact)
-      dy[i] = -low;
-      const int next = (i + 1) % per;
-      Vec3 push = Vec3::Zero();
-      for (int l = 0; l < 2; ++l) {
-        Vec3 d = pts[l][next][lowest[l]] - pts[l][i][lowest[l]];
-        d.y() = 0;
-        push += w[l] * d;
-      }
-      step[i] = wsum > 0 ? Vec3(-push / wsum) : Vec3::Zero();
-    }
-    Vec3 travel = Vec3::Zero();
-    for (int i = 0; i < per; ++i) {
-      hub_at[i] = Vec3(travel.x(), frames[i].hub.y() + dy[i], travel.z());
-      travel += step[i];
-    }
-    per_cycle = travel;
-  } else {
-    per_cycle = drift * inv;
   }
 
-  // 4. Repeat the cycle; the root carries on by one cycle's travel each time.
+ private:
+  const Skeleton& s_;
+  int hub_;
+  bool hub_moves_;
+};
+
+// Where the hub goes in each frame of one cycle and how far a cycle carries it.
+struct Travel {
+  std::vector<Vec3> hub_at;
+  Vec3 per_cycle = Vec3::Zero();
+};
+
+// Stance weight of leg l at output frame i from the learned schedule (a share of planted
+// training cycles; 0.25 or less counts as swing, 0.75 or more as stance).
+double scheduled_weight(const std::vector<double>& stance, int T, int l, int i, int per) {
+  const Bracket b = bracket_periodic(static_cast<double>(i) * T / per, T);
+  const double* share = stance.data() + static_cast<std::size_t>(l) * T;
+  return std::clamp((lerp(share[b.i0], share[b.i1], b.t) - 0.25) / 0.5, 0.0, 1.0);
+}
+
+// The feet planted: the body lifted or lowered so the lowest foot point touches y = 0, and
+// moved horizontally by minus the stance feet's motion (weighted by the schedule, else by how
+// near the ground each foot is), so a stance foot does not slide.
+Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, const FrameWriter& writer,
+                      const WalkOptions& o, int T) {
+  const Skeleton& s = rig.skeleton;
+  const RigLayout& L = rig.layout;
+  const int per = static_cast<int>(frames.size());
+  std::vector<double> buf(s.channel_count());
+  Pose pose;
+  // foot points of each leg: the tip, its End Site and its parent
+  std::vector<std::vector<std::vector<Vec3>>> pts(2, std::vector<std::vector<Vec3>>(per));
+  for (int i = 0; i < per; ++i) {
+    writer.write(frames[i], Vec3(0, frames[i].hub.y(), 0), buf.data(), nullptr);  // hub over the origin
+    forward_kinematics(s, buf.data(), pose);
+    for (int l = 0; l < 2; ++l) {
+      const int tip = L.leg_tips[l];
+      pts[l][i] = {pose.position[tip], pose.end_site[tip]};
+      if (s.joints[tip].parent >= 0) pts[l][i].push_back(pose.position[s.joints[tip].parent]);
+    }
+  }
+  const double lift = o.stance_height * rig.reference.height;
+  const bool scheduled = o.stance.size() == 2 * static_cast<std::size_t>(T);
+  std::vector<double> dy(per);
+  std::vector<Vec3> step(per, Vec3::Zero());
+  for (int i = 0; i < per; ++i) {
+    double low = 1e300;
+    double foot_low[2];
+    std::size_t lowest[2];
+    for (int l = 0; l < 2; ++l) {
+      lowest[l] = 0;
+      for (std::size_t q = 1; q < pts[l][i].size(); ++q)
+        if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
+      foot_low[l] = pts[l][i][lowest[l]].y();
+      low = std::min(low, foot_low[l]);
+    }
+    double w[2], wsum = 0;
+    for (int l = 0; l < 2; ++l) {
+      w[l] = scheduled ? scheduled_weight(o.stance, T, l, i, per)
+                       : std::pow(std::clamp(1.0 - (foot_low[l] - low) / lift, 0.0, 1.0), 2);
+      wsum += w[l];
+    }
+    // height: the lowest foot point touches y = 0 (walking always has a foot down; where a
+    // swinging toe dips below the stance foot, no penetration wins over contact)
+    dy[i] = -low;
+    const int next = (i + 1) % per;
+    Vec3 push = Vec3::Zero();
+    for (int l = 0; l < 2; ++l) {
+      Vec3 d = pts[l][next][lowest[l]] - pts[l][i][lowest[l]];
+      d.y() = 0;
+      push += w[l] * d;
+    }
+    step[i] = wsum > 0 ? Vec3(-push / wsum) : Vec3::Zero();
+  }
+  Travel tr;
+  tr.hub_at.resize(per);
+  Vec3 travel = Vec3::Zero();
+  for (int i = 0; i < per; ++i) {
+    tr.hub_at[i] = Vec3(travel.x(), frames[i].hub.y() + dy[i], travel.z());
+    travel += step[i];
+  }
+  tr.per_cycle = travel;
+  return tr;
+}
+
+}  // namespace
+
+Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkOptions& o) {
+  o.check();
+  if (!(o.fps > 0) || !(o.cycle_seconds > 0)) throw std::invalid_argument("solve_walk: the rate and the cycle duration must be set");
+  const int n = rig.size();
+  if (T < 2 || P.size() != static_cast<std::size_t>(T) * n)
+    throw std::invalid_argument("solve_walk: positions must be T >= 2 frames x the rig's joints");
+  if (!(rig.reference.scale > 0)) throw std::invalid_argument("solve_walk: reference without a scale");
+  const ClosedCycle cycle = close_cycle(P, T, n, rig.layout.hub);
+  const int per = o.cycle_frames();
+  const std::vector<SolvedFrame> frames = solve_frames(rig, cycle, T, per);
+  const FrameWriter writer(rig);
+  Travel travel;
+  if (o.plant_feet && rig.layout.leg_tips.size() == 2) {
+    travel = planted_travel(rig, frames, writer, o, T);
+  } else {
+    for (const SolvedFrame& f : frames) travel.hub_at.push_back(f.hub);
+    travel.per_cycle = cycle.drift * (1.0 / rig.reference.scale);  // rig units, as solve_frames()
+  }
+  // Repeat the cycle; the root carries on by one cycle's travel each time.
   Motion m;
   m.frames = o.total_frames();
-  m.channels = rig.channel_count();
+  m.channels = rig.skeleton.channel_count();
   m.frame_time = 1.0 / o.fps;
   m.values.assign(static_cast<std::size_t>(m.frames) * m.channels, 0.0);
-  const Vec3 start(hub_at[0].x(), 0, hub_at[0].z());
+  const Vec3 start(travel.hub_at[0].x(), 0, travel.hub_at[0].z());
   for (int f = 0; f < m.frames; ++f) {
     const int i = f % per, c = f / per;
-    Vec3 at = hub_at[i] - start + static_cast<double>(c) * per_cycle;
+    Vec3 at = travel.hub_at[i] - start + static_cast<double>(c) * travel.per_cycle;
     if (o.in_place) at.x() = at.z() = 0;
-    write_frame(frames[i], at, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
+    writer.write(frames[i], at, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
   }
   return m;
 }

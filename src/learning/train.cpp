@@ -49,23 +49,163 @@ void TrainOptions::check() const {
 
 namespace {
 
-/// Unnormalised least-squares sums of every cluster (sum x x^T, sum x y^T, sum y^2, row
-/// count); clusters with no rows yet stay unallocated.
-struct GramSums {
-  std::vector<ClusterGram> c;
-  GramSums(int k) : c(k) {}
-  ClusterGram& at(int l, Eigen::Index n, Eigen::Index t) {
-    ClusterGram& g = c[l];
-    if (g.gram.G.size() == 0) {
-      g.gram.G = RowMatrix::Zero(n, n);
-      g.gram.B = RowMatrix::Zero(n, t);
-      g.yy = Eigen::RowVectorXd::Zero(t);
-    }
-    return g;
-  }
+constexpr int kGramChunk = 32;  ///< clips per pass-2 task (fixed: sums do not depend on threads)
+
+/// Pass 1's result: every joint of every clip as a row of standardised clustering features.
+struct RigTable {
+  std::vector<std::string> names;
+  std::vector<int> frames, joints;
+  std::vector<long long> first_row;  ///< clip i's rows are [first_row[i], first_row[i + 1])
+  RowMatrix points;                  ///< rows x (rig features [+ 3T curve]), standardised
+  std::vector<int> clip_of_row;
+  long long rows() const { return first_row.back(); }
 };
 
-constexpr int kGramChunk = 32;  ///< clips per pass-2 task (fixed: sums do not depend on threads)
+// Pass 1: the rigs alone, their features standardised into model.rig_std; T decided (the
+// shortest clip where options.frames is 0) and every clip checked to be long enough.
+RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int workers, Model& model) {
+  const int nclips = source.count();
+  RigTable t;
+  t.names.resize(nclips);
+  t.frames.resize(nclips);
+  t.joints.resize(nclips);
+  std::vector<RowMatrix> per_clip(nclips);
+  parallel_for(nclips, workers, [&](std::int64_t i, int) {
+    const ClipRig r = source.rig(i);
+    t.names[i] = r.source;
+    t.frames[i] = r.frames;
+    t.joints[i] = r.rig.skeleton.size();
+    per_clip[i] = rig_features(r.rig, options.features);
+  });
+  model.frames = options.frames > 0 ? options.frames : *std::min_element(t.frames.begin(), t.frames.end());
+  const int T = model.frames;
+  t.first_row.assign(nclips + 1, 0);
+  for (int i = 0; i < nclips; ++i) {
+    if (t.frames[i] < T)  // clip_targets' refusal, before any work is spent on the clips
+      throw InputError(t.names[i], 0, "the clip has " + std::to_string(t.frames[i]) + " frames at " +
+                                          std::to_string(static_cast<int>(options.clip.fps)) +
+                                          " fps, fewer than the " + std::to_string(T) + " needed");
+    t.first_row[i + 1] = t.first_row[i] + t.joints[i];
+  }
+  if (t.rows() > std::numeric_limits<int>::max()) throw InputError("train: more joints than anyrig can count");
+  t.points.resize(t.rows(), options.features.rig_count());
+  t.clip_of_row.resize(static_cast<std::size_t>(t.rows()));
+  for (int i = 0; i < nclips; ++i) {
+    t.points.middleRows(t.first_row[i], t.joints[i]) = per_clip[i];
+    std::fill_n(t.clip_of_row.begin() + t.first_row[i], t.joints[i], i);
+    RowMatrix().swap(per_clip[i]);
+  }
+  model.rig_std = Standardiser::fit(t.points);
+  t.points = model.rig_std.apply(t.points);  // the design matrix without its bias column
+  return t;
+}
+
+// The clip that `source` hands out for clip i, checked against pass 1's rig.
+const Clip& source_clip(const ClipSource& source, const RigTable& t, int i, Clip& storage) {
+  const Clip& c = source.clip(i, storage);
+  if (c.rig.skeleton.size() != t.joints[i]) throw std::logic_error("clip source: clip and rig differ");
+  return c;
+}
+
+// Curve features: each joint's translation curve (every clip's, held in memory) joins its rig
+// features for the clustering, standardised into model.curve_std.
+void add_curve_features(const ClipSource& source, RigTable& t, int workers, Model& model) {
+  const int T = model.frames;
+  RowMatrix curve(t.rows(), 3 * T);
+  parallel_for(source.count(), workers, [&](std::int64_t i, int) {
+    Clip storage;
+    curve.middleRows(t.first_row[i], t.joints[i]) = clip_targets(source_clip(source, t, i, storage), T).leftCols(3 * T);
+  });
+  model.curve_std = Standardiser::fit(curve);
+  RowMatrix both(t.rows(), t.points.cols() + 3 * T);
+  both << t.points, model.curve_std.apply(curve);
+  t.points = std::move(both);
+}
+
+// Pass 2: each clip's targets into its clusters' sums, which are then divided by their rows.
+// Tasks of kGramChunk clips prepare their clips in parallel (the costly part); their rows are
+// then added into the sums in row order, one task after the other whatever thread ran it,
+// exactly as cluster_grams() adds the rows of a joint table: the same sums to the last bit, on
+// any thread count.
+std::vector<ClusterGram> stream_grams(const ClipSource& source, const RigTable& t, const std::vector<int>& labels,
+                                      int k, int f, int T, int workers) {
+  const int nclips = source.count();
+  const Eigen::Index n = f + 1, targets = static_cast<Eigen::Index>(kChannels) * T;
+  std::vector<ClusterGram> grams(k);
+  for (auto& g : grams) {
+    g.gram.G = RowMatrix::Zero(n, n);
+    g.gram.B = RowMatrix::Zero(n, targets);
+    g.yy = Eigen::RowVectorXd::Zero(targets);
+  }
+  struct Rows {
+    RowMatrix X, Y;
+    long long r0 = 0;
+  };
+  auto add_rows = [&](const Rows& rw) {  // cluster_grams' loop
+    for (Eigen::Index r = 0; r < rw.X.rows(); ++r) {
+      ClusterGram& g = grams[labels[rw.r0 + r]];
+      g.gram.G.noalias() += rw.X.row(r).transpose() * rw.X.row(r);
+      g.gram.B.noalias() += rw.X.row(r).transpose() * rw.Y.row(r);
+      g.yy += rw.Y.row(r).array().square().matrix();
+      ++g.rows;
+    }
+  };
+  std::mutex mu;
+  std::map<std::int64_t, Rows> pending;
+  std::int64_t next_to_add = 0;
+  parallel_for((nclips + kGramChunk - 1) / kGramChunk, workers, [&](std::int64_t task, int) {
+    const int c0 = static_cast<int>(task) * kGramChunk, c1 = std::min(nclips, c0 + kGramChunk);
+    Rows rw;
+    rw.r0 = t.first_row[c0];
+    const long long m = t.first_row[c1] - rw.r0;
+    rw.X.resize(m, n);
+    rw.Y.resize(m, targets);
+    rw.X.leftCols(f) = t.points.middleRows(rw.r0, m).leftCols(f);
+    rw.X.col(f).setOnes();
+    Clip storage;
+    for (int i = c0; i < c1; ++i)
+      rw.Y.middleRows(t.first_row[i] - rw.r0, t.joints[i]) = clip_targets(source_clip(source, t, i, storage), T);
+    std::lock_guard<std::mutex> lock(mu);
+    pending.emplace(task, std::move(rw));
+    for (auto it = pending.find(next_to_add); it != pending.end(); it = pending.find(next_to_add)) {
+      add_rows(it->second);
+      pending.erase(it);
+      ++next_to_add;
+    }
+  });
+  for (auto& g : grams)
+    if (g.rows > 0) {
+      g.gram.G /= g.rows;
+      g.gram.B /= g.rows;
+      g.yy /= g.rows;
+    }
+  return grams;
+}
+
+// Both solvers on the sums; the model keeps the chosen one's coefficients. Gradient descent
+// that diverges is an error only where it is the chosen solver.
+void solve(std::vector<ClusterGram>& grams, const TrainOptions& options, Compute& compute, Model& model,
+           TrainReport& rep, bool keep_grams) {
+  auto t0 = std::chrono::steady_clock::now();
+  GradientDescentFit fit = try_gradient_descent(grams, options.regression, compute);
+  if (fit.diverged() && options.regression.solver == Solver::gd) throw UsageError(fit.divergence);
+  const bool gd_ok = !fit.diverged();
+  std::vector<RowMatrix> gd = std::move(fit.theta);
+  rep.seconds["gradient_descent"] = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  std::vector<RowMatrix> exact = fit_exact(grams, options.regression.ridge);
+  rep.seconds["exact_solve"] = seconds_since(t0);
+  rep.gd_cost = gd_ok ? regression_cost(grams, gd) : std::nan("");
+  rep.exact_cost = regression_cost(grams, exact);
+  if (keep_grams) {
+    rep.keep_grams = true;
+    rep.gd_theta = gd_ok ? gd : std::vector<RowMatrix>{};
+    if (gd_ok) fill_empty_clusters(rep.gd_theta, grams, model.centroids);
+  }
+  model.theta = options.regression.solver == Solver::gd ? std::move(gd) : std::move(exact);
+  fill_empty_clusters(model.theta, grams, model.centroids);
+  if (keep_grams) rep.grams = std::move(grams);
+}
 
 }  // namespace
 
@@ -77,171 +217,50 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
   };
   const int nclips = source.count();
   if (nclips <= 0) throw InputError("train: no clips to train on");
+  if (options.method != Method::paper)
+    throw std::invalid_argument("train_model_streaming: the walk method cuts clips into cycles in memory; use train_model");
   const int workers = thread_count(options.threads);
   TrainReport rep;
   rep.backend = compute.name();
   Model model;
-  if (options.method != Method::paper)
-    throw std::invalid_argument("train_model_streaming: the walk method cuts clips into cycles in memory; use train_model");
   model.clip = options.clip;
   model.features = options.features;
   model.regression = options.regression;
-  const FeatureSet& set = options.features;
-  const int f = set.rig_count();
 
-  // Pass 1: the rigs alone.
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::string> names(nclips);
-  std::vector<int> frames(nclips), joints(nclips);
-  std::vector<RowMatrix> per_clip(nclips);
-  parallel_for(nclips, workers, [&](std::int64_t i, int) {
-    const ClipRig r = source.rig(i);
-    names[i] = r.source;
-    frames[i] = r.frames;
-    joints[i] = r.rig.skeleton.size();
-    per_clip[i] = rig_features(r.rig, set);
-  });
-  int T = options.frames;
-  if (T == 0) T = *std::min_element(frames.begin(), frames.end());
-  model.frames = T;
-  std::vector<long long> first_row(nclips + 1, 0);
-  for (int i = 0; i < nclips; ++i) {
-    if (frames[i] < T)  // clip_targets' refusal, before any work is spent on the clips
-      throw InputError(names[i], 0, "the clip has " + std::to_string(frames[i]) + " frames at " +
-                                        std::to_string(static_cast<int>(options.clip.fps)) +
-                                        " fps, fewer than the " + std::to_string(T) + " needed");
-    first_row[i + 1] = first_row[i] + joints[i];
-  }
-  const long long rows = first_row[nclips];
-  if (rows > std::numeric_limits<int>::max()) throw InputError("train: more joints than anyrig can count");
-  RowMatrix points(rows, f);
-  std::vector<int> clip_of_row(static_cast<std::size_t>(rows));
-  for (int i = 0; i < nclips; ++i) {
-    points.middleRows(first_row[i], joints[i]) = per_clip[i];
-    std::fill_n(clip_of_row.begin() + first_row[i], joints[i], i);
-    RowMatrix().swap(per_clip[i]);
-  }
-  std::vector<RowMatrix>().swap(per_clip);
-  model.rig_std = Standardiser::fit(points);
-  points = model.rig_std.apply(points);  // the design matrix without its bias column
+  RigTable table = read_rigs(source, options, workers, model);
   rep.seconds["rigs"] = seconds_since(t0);
-  if (set.curve) {
-    // The clustering sees each joint's translation curve: every clip's, held in memory.
+  const int T = model.frames;
+  if (options.features.curve) {
     t0 = std::chrono::steady_clock::now();
-    RowMatrix curve(rows, 3 * T);
-    parallel_for(nclips, workers, [&](std::int64_t i, int) {
-      Clip storage;
-      const Clip& c = source.clip(i, storage);
-      if (c.rig.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
-      curve.middleRows(first_row[i], joints[i]) = clip_targets(c, T).leftCols(3 * T);
-    });
-    model.curve_std = Standardiser::fit(curve);
-    RowMatrix both(rows, f + 3 * T);
-    both << points, model.curve_std.apply(curve);
-    points = std::move(both);
+    add_curve_features(source, table, workers, model);
     rep.seconds["curves"] = seconds_since(t0);
   }
-  say("joint table: " + std::to_string(rows) + " joints from " + std::to_string(nclips) + " clips, T = " +
-      std::to_string(T) + " frames, " + std::to_string(points.cols()) + " clustering features");
+  say("joint table: " + std::to_string(table.rows()) + " joints from " + std::to_string(nclips) + " clips, T = " +
+      std::to_string(T) + " frames, " + std::to_string(table.points.cols()) + " clustering features");
 
   t0 = std::chrono::steady_clock::now();
-  Clustering cl = cluster_joints(points, clip_of_row, names, options.kmeans, compute);
+  const Clustering cl = cluster_joints(table.points, table.clip_of_row, table.names, options.kmeans, compute);
   rep.seconds["kmeans"] = seconds_since(t0);
   model.centroids = cl.centroids;
   model.sizes = cl.sizes;
   say("k-means: k = " + std::to_string(cl.centroids.rows()) + ", " + std::to_string(cl.iterations) +
       " iterations" + (cl.converged ? " (converged)" : " (stopped at the maximum)"));
   const int k = static_cast<int>(cl.centroids.rows());
-  std::vector<int>().swap(clip_of_row);
+  std::vector<int>().swap(table.clip_of_row);
 
-  // Pass 2: each clip's targets into its clusters' sums. Tasks of kGramChunk clips prepare
-  // their clips in parallel (the costly part); their rows are then added into the sums in row
-  // order, one task after the other whatever thread ran it, exactly as cluster_grams() adds
-  // the rows of a joint table: the same sums to the last bit, on any thread count.
   t0 = std::chrono::steady_clock::now();
-  const Eigen::Index n = f + 1, targets = static_cast<Eigen::Index>(kChannels) * T;
-  const int tasks = (nclips + kGramChunk - 1) / kGramChunk;
-  GramSums total(k);
-  struct Rows {
-    RowMatrix X, Y;
-    long long r0 = 0;
-  };
-  std::mutex mu;
-  std::map<int, Rows> pending;
-  int next_to_add = 0;
-  auto add_rows = [&](const Rows& rw) {  // cluster_grams' loop
-    for (Eigen::Index r = 0; r < rw.X.rows(); ++r) {
-      ClusterGram& g = total.at(cl.labels[rw.r0 + r], n, targets);
-      g.gram.G.noalias() += rw.X.row(r).transpose() * rw.X.row(r);
-      g.gram.B.noalias() += rw.X.row(r).transpose() * rw.Y.row(r);
-      g.yy += rw.Y.row(r).array().square().matrix();
-      ++g.rows;
-    }
-  };
-  parallel_for(tasks, workers, [&](std::int64_t task, int) {
-    const int c0 = task * kGramChunk, c1 = std::min(nclips, c0 + kGramChunk);
-    Rows rw;
-    rw.r0 = first_row[c0];
-    const long long m = first_row[c1] - rw.r0;
-    rw.X.resize(m, n);
-    rw.Y.resize(m, targets);
-    rw.X.leftCols(f) = points.middleRows(rw.r0, m).leftCols(f);
-    rw.X.col(f).setOnes();
-    Clip storage;
-    for (int i = c0; i < c1; ++i) {
-      const Clip& c = source.clip(i, storage);
-      if (c.rig.skeleton.size() != joints[i]) throw std::logic_error("clip source: clip and rig differ");
-      rw.Y.middleRows(first_row[i] - rw.r0, joints[i]) = clip_targets(c, T);
-    }
-    std::lock_guard<std::mutex> lock(mu);
-    pending.emplace(task, std::move(rw));
-    for (auto it = pending.find(next_to_add); it != pending.end(); it = pending.find(next_to_add)) {
-      add_rows(it->second);
-      pending.erase(it);
-      ++next_to_add;
-    }
-  });
-  std::vector<ClusterGram> grams = std::move(total.c);
-  for (auto& g : grams) {
-    if (g.gram.G.size() == 0) {
-      g.gram.G = RowMatrix::Zero(n, n);
-      g.gram.B = RowMatrix::Zero(n, targets);
-      g.yy = Eigen::RowVectorXd::Zero(targets);
-    }
-    if (g.rows > 0) {
-      g.gram.G /= g.rows;
-      g.gram.B /= g.rows;
-      g.yy /= g.rows;
-    }
-  }
-  RowMatrix().swap(points);
+  std::vector<ClusterGram> grams =
+      stream_grams(source, table, cl.labels, k, options.features.rig_count(), T, workers);
+  RowMatrix().swap(table.points);
   rep.seconds["grams"] = seconds_since(t0);
-
-  t0 = std::chrono::steady_clock::now();
-  GradientDescentFit fit = try_gradient_descent(grams, options.regression, compute);
-  if (fit.diverged() && options.regression.solver == Solver::gd) throw UsageError(fit.divergence);
-  const bool gd_ok = !fit.diverged();
-  std::vector<RowMatrix> gd = std::move(fit.theta);
-  rep.seconds["gradient_descent"] = seconds_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  std::vector<RowMatrix> exact = fit_exact(grams, options.regression.ridge);
-  rep.seconds["exact_solve"] = seconds_since(t0);
-  rep.gd_cost = gd_ok ? regression_cost(grams, gd) : std::nan("");
-  rep.exact_cost = regression_cost(grams, exact);
-  say("regression: gradient descent cost " + (gd_ok ? std::to_string(rep.gd_cost) : std::string("diverged")) +
+  solve(grams, options, compute, model, rep, report && report->keep_grams);
+  say("regression: gradient descent cost " + (std::isnan(rep.gd_cost) ? std::string("diverged") : std::to_string(rep.gd_cost)) +
       ", exact solve cost " + std::to_string(rep.exact_cost));
-  if (report && report->keep_grams) {
-    rep.keep_grams = true;
-    rep.gd_theta = gd_ok ? gd : std::vector<RowMatrix>{};
-    if (gd_ok) fill_empty_clusters(rep.gd_theta, grams, model.centroids);
-  }
-  model.theta = options.regression.solver == Solver::gd ? std::move(gd) : std::move(exact);
-  fill_empty_clusters(model.theta, grams, model.centroids);
-  if (rep.keep_grams) rep.grams = std::move(grams);
 
   model.train_clips = nclips;
-  model.train_joints = static_cast<int>(rows);
-  model.train_sources = std::move(names);
+  model.train_joints = static_cast<int>(table.rows());
+  model.train_sources = std::move(table.names);
   rep.clips = model.train_clips;
   rep.joints = model.train_joints;
   rep.k = k;
