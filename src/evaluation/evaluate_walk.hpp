@@ -1,4 +1,4 @@
-// Evaluation of walks (issue 5, docs/QUALITY.md): the quality measures of quality.hpp on the
+// Evaluation of walks (docs/QUALITY.md): the quality measures of quality.hpp on the
 // straight walking cycles of held-out clips, for the walk method, the paper's method, the
 // baselines and a real walk of another subject. Each predicted walk is compared with every
 // true cycle of a clip at its own duration; a clip's numbers are the mean over its cycles and

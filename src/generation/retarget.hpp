@@ -1,4 +1,4 @@
-// Retargeting a predicted walk onto the target rig (issue 5, docs/PIPELINE.md §13): the stage
+// Retargeting a predicted walk onto the target rig (docs/PIPELINE.md §13): the stage
 // between prediction and file for the default method. The model predicts where every joint
 // is over one gait cycle; this stage solves each joint's rotation on the rig's own rest pose
 // and local axes (so any joint-orient convention comes out right), closes the cycle into a

@@ -19,7 +19,7 @@ enum class Method {
   /// The paper's: the first T frames of each clip, rotations regressed and written as they
   /// come out (SPEC). `reproduce` and `--paper` use it.
   paper,
-  /// Ours (issue 5, docs/PIPELINE.md §12-13): every straight walking cycle time-normalised to
+  /// Ours (docs/PIPELINE.md §12-13): every straight walking cycle time-normalised to
   /// T frames, the canonical reference pose, and at generation the predicted joint positions
   /// solved into rotations on the target rig with the feet planted (retarget.hpp).
   walk,

@@ -1,4 +1,4 @@
-// Model selection for the walk method (issue 5 item 6, docs/PIPELINE.md §14): the ridge term
+// Model selection for the walk method (docs/PIPELINE.md §14): the ridge term
 // of the exact solve chosen by cross-validation over held-out subjects, and the solver
 // (gradient descent or the exact solve) chosen the same way.
 #pragma once

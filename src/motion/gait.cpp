@@ -11,9 +11,9 @@ namespace anyrig {
 
 namespace {
 
-constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 
-double ground_angle(const Vec3& d) { return std::atan2(d.x(), d.z()) * kDeg; }
+double ground_angle(const Vec3& d) { return std::atan2(d.x(), d.z()) * kDegreesPerRadian; }
 
 }  // namespace
 

@@ -10,7 +10,7 @@
 namespace anyrig {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kRadiansPerDegree = std::numbers::pi / 180.0;
 
 // +1 when (i, j, k) is a cyclic (even) permutation of (0, 1, 2), -1 otherwise.
 int parity(int i, int j) { return ((j - i + 3) % 3 == 1) ? 1 : -1; }
@@ -32,14 +32,14 @@ void tait_bryan(const Mat3& R, int i, int j, int k, double* out) {
     c = 0.0;
     a = std::atan2(s * R(k, j), R(j, j));
   }
-  out[0] = a / kDeg;
-  out[1] = b / kDeg;
-  out[2] = c / kDeg;
+  out[0] = a / kRadiansPerDegree;
+  out[1] = b / kRadiansPerDegree;
+  out[2] = c / kRadiansPerDegree;
 }
 }  // namespace
 
 Mat3 axis_rotation(int axis, double degrees) {
-  const double r = degrees * kDeg, c = std::cos(r), s = std::sin(r);
+  const double r = degrees * kRadiansPerDegree, c = std::cos(r), s = std::sin(r);
   Mat3 m = Mat3::Identity();
   const int p = (axis + 1) % 3, q = (axis + 2) % 3;
   m(p, p) = c;

@@ -11,6 +11,7 @@ namespace anyrig {
 
 namespace {
 
+// Rotation taking the orthonormal pair (up, forward) to (+Y, +Z).
 Mat3 frame_to_canonical(const Vec3& up, const Vec3& forward) {
   const Vec3 u = up.normalized();
   Vec3 f = forward - forward.dot(u) * u;
@@ -35,7 +36,6 @@ Mat3 yaw_to_forward(const Vec3& forward, bool snap) {
   return axis_rotation(1, -deg);
 }
 
-// The minimal rotation taking unit vector a to unit vector b.
 // +1 where the leg (or arm) `first` of the layout is on the body's left in `pose` (left =
 // up x forward for a body facing forward), -1 where on the right, 0 if the pose cannot tell.
 int pose_side(const Skeleton& s, const RigLayout& L, const Pose& pose, int a, int b) {
