@@ -7,15 +7,13 @@
 #include <string>
 
 #include "rig/bvh.hpp"
+#include "core/environment.hpp"
 #include "core/fileio.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-fs::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
+fs::path data_dir() { return anyrig::data_folder(); }
 
 /// The largest .bvh file under data/cmu-walk, read into memory once ("" when absent).
 const std::string& largest_cmu() {

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "motion/clip.hpp"
+#include "core/environment.hpp"
 #include "core/fileio.hpp"
 #include "learning/model.hpp"
 #include "synthesis/synth.hpp"
@@ -16,7 +17,7 @@ using namespace anyrig;
 namespace {
 
 std::vector<std::string> cmu_paths() {
-  std::filesystem::path d = std::getenv("ANYRIG_DATA") ? std::getenv("ANYRIG_DATA") : ANYRIG_DEFAULT_DATA;
+  std::filesystem::path d = anyrig::data_folder();
   d /= "cmu-walk";
   std::vector<std::string> out;
   if (!std::filesystem::exists(d)) return out;

@@ -81,11 +81,7 @@ size_t device_index(const vk::raii::PhysicalDevices& all, int device) {
   return static_cast<size_t>(chosen);
 }
 
-std::string default_cache_dir() {
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/anyrig";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/anyrig";
-  return "";
-}
+std::string default_cache_dir() { return environment().cache_dir; }
 
 /// The pipeline cache file: ANYRIG_PIPELINE_CACHE (a file, or off / 0), else one file per
 /// device and driver version under the user's cache folder; "" when off.

@@ -24,10 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path cmu_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA")) return fs::path(env) / "cmu-walk";
-  return fs::path(ANYRIG_DEFAULT_DATA) / "cmu-walk";
-}
+fs::path cmu_dir() { return anyrig::testing::data_dir() / "cmu-walk"; }
 
 bool is_png(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -8,15 +8,13 @@
 #include <string>
 
 #include "compute/compute.hpp"
+#include "core/environment.hpp"
 
 namespace anyrig::testing {
 
 /// The real data folder: $ANYRIG_DATA where set and not empty, else ../shared/data beside the
 /// project (ANYRIG_DEFAULT_DATA, from CMake).
-inline std::filesystem::path data_dir() {
-  if (const char* env = std::getenv("ANYRIG_DATA"); env && *env) return env;
-  return ANYRIG_DEFAULT_DATA;
-}
+inline std::filesystem::path data_dir() { return data_folder(); }
 
 /// Skips the test, saying where it looked, when `path` (under data_dir()) is absent.
 #define SKIP_WITHOUT(path)                                                                       \

@@ -26,10 +26,16 @@ const Environment& environment() {
     env.validation = text("ANYRIG_VALIDATION") == "1";
     env.pipeline_cache = text("ANYRIG_PIPELINE_CACHE");
     env.data = text("ANYRIG_DATA");
+    if (const std::string x = text("XDG_CACHE_HOME"); !x.empty())
+      env.cache_dir = x + "/anyrig";
+    else if (const std::string h = text("HOME"); !h.empty())
+      env.cache_dir = h + "/.cache/anyrig";
     return env;
   }();
   return e;
 }
+
+std::string data_folder() { return environment().data.empty() ? std::string(ANYRIG_DEFAULT_DATA) : environment().data; }
 
 const std::vector<EnvironmentVariable>& environment_variables() {
   static const std::vector<EnvironmentVariable> v = {

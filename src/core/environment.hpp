@@ -19,10 +19,17 @@ struct Environment {
   std::string pipeline_cache;
   /// ANYRIG_DATA: the real data folder for tests and benchmarks; "" where unset (../shared/data).
   std::string data;
+  /// The user's cache folder for anyrig: $XDG_CACHE_HOME/anyrig, else $HOME/.cache/anyrig; ""
+  /// where neither is set.
+  std::string cache_dir;
 };
 
 /// The variables as they were when first asked for.
 const Environment& environment();
+
+/// The real data folder: ANYRIG_DATA where set, else ../shared/data beside the project (fixed
+/// at build time).
+std::string data_folder();
 
 /// Each variable's name and what it does, for the README and --help.
 struct EnvironmentVariable {

@@ -50,13 +50,13 @@ std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, 
                                   const std::vector<Vec3>* canonical = nullptr, std::vector<Mat3>* world = nullptr);
 
 /// The motion of `rig` from predicted positions: `positions` holds T frames x joints of
-/// normalised world positions (from_parent_relative() of a walk model's prediction) (height 1 in `reference` units, the model's layout: frame t at phase
-/// t/T of one cycle). Steps: close the cycle (a linear ramp removes the jump from the last
+/// normalised world positions (from_parent_relative() of a walk model's prediction; height 1
+/// in the units of the rig's reference pose; frame t at phase t/T of one cycle). Steps: close the cycle (a linear ramp removes the jump from the last
 /// frame to the first, relative to the hub), resample to cycle_seconds at fps, solve the
 /// rotations, then (plant_feet) lift or lower the body so the lowest foot point touches y = 0
 /// and move the root horizontally by minus the stance feet's motion relative to it (weighted
 /// by how near the ground each foot is), so a stance foot does not slide and the speed is the
-/// one this rig's legs make; repeat `cycles` times. Non-root position channels keep their
+/// one this rig's legs make; repeat `cycles` times (or write `frames` frames). Non-root position channels keep their
 /// OFFSET except a hub below a ground-projected root, which carries the hub's translation.
 Motion solve_walk(const Rig& rig, const std::vector<Vec3>& positions, int T, const WalkOptions& options);
 

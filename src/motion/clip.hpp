@@ -71,7 +71,7 @@ std::string subject_of(const std::string& path);
 /// The distinct subjects of some clips, sorted.
 std::vector<std::string> subjects_of(const std::vector<Clip>& clips);
 
-/// Reads and prepares every file, in order, two at a time; `progress` (may be empty) is
+/// Reads and prepares every file, in parallel (core/parallel.hpp); `progress` (may be empty) is
 /// called with a line per file read.
 std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOptions& options,
                              const std::function<void(const std::string&)>& progress = {});
