@@ -10,9 +10,12 @@ namespace anyrig::cli {
 
 void progress(const std::string& line) { std::cerr << "anyrig: " << line << "\n" << std::flush; }
 
-void write_json(const std::string& path, const json& j) {
+void write_json(const std::string& path, const json& j, OutputSet* outputs) {
   if (path.empty()) return;
-  write_file_atomic(path, j.dump(2) + "\n");
+  // bytes that are not UTF-8 (a file or joint name) become U+FFFD (docs/LIMITS.md)
+  const std::string text = j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+  if (outputs) outputs->stage(path, text);
+  else write_file_atomic(path, text);
   progress("wrote " + path);
 }
 
@@ -22,11 +25,20 @@ void add_backend(CLI::App* app, Globals& g) {
   app->add_option("--device", g.device, "Vulkan device index (see anyrig devices)");
 }
 
-std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options) {
+std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options, bool skip_bad, int* skipped) {
   std::vector<std::string> paths;
   for (const auto& p : list_bvh_files(data)) paths.push_back(p.string());
   progress("reading " + std::to_string(paths.size()) + " BVH file(s)");
-  return load_clips(paths, options, progress);
+  LoadedClips r = load_clips(paths, options, skip_bad ? BadFiles::skip : BadFiles::stop, progress);
+  if (skipped) *skipped = static_cast<int>(r.skipped.size());
+  if (r.clips.empty()) throw InputError("no file could be used: " + std::to_string(r.skipped.size()) + " skipped");
+  return std::move(r.clips);
+}
+
+std::vector<std::string> sources(const std::vector<Clip>& clips) {
+  std::vector<std::string> out;
+  for (const Clip& c : clips) out.push_back(c.source);
+  return out;
 }
 
 void TrainArgs::add(CLI::App* app, bool data_required) {
@@ -50,6 +62,8 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
                   "(cross-correlation, the paper's future-work idea)")
       ->check(CLI::IsMember({"none", "xcorr"}));
   app->add_flag("--turns", turns, "keep walking cycles that turn (default: straight walking only)");
+  app->add_flag("--skip-bad", skip_bad,
+                "leave out the files that cannot be read or used, one line each on stderr (default: stop at the first)");
   app->add_option("--gait-cycles", gait_cycles,
                   "frames per time-normalised walking cycle (default 60); with --paper, train the paper's method on cycles");
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/fileio.hpp"
 #include "motion/clip.hpp"
 #include "learning/model.hpp"
 #include "learning/train.hpp"
@@ -30,12 +31,17 @@ struct Command {
 
 /// A progress line on stderr ("anyrig: ...").
 void progress(const std::string& line);
-/// Writes `j` to `path` atomically (nothing when path is empty) and says so.
-void write_json(const std::string& path, const json& j);
+/// Writes `j` to `path` atomically (nothing when path is empty) and says so; with `outputs`,
+/// stages it there instead (one of its paths), to be committed with the others.
+void write_json(const std::string& path, const json& j, OutputSet* outputs = nullptr);
 /// Adds --backend and --device to a subcommand.
 void add_backend(CLI::App* app, Globals& g);
-/// Reads and prepares the clips named by files or folders.
-std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options);
+/// Reads and prepares the clips named by files or folders. `skip_bad`: files that cannot be
+/// used are left out (one line each on stderr), their count in `skipped`; none left is an error.
+std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options, bool skip_bad = false,
+                       int* skipped = nullptr);
+/// The files the clips came from, in order.
+std::vector<std::string> sources(const std::vector<Clip>& clips);
 
 /// The options of the commands that train (train, evaluate, reproduce).
 struct TrainArgs {
@@ -53,6 +59,7 @@ struct TrainArgs {
   int gait_cycles = 0;  ///< > 0: train on straight walking cycles time-normalised to this many frames
   std::string align = "none";  ///< --paper: "xcorr" aligns each clip's T frames to the first clip's by cross-correlation
   bool turns = false;   ///< cycles may turn (the default keeps straight walking only)
+  bool skip_bad = false;  ///< --skip-bad: leave out the files that cannot be used
   /// T for --align xcorr: --frames, else the shortest clip less 1.2 s (room for a lag of a cycle).
   int xcorr_frames(const std::vector<Clip>& clips) const;
 

@@ -14,6 +14,7 @@
 #include "evaluation/evaluate.hpp"
 #include "evaluation/evaluate_walk.hpp"
 #include "core/fileio.hpp"
+#include "core/limits.hpp"
 #include "motion/gait.hpp"
 #include "generation/generate.hpp"
 #include "evaluation/plot.hpp"
@@ -93,11 +94,13 @@ int cmd_synth(const std::string& out, int rigs, std::uint64_t seed, double secon
 int cmd_train(const TrainArgs& a, const std::string& out, const std::string& backend, int device,
               const std::string& json_path) {
   const TrainOptions opt = a.options();
+  OutputSet outputs({out, json_path});  // all or none: checked now, committed at the end
   std::string chosen;
   auto compute = make_compute(backend, device, &chosen);
   progress(chosen);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Clip> clips = load(a.data, opt.clip);
+  int skipped_files = 0;
+  std::vector<Clip> clips = load(a.data, opt.clip, a.skip_bad, &skipped_files);
   double seconds_select = 0;
   if (a.paper && a.align == "xcorr") {
     const int T = a.xcorr_frames(clips);
@@ -133,7 +136,7 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
   const Model model = train_model(clips, chosen_opt, *compute, &rep, progress);
   rep.seconds["read"] = read_s;
   if (a.select()) rep.seconds["select"] = seconds_select;
-  save_model(out, model);
+  save_model(outputs, out, model);
   std::printf("trained on %d clips, %d joints: k = %d, T = %d frames, k-means %d iterations%s\n", rep.clips,
               rep.joints, rep.k, rep.frames, rep.kmeans_iterations, rep.kmeans_converged ? "" : " (not converged)");
   std::printf("cost (mean squared residual / 2): gradient descent %s, exact solve %s%s\n",
@@ -146,14 +149,17 @@ int cmd_train(const TrainArgs& a, const std::string& out, const std::string& bac
     std::printf("walk: %d gait cycles, mean cycle %.3f s\n", model.train_cycles, model.cycle_seconds);
   std::printf("model written to %s\n", out.c_str());
   json sec = rep.seconds;
-  write_json(json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
+  json summary = {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
                          {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
                          {"backend", rep.backend}, {"solver", chosen_opt.regression.solver},
                          {"ridge", chosen_opt.regression.ridge}, {"selection", selection},
                          {"method", method_name(model.method)}, {"cycles", model.train_cycles},
                          {"cycle_seconds", model.cycle_seconds},
                          {"gd_cost", std::isnan(rep.gd_cost) ? json(nullptr) : json(rep.gd_cost)},
-                         {"exact_cost", rep.exact_cost}, {"seconds", sec}, {"model", out}});
+                         {"exact_cost", rep.exact_cost}, {"seconds", sec}, {"model", out}};
+  if (a.skip_bad) summary["skipped_files"] = skipped_files;
+  write_json(json_path, summary, &outputs);
+  outputs.commit();
   return 0;
 }
 
@@ -243,6 +249,7 @@ void write_walk_figures(const std::string& dir, const std::string& stem, const R
 }
 
 int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, const std::string& json_path) {
+  OutputSet outputs({a.out, json_path});  // all or none: checked now, committed at the end
   const Model model = load_model(a.model);
   const BvhFile rig = read_bvh(a.rig);
   const Rig target = make_rig(rig.skeleton, &rig.motion, rig.source, model.reference);
@@ -255,13 +262,14 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     w.cycle_seconds = model.cycle_seconds;
     w.check();
     const int per = w.cycle_frames();
+    limits::check_motion_size(a.frames, 0, "--frames");
     if (a.frames > 0) w.cycles = (a.frames + per - 1) / per;  // exactly this many frames: enough cycles, then cut
     Motion motion = generate_walk(model, target, w);
     if (a.frames > 0) {
       motion.frames = a.frames;
       motion.values.resize(static_cast<std::size_t>(a.frames) * motion.channels);
     }
-    write_bvh(a.out, rig.skeleton, motion);
+    write_bvh(outputs, a.out, rig.skeleton, motion);
     std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(),
                 rig.skeleton.size(), motion.frames, model.fps, w.cycles, model.cycle_seconds,
                 a.in_place ? ", in place" : "");
@@ -297,14 +305,15 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
         }
       }
     }
-    write_json(json_path, j);
+    write_json(json_path, j, &outputs);
+    outputs.commit();
     return 0;
   }
   GenerateOptions g;
   g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, target);
   const Motion motion = curves_to_motion(target, curves, model.frames, model.fps, g);
-  write_bvh(a.out, rig.skeleton, motion);
+  write_bvh(outputs, a.out, rig.skeleton, motion);
   std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.skeleton.size(), motion.frames,
               model.fps);
   json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
@@ -323,7 +332,8 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     j["dtw_translation"] = s.dtw_translation;
     j["dtw_rotation"] = s.dtw_rotation;
   }
-  write_json(json_path, j);
+  write_json(json_path, j, &outputs);
+  outputs.commit();
   return 0;
 }
 
@@ -386,12 +396,12 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::stri
     co.fps = model.fps;
     co.heading = model.heading;
     co.reference = model.reference;
-    const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, co), w);
+    const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, co, a.skip_bad), w);
     print_walk("model " + e.model, ev);
     j = walk_json(ev);
     json fam = json::object();
     for (const std::string& f : e.families) {
-      const WalkEvaluation fe = evaluate_walk_model(model, load({f}, co), w);
+      const WalkEvaluation fe = evaluate_walk_model(model, load({f}, co, a.skip_bad), w);
       print_walk(f, fe);
       fam[f] = walk_json(fe);
     }
@@ -404,15 +414,16 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const std::stri
   TrainArgs pa = a;
   pa.paper = true;
   const TrainOptions paper = pa.options();
-  const std::vector<Clip> clips = load(a.data, walk.clip);
-  const std::vector<Clip> paper_clips = load(a.data, paper.clip);
+  const std::vector<Clip> clips = load(a.data, walk.clip, a.skip_bad);
+  const std::vector<Clip> paper_clips = load(sources(clips), paper.clip);  // the same files
   const WalkEvaluation ev = evaluate_walk_split(clips, paper_clips, walk, paper, w, *compute, progress);
   print_walk(std::string("split by ") + (w.by_subject ? "subject" : "clip") + " (seed " + std::to_string(e.seed) + ")", ev);
   j = walk_json(ev);
   j["split"] = w.by_subject ? "subject" : "clip";
   json fam = json::object();
   for (const std::string& f : e.families) {
-    const WalkEvaluation fe = evaluate_walk_transfer(clips, paper_clips, load({f}, walk.clip), load({f}, paper.clip),
+    const std::vector<Clip> fc = load({f}, walk.clip, a.skip_bad);
+    const WalkEvaluation fe = evaluate_walk_transfer(clips, paper_clips, fc, load(sources(fc), paper.clip),
                                                      walk, paper, w, *compute, progress);
     print_walk(f + " (trained on every --data clip)", fe);
     fam[f] = walk_json(fe);
@@ -439,7 +450,7 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& 
     ClipOptions co;
     co.fps = model.fps;
     co.heading = model.heading;
-    const std::vector<Clip> clips = load(a.data, co);
+    const std::vector<Clip> clips = load(a.data, co, a.skip_bad);
     const Scores s = evaluate_model(model, clips, *compute);
     std::printf("model %s on %zu clip(s), T = %d\n", model_path.c_str(), clips.size(), model.frames);
     print_scores("model", s);
@@ -454,7 +465,7 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& ea, const std::string& 
   e.seed = seed;
   e.cycle_frames = a.gait_cycles;
   e.check();
-  const std::vector<Clip> clips = load(a.data, opt.clip);
+  const std::vector<Clip> clips = load(a.data, opt.clip, a.skip_bad);
   if (a.align == "xcorr") e.xcorr_frames = a.xcorr_frames(clips);
   const SplitReport r = evaluate_split(clips, opt, e, *compute, progress);
   std::printf("split by clip: %d train, %d test (seed %llu), T = %d; mean DTW per joint\n", r.train_clips,

@@ -1,4 +1,6 @@
 #include "generation/generate.hpp"
+
+#include "core/limits.hpp"
 #include "learning/walk_targets.hpp"
 
 #include <stdexcept>
@@ -7,6 +9,7 @@ namespace anyrig {
 
 void GenerateOptions::check() const {
   if (frames < 0) throw std::invalid_argument("--frames must be positive");
+  limits::check_motion_size(frames, 0, "--frames");
 }
 
 Motion curves_to_motion(const Rig& r, const RowMatrix& curves, int T, double fps,
@@ -17,6 +20,7 @@ Motion curves_to_motion(const Rig& r, const RowMatrix& curves, int T, double fps
   if (curves.rows() != rig.size() || curves.cols() != kChannels * T)
     throw std::invalid_argument("curves_to_motion: curves do not match the rig and T");
   const int frames = options.frames > 0 ? options.frames : T;
+  limits::check_motion_size(frames, rig.channel_count(), "--frames " + std::to_string(frames));
   Motion m;
   m.frames = frames;
   m.channels = rig.channel_count();

@@ -6,6 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "core/limits.hpp"
+
 namespace anyrig {
 
 namespace {
@@ -51,6 +53,10 @@ void WalkOptions::check() const {
   if (!(cycle_seconds > 0) || !std::isfinite(cycle_seconds)) throw std::invalid_argument("cycle duration must be positive");
   if (!(fps > 0) || !std::isfinite(fps)) throw std::invalid_argument("fps must be positive");
   if (!(stance_height > 0)) throw std::invalid_argument("stance height must be positive");
+  // the written frames, before cycle_frames() converts them to an int
+  if (!(cycle_seconds * fps <= limits::kMaxFrames)) limits::check_motion_size(limits::kMaxFrames + 1LL, 0, "one gait cycle");
+  limits::check_motion_size(static_cast<std::int64_t>(cycles) * cycle_frames(), 0,
+                            "--cycles " + std::to_string(cycles) + " of " + std::to_string(cycle_frames()) + " frames");
 }
 
 namespace {
@@ -161,6 +167,12 @@ Motion solve_walk(const Rig& r, const std::vector<Vec3>& P, int T, const WalkOpt
   if (T < 2 || P.size() != static_cast<std::size_t>(T) * n)
     throw std::invalid_argument("solve_walk: positions must be T >= 2 frames x the rig's joints");
   if (!(ref.scale > 0)) throw std::invalid_argument("solve_walk: reference without a scale");
+  limits::check_motion_size(static_cast<std::int64_t>(o.cycles) * o.cycle_frames(), rig.channel_count(),
+                            "--cycles " + std::to_string(o.cycles) + " of " + std::to_string(o.cycle_frames()) + " frames");
+  if (static_cast<std::int64_t>(o.cycle_frames()) * n > limits::kMaxPoses)
+    throw std::invalid_argument("a gait cycle of " + std::to_string(o.cycle_frames()) + " frames on a rig of " +
+                                std::to_string(n) + " joints is more than the " + std::to_string(limits::kMaxPoses) +
+                                " poses anyrig holds (docs/LIMITS.md)");
   const RigLayout& L = r.layout;
   const int hub = L.hub;
 

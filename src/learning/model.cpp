@@ -1,11 +1,15 @@
 #include "learning/model.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "core/error.hpp"
 #include "core/fileio.hpp"
+#include "core/limits.hpp"
 #include "learning/kmeans.hpp"
 
 namespace anyrig {
@@ -30,14 +34,82 @@ json vector_json(const Eigen::RowVectorXd& v) {
   return a;
 }
 
-// Readers that name what is wrong; the caller adds the file.
+// Readers that name the field and what is wrong with it; the caller adds the file. Numbers
+// are read as JSON numbers, checked finite and within their range (whole numbers also
+// integral) before they are converted, so that no value can overflow a cast.
+[[noreturn]] void bad_field(const std::string& field, const std::string& what) {
+  throw std::runtime_error("\"" + field + "\" " + what);
+}
+
 struct Reader {
   const json& j;
+  std::string prefix;  ///< "config." for the fields inside "config"
   const json& at(const char* key) const {
-    if (!j.is_object() || !j.contains(key)) throw std::runtime_error(std::string("missing \"") + key + "\"");
+    if (!j.is_object() || !j.contains(key)) throw std::runtime_error("missing \"" + prefix + key + "\"");
     return j.at(key);
   }
+  bool has(const char* key) const { return j.is_object() && j.contains(key); }
+  std::string name(const char* key) const { return prefix + key; }
+  std::string text(const char* key) const {
+    const json& v = at(key);
+    if (!v.is_string()) bad_field(name(key), "should be a string");
+    return v.get<std::string>();
+  }
+  bool flag(const char* key) const {
+    const json& v = at(key);
+    if (!v.is_boolean()) bad_field(name(key), "should be true or false");
+    return v.get<bool>();
+  }
 };
+
+std::string range_text(double lo, double hi, bool lo_open) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s%.17g, %.17g]", lo_open ? "(" : "[", lo, hi);
+  return buf;
+}
+
+/// A finite number in [lo, hi] ((lo, hi] where lo_open).
+double number_in(const json& v, const std::string& field, double lo, double hi, bool lo_open = false) {
+  if (!v.is_number()) bad_field(field, "should be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d) || d > hi || (lo_open ? !(d > lo) : !(d >= lo)))
+    bad_field(field, "is " + v.dump() + ", outside " + range_text(lo, hi, lo_open));
+  return d;
+}
+
+/// A whole number in [lo, hi] (written as an integer, or as a number with no fraction).
+long long integer_in(const json& v, const std::string& field, long long lo, long long hi) {
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(hi) || static_cast<long long>(u) < lo)
+      bad_field(field, "is " + v.dump() + ", outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<long long>(u);
+  }
+  if (v.is_number_integer()) {
+    const auto i = v.get<std::int64_t>();
+    if (i < lo || i > hi)
+      bad_field(field, "is " + v.dump() + ", outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return i;
+  }
+  if (!v.is_number()) bad_field(field, "should be a whole number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d) || d != std::floor(d)) bad_field(field, "is " + v.dump() + ", not a whole number");
+  if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+    bad_field(field, "is " + v.dump() + ", outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<long long>(d);
+}
+
+int int_in(const json& v, const std::string& field, int lo, int hi) { return static_cast<int>(integer_in(v, field, lo, hi)); }
+
+/// An array of exactly `n` finite numbers in [lo, hi], its size checked before anything is read.
+std::vector<double> numbers_in(const json& v, const std::string& field, std::size_t n, double lo, double hi) {
+  if (!v.is_array()) bad_field(field, "should be an array");
+  if (v.size() != n) bad_field(field, "has " + std::to_string(v.size()) + " values, expected " + std::to_string(n));
+  std::vector<double> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(number_in(v[i], field + "[" + std::to_string(i) + "]", lo, hi));
+  return out;
+}
 
 std::vector<double> vec3_json(const std::vector<Vec3>& v) {
   std::vector<double> out;
@@ -45,14 +117,17 @@ std::vector<double> vec3_json(const std::vector<Vec3>& v) {
   return out;
 }
 
+// A rows x cols matrix of finite numbers; every row's size is checked before the matrix is
+// allocated, so that a short file cannot ask for a large allocation.
 RowMatrix matrix_from(const json& a, Eigen::Index rows, Eigen::Index cols, const std::string& what) {
   if (!a.is_array() || static_cast<Eigen::Index>(a.size()) != rows)
     throw std::runtime_error(what + " should have " + std::to_string(rows) + " rows");
+  for (Eigen::Index r = 0; r < rows; ++r)
+    if (!a[r].is_array() || static_cast<Eigen::Index>(a[r].size()) != cols)
+      throw std::runtime_error(what + " row " + std::to_string(r) + " should have " + std::to_string(cols) + " values");
   RowMatrix m(rows, cols);
   for (Eigen::Index r = 0; r < rows; ++r) {
     const json& row = a[r];
-    if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != cols)
-      throw std::runtime_error(what + " row " + std::to_string(r) + " should have " + std::to_string(cols) + " values");
     for (Eigen::Index c = 0; c < cols; ++c) {
       if (!row[c].is_number()) throw std::runtime_error(what + " holds a value that is not a number");
       m(r, c) = row[c].get<double>();
@@ -63,6 +138,8 @@ RowMatrix matrix_from(const json& a, Eigen::Index rows, Eigen::Index cols, const
 }
 
 Eigen::RowVectorXd vector_from(const json& a, Eigen::Index n, const std::string& what) {
+  if (!a.is_array() || static_cast<Eigen::Index>(a.size()) != n)
+    throw std::runtime_error(what + " row 0 should have " + std::to_string(n) + " values");
   return matrix_from(json::array({a}), 1, n, what).row(0);
 }
 
@@ -85,6 +162,10 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw) {
 }
 
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels) {
+  if (static_cast<std::int64_t>(rig.size()) * model.frames > limits::kMaxPoses)
+    throw std::invalid_argument("a model of T = " + std::to_string(model.frames) + " frames on a rig of " +
+                                std::to_string(rig.size()) + " joints is more than the " +
+                                std::to_string(limits::kMaxPoses) + " poses anyrig holds (docs/LIMITS.md)");
   const RowMatrix raw = rig_features(rig, model.features);
   const RowMatrix X = design_matrix(model, raw);
   const int f = static_cast<int>(raw.cols());
@@ -100,7 +181,7 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
   return out;
 }
 
-void save_model(const std::filesystem::path& path, const Model& m) {
+std::string format_model(const Model& m) {
   json j;
   j["format"] = Model::kFormatName;
   j["version"] = Model::kFormatVersion;
@@ -133,11 +214,93 @@ void save_model(const std::filesystem::path& path, const Model& m) {
   for (const RowMatrix& t : m.theta) th.push_back(matrix_json(t));
   j["theta"] = std::move(th);
   j["training"] = {{"clips", m.train_clips}, {"joints", m.train_joints}, {"sources", m.train_sources}};
-  write_file_atomic(path, j.dump() + "\n");
+  // Names that are not valid UTF-8 (a file name read as bytes) are written with U+FFFD in
+  // place of the bad bytes rather than failing after the training.
+  return j.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
+void save_model(const std::filesystem::path& path, const Model& m) { write_file_atomic(path, format_model(m)); }
+
+void save_model(OutputSet& outputs, const std::filesystem::path& path, const Model& m) { outputs.stage(path, format_model(m)); }
+
+namespace {
+
+// The "config" object: every field range-checked (docs/LIMITS.md); `k` receives the cluster count.
+void read_config(const Reader& rc, Model& m, int& k) {
+  constexpr int kMaxInt = std::numeric_limits<int>::max();
+  m.fps = number_in(rc.at("fps"), rc.name("fps"), 0, limits::kMaxFps, true);
+  m.frames = int_in(rc.at("frames"), rc.name("frames"), 1, limits::kMaxFrames);
+  m.features = FeatureSet::parse(rc.text("features"));
+  k = int_in(rc.at("k"), rc.name("k"), 1, limits::kMaxJoints);
+  m.solver = rc.text("solver");
+  if (m.solver != "gd" && m.solver != "exact") bad_field(rc.name("solver"), "is '" + m.solver + "', not gd or exact");
+  m.alpha = number_in(rc.at("alpha"), rc.name("alpha"), 0, std::numeric_limits<double>::max(), true);
+  m.iterations = int_in(rc.at("iterations"), rc.name("iterations"), 1, kMaxInt);
+  m.ridge = number_in(rc.at("ridge"), rc.name("ridge"), 0, std::numeric_limits<double>::max());
+  m.heading = rc.flag("heading");
+  m.rotation_order = rc.text("rotation_order");
+  if (m.rotation_order != "ZYX") throw std::runtime_error("unknown rotation order " + m.rotation_order);
+  // keys added for the walk method; a model written before them is the paper's
+  if (rc.has("method")) m.method = parse_method(rc.text("method"));
+  if (rc.has("reference")) m.reference = parse_reference_mode(rc.text("reference"));
+  if (rc.has("cycle_seconds"))
+    m.cycle_seconds = number_in(rc.at("cycle_seconds"), rc.name("cycle_seconds"), 0, limits::kMaxCycleSeconds);
+  if (rc.has("cycles")) m.train_cycles = int_in(rc.at("cycles"), rc.name("cycles"), 0, kMaxInt);
+  const std::size_t T = static_cast<std::size_t>(m.frames);
+  if (rc.has("stance") && !(rc.at("stance").is_array() && rc.at("stance").empty()))
+    m.stance = numbers_in(rc.at("stance"), rc.name("stance") + " (2 x frames values)", 2 * T, 0, 1);
+  if (rc.has("hub_path") && !rc.at("hub_path").empty()) {
+    const double big = std::numeric_limits<double>::max();
+    const auto v = numbers_in(rc.at("hub_path"), rc.name("hub_path") + " (3 x frames values)", 3 * T, -big, big);
+    for (std::size_t t = 0; t < T; ++t) m.hub_path.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
+  }
+  if (m.method == Method::walk && m.hub_path.size() != T) throw std::runtime_error("a walk model needs its hub_path");
+  if (m.method == Method::walk && !(m.cycle_seconds > 0))
+    bad_field(rc.name("cycle_seconds"), "should be positive in a walk model");
+}
+
+// The arrays: statistics, centroids, coefficients (sizes from the config, each checked before
+// it is allocated) and the training record.
+void read_arrays(const Reader& r, Model& m, int k) {
+  const int f = m.features.rig_count();
+  const int dims = f + (m.features.curve ? 3 * m.frames : 0);
+  m.rig_std.mean = vector_from(r.at("feature_mean"), f, "feature_mean");
+  m.rig_std.sd = vector_from(r.at("feature_sd"), f, "feature_sd");
+  if (m.features.curve) {
+    m.curve_std.mean = vector_from(r.at("curve_mean"), 3 * m.frames, "curve_mean");
+    m.curve_std.sd = vector_from(r.at("curve_sd"), 3 * m.frames, "curve_sd");
+  }
+  m.centroids = matrix_from(r.at("centroids"), k, dims, "centroids");
+  const json& sizes = r.at("cluster_sizes");
+  if (!sizes.is_array() || static_cast<int>(sizes.size()) != k) throw std::runtime_error("cluster_sizes should have k entries");
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    m.sizes.push_back(int_in(sizes[i], "cluster_sizes[" + std::to_string(i) + "]", 0, std::numeric_limits<int>::max()));
+  const json& th = r.at("theta");
+  if (!th.is_array() || static_cast<int>(th.size()) != k) throw std::runtime_error("theta should have k clusters");
+  for (int i = 0; i < k; ++i)
+    m.theta.push_back(matrix_from(th[i], f + 1, kChannels * m.frames, "theta[" + std::to_string(i) + "]"));
+  const Reader rt{r.at("training"), "training."};
+  m.train_clips = int_in(rt.at("clips"), rt.name("clips"), 0, std::numeric_limits<int>::max());
+  m.train_joints = int_in(rt.at("joints"), rt.name("joints"), 0, std::numeric_limits<int>::max());
+  const json& sources = rt.at("sources");
+  if (!sources.is_array()) bad_field(rt.name("sources"), "should be an array of file names");
+  for (const json& name : sources) {
+    if (!name.is_string()) bad_field(rt.name("sources"), "should be an array of file names");
+    m.train_sources.push_back(name.get<std::string>());
+  }
+}
+
+// The message of a JSON library error without its "[json.exception....] " prefix.
+std::string json_reason(const json::exception& e) {
+  std::string what = e.what();
+  const std::size_t close = what.find("] ");
+  return close == std::string::npos ? what : what.substr(close + 2);
+}
+
+}  // namespace
+
 Model load_model(const std::filesystem::path& path) {
-  const std::string text = read_file(path);
+  const std::string text = read_file(path, limits::kMaxModelBytes);
   const std::string file = path.string();
   json j;
   try {
@@ -145,65 +308,22 @@ Model load_model(const std::filesystem::path& path) {
   } catch (const json::parse_error& e) {
     throw InputError(file, 0, std::string("not an anyrig model (or a truncated one): JSON error at byte ") +
                                   std::to_string(e.byte));
+  } catch (const json::exception& e) {  // a number beyond a double (1e999)
+    throw InputError(file, 0, "corrupt anyrig model: " + json_reason(e));
   }
   if (!j.is_object() || !j.contains("format") || j["format"] != Model::kFormatName)
     throw InputError(file, 0, "not an anyrig model (no \"format\": \"anyrig-model\")");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != Model::kFormatVersion)
-    throw InputError(file, 0, "anyrig model format version " + (j.contains("version") ? j["version"].dump() : std::string("?")) +
+  const json* version = j.contains("version") ? &j["version"] : nullptr;
+  const bool same = version && ((version->is_number_unsigned() && version->get<std::uint64_t>() == Model::kFormatVersion) ||
+                                (version->is_number_integer() && version->get<std::int64_t>() == Model::kFormatVersion));
+  if (!same)
+    throw InputError(file, 0, "anyrig model format version " + (version ? version->dump() : std::string("?")) +
                                   "; this anyrig reads version " + std::to_string(Model::kFormatVersion));
   Model m;
   try {
-    const json& c = Reader{j}.at("config");
-    Reader rc{c};
-    m.fps = rc.at("fps").get<double>();
-    m.frames = rc.at("frames").get<int>();
-    m.features = FeatureSet::parse(rc.at("features").get<std::string>());
-    const int k = rc.at("k").get<int>();
-    m.solver = rc.at("solver").get<std::string>();
-    m.alpha = rc.at("alpha").get<double>();
-    m.iterations = rc.at("iterations").get<int>();
-    m.ridge = rc.at("ridge").get<double>();
-    m.heading = rc.at("heading").get<bool>();
-    m.rotation_order = rc.at("rotation_order").get<std::string>();
-    if (m.rotation_order != "ZYX") throw std::runtime_error("unknown rotation order " + m.rotation_order);
-    // keys added for the walk method; a model written before them is the paper's
-    if (c.contains("method")) m.method = parse_method(c.at("method").get<std::string>());
-    if (c.contains("reference")) m.reference = parse_reference_mode(c.at("reference").get<std::string>());
-    if (c.contains("cycle_seconds")) m.cycle_seconds = c.at("cycle_seconds").get<double>();
-    if (c.contains("cycles")) m.train_cycles = c.at("cycles").get<int>();
-    if (c.contains("stance")) m.stance = c.at("stance").get<std::vector<double>>();
-    if (!m.stance.empty() && m.stance.size() != 2 * static_cast<std::size_t>(m.frames))
-      throw std::runtime_error("stance should have 2 x frames values");
-    if (c.contains("hub_path") && !c.at("hub_path").empty()) {
-      const auto v = c.at("hub_path").get<std::vector<double>>();
-      if (v.size() != 3 * static_cast<std::size_t>(m.frames)) throw std::runtime_error("hub_path should have 3 x frames values");
-      for (int t = 0; t < m.frames; ++t) m.hub_path.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
-    }
-    if (m.method == Method::walk && m.hub_path.size() != static_cast<std::size_t>(m.frames))
-      throw std::runtime_error("a walk model needs its hub_path");
-    if (m.method == Method::walk && !(m.cycle_seconds > 0)) throw std::runtime_error("a walk model needs cycle_seconds > 0");
-    if (!(m.fps > 0) || m.frames < 1 || k < 1) throw std::runtime_error("fps, frames and k must be positive");
-    const int f = m.features.rig_count();
-    const int dims = f + (m.features.curve ? 3 * m.frames : 0);
-    Reader r{j};
-    m.rig_std.mean = vector_from(r.at("feature_mean"), f, "feature_mean");
-    m.rig_std.sd = vector_from(r.at("feature_sd"), f, "feature_sd");
-    if (m.features.curve) {
-      m.curve_std.mean = vector_from(r.at("curve_mean"), 3 * m.frames, "curve_mean");
-      m.curve_std.sd = vector_from(r.at("curve_sd"), 3 * m.frames, "curve_sd");
-    }
-    m.centroids = matrix_from(r.at("centroids"), k, dims, "centroids");
-    m.sizes = r.at("cluster_sizes").get<std::vector<int>>();
-    if (static_cast<int>(m.sizes.size()) != k) throw std::runtime_error("cluster_sizes should have k entries");
-    const json& th = r.at("theta");
-    if (!th.is_array() || static_cast<int>(th.size()) != k) throw std::runtime_error("theta should have k clusters");
-    for (int i = 0; i < k; ++i)
-      m.theta.push_back(matrix_from(th[i], f + 1, kChannels * m.frames, "theta[" + std::to_string(i) + "]"));
-    const json& tr = r.at("training");
-    Reader rt{tr};
-    m.train_clips = rt.at("clips").get<int>();
-    m.train_joints = rt.at("joints").get<int>();
-    m.train_sources = rt.at("sources").get<std::vector<std::string>>();
+    int k = 0;
+    read_config(Reader{Reader{j, ""}.at("config"), "config."}, m, k);
+    read_arrays(Reader{j, ""}, m, k);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {

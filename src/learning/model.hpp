@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/fileio.hpp"
 #include "learning/features.hpp"
 #include "motion/clip.hpp"
 
@@ -68,6 +69,11 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
 /// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files
 /// and other format versions with an InputError naming the file.
 void save_model(const std::filesystem::path& path, const Model& model);
+/// Every field is range-checked (docs/LIMITS.md), the message naming it.
 Model load_model(const std::filesystem::path& path);
+/// save_model() staged in `outputs` (one of its paths) to be committed with the others.
+void save_model(OutputSet& outputs, const std::filesystem::path& path, const Model& model);
+/// The text save_model() writes.
+std::string format_model(const Model& model);
 
 }  // namespace anyrig

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "core/parallel.hpp"
 #include "motion/resample.hpp"
 #include "rig/bvh.hpp"
@@ -14,8 +15,11 @@
 namespace anyrig {
 
 void ClipOptions::check() const {
-  if (!(fps > 0)) throw std::invalid_argument("fps must be positive");
-  if (!(heading_seconds > 0)) throw std::invalid_argument("heading window must be positive");
+  if (!(fps > 0) || !(fps <= limits::kMaxFps))
+    throw std::invalid_argument("fps must be positive and at most " + std::to_string(static_cast<int>(limits::kMaxFps)) +
+                                " (docs/LIMITS.md)");
+  if (!(heading_seconds > 0) || !(heading_seconds <= limits::kMaxCycleSeconds))
+    throw std::invalid_argument("heading window must be positive and at most a minute");
 }
 
 
@@ -115,6 +119,7 @@ Clip prepare_clip(Rig rig, const Motion& motion, const std::string& source, cons
   clip.rig = std::move(rig);
   clip.fps = options.fps;
   check_clip_frames(source, motion.frames);
+  check_resample(source, motion, clip.rig.size(), options.fps);
   const Skeleton& s = clip.rig.skeleton;
   const Motion m = resample(s, motion, options.fps);
   const int n = s.size();
@@ -146,15 +151,52 @@ void prepare_posed_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<M
   normalise_clip(clip, ends, root_rot, options);
 }
 
-std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOptions& options,
-                             const std::function<void(const std::string&)>& progress) {
+namespace {
+
+// One file for load_clips: read, within the joint limit, prepared.
+Clip load_clip(const std::string& path, const ClipOptions& options) {
+  const BvhFile file = read_bvh(path);
+  if (file.skeleton.size() > limits::kMaxClipJoints)
+    throw InputError(path, 0, "a rig of " + std::to_string(file.skeleton.size()) + " joints: anyrig trains on and scores rigs of at most " +
+                                  std::to_string(limits::kMaxClipJoints) + " (docs/LIMITS.md)");
+  return prepare_clip(file, options);
+}
+
+}  // namespace
+
+LoadedClips load_clips(const std::vector<std::string>& paths, const ClipOptions& options, BadFiles bad,
+                       const std::function<void(const std::string&)>& progress) {
   options.check();
   std::vector<Clip> clips(paths.size());
-  parallel_for(static_cast<std::int64_t>(paths.size()), thread_count(),
-               [&](std::int64_t i, int) { clips[i] = prepare_clip(read_bvh(paths[i]), options); });
-  if (progress)
-    progress("read " + std::to_string(paths.size()) + " clip(s)");
-  return clips;
+  std::vector<std::string> errors(paths.size());
+  std::vector<char> ok(paths.size(), 1);
+  parallel_for(static_cast<std::int64_t>(paths.size()), thread_count(), [&](std::int64_t i, int) {
+    if (bad == BadFiles::stop) {
+      clips[i] = load_clip(paths[i], options);
+      return;
+    }
+    try {
+      clips[i] = load_clip(paths[i], options);
+    } catch (const InputError& e) {
+      ok[i] = 0;
+      errors[i] = e.what();
+    }
+  });
+  LoadedClips out;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (ok[i]) out.clips.push_back(std::move(clips[i]));
+    else out.skipped.push_back(std::move(errors[i]));
+  }
+  if (progress) {
+    progress("read " + std::to_string(out.clips.size()) + " clip(s)");
+    for (const std::string& e : out.skipped) progress("skipped " + e);
+  }
+  return out;
+}
+
+std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOptions& options,
+                             const std::function<void(const std::string&)>& progress) {
+  return load_clips(paths, options, BadFiles::stop, progress).clips;
 }
 
 }  // namespace anyrig

@@ -65,8 +65,25 @@ void prepare_posed_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<M
 /// The subject of a file: the digits before '_' for names like "02_01", else the stem.
 std::string subject_of(const std::string& path);
 
-/// Reads and prepares every file, in order, two at a time; `progress` (may be empty) is
-/// called with a line per file read.
+/// What load_clips does with a file it cannot read or prepare (an InputError: a broken or
+/// foreign file, one beyond docs/LIMITS.md).
+enum class BadFiles {
+  stop,  ///< throw the error of the first such file in path order
+  skip,  ///< leave it out, keep its error and go on with the others
+};
+
+struct LoadedClips {
+  std::vector<Clip> clips;           ///< the files read, in path order
+  std::vector<std::string> skipped;  ///< BadFiles::skip: one line per file left out ("FILE:LINE: problem"), in path order
+};
+
+/// Reads and prepares every file, in order, on thread_count() threads; rigs of more than
+/// limits::kMaxClipJoints joints are refused. `progress` (may be empty) is called with a line
+/// for the files read and one per file skipped. Errors other than InputError (out of memory,
+/// a bug) always stop.
+LoadedClips load_clips(const std::vector<std::string>& paths, const ClipOptions& options, BadFiles bad,
+                       const std::function<void(const std::string&)>& progress = {});
+/// load_clips(..., BadFiles::stop, ...).clips.
 std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOptions& options,
                              const std::function<void(const std::string&)>& progress = {});
 

@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/fileio.hpp"
+#include "core/limits.hpp"
 
 namespace anyrig {
 namespace {
@@ -61,6 +62,7 @@ class Parser {
     if (!iequals(tok, "HIERARCHY")) fail(tok_line_, "not a BVH file: expected HIERARCHY, found " + show(tok));
     parse_hierarchy(out.skeleton);
     parse_motion(out.skeleton, out.motion);
+    out.skeleton.index_topology();
     return out;
   }
 
@@ -174,10 +176,12 @@ class Parser {
     return false;
   }
 
-  void expect_open(const std::string& owner) {
+  /// The '{' after a joint (named `joint`) or, with `joint` empty, after End Site.
+  void expect_open(std::string_view joint) {
     std::string_view t = token();
     if (t != "{")
-      fail(tok_line_, "expected '{' after " + owner + ", found " + (t.empty() ? std::string("end of file") : show(t)));
+      fail(tok_line_, "expected '{' after " + (joint.empty() ? std::string("End Site") : "joint " + show(joint)) +
+                          ", found " + (t.empty() ? std::string("end of file") : show(t)));
   }
 
   Vec3 offset() {
@@ -197,13 +201,15 @@ class Parser {
       std::string_view name = rest_of_line();
       if (name.empty()) fail(line, std::string(parent < 0 ? "ROOT" : "JOINT") + " without a name");
       int idx = sk.size();
-      if (idx == std::numeric_limits<int>::max()) fail(line, "too many joints");
+      if (idx >= limits::kMaxJoints)
+        fail(line, "more than " + std::to_string(limits::kMaxJoints) + " joints: anyrig reads rigs of at most " +
+                       std::to_string(limits::kMaxJoints) + " (docs/LIMITS.md)");
       Joint j;
       j.name.assign(name);
       j.parent = parent;
       sk.joints.push_back(std::move(j));
       if (parent >= 0) sk.joints[parent].children.push_back(idx);
-      expect_open("joint " + show(name));
+      expect_open(name);
       stack.push_back(idx);
     };
     open_joint(-1);
@@ -248,7 +254,7 @@ class Parser {
         rest.remove_prefix(4);
         while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
         if (jp->has_end_site) fail(line, "second End Site in joint " + show(jp->name));
-        expect_open("End Site");
+        expect_open({});
         jp->has_end_site = true;
         jp->end_site_name.assign(rest);
         for (;;) {
@@ -326,6 +332,8 @@ class Parser {
     std::string_view ft_tok = time.empty() ? token() : time;
     double ft = number(ft_tok, "frame time");
     if (!(ft > 0)) fail(ft_line, "Frame Time " + show(ft_tok) + " must be positive");
+    if (ft < limits::kMinFrameTime || ft > limits::kMaxFrameTime)
+      fail(ft_line, "Frame Time " + show(ft_tok) + " is outside [1e-06, 3600] seconds (docs/LIMITS.md)");
     m.frame_time = ft;
 
     // Skip the rest of the Frame Time line; frame lines start on the next one.
@@ -573,17 +581,26 @@ std::string format_bvh(const Skeleton& sk, const Motion& m) {
   return out;
 }
 
-void write_bvh(const std::filesystem::path& path, const Skeleton& skeleton, const Motion& motion) {
-  std::string text;
+namespace {
+// format_bvh with its errors naming `path`.
+std::string bvh_text(const std::filesystem::path& path, const Skeleton& skeleton, const Motion& motion) {
   try {
-    text = format_bvh(skeleton, motion);
+    return format_bvh(skeleton, motion);
   } catch (const InputError& e) {
     std::string what = e.what();
     const std::string prefix = "BVH output: ";
     if (what.compare(0, prefix.size(), prefix) == 0) what.erase(0, prefix.size());
     throw InputError(path.string(), 0, "cannot write BVH: " + what);
   }
-  write_file_atomic(path, text);
+}
+}  // namespace
+
+void write_bvh(const std::filesystem::path& path, const Skeleton& skeleton, const Motion& motion) {
+  write_file_atomic(path, bvh_text(path, skeleton, motion));
+}
+
+void write_bvh(OutputSet& outputs, const std::filesystem::path& path, const Skeleton& skeleton, const Motion& motion) {
+  outputs.stage(path, bvh_text(path, skeleton, motion));
 }
 
 }  // namespace anyrig

@@ -5,6 +5,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/fileio.hpp"
 #include "rig/skeleton.hpp"
 
 namespace anyrig {
@@ -22,5 +23,7 @@ std::string format_bvh(const Skeleton& skeleton, const Motion& motion);
 /// Writes format_bvh() to `path` through a temporary file and a rename, so a failure never
 /// leaves half a file. Throws InputError naming the path when it cannot write.
 void write_bvh(const std::filesystem::path& path, const Skeleton& skeleton, const Motion& motion);
+/// The same, staged in `outputs` (one of its paths) to be committed with the others.
+void write_bvh(OutputSet& outputs, const std::filesystem::path& path, const Skeleton& skeleton, const Motion& motion);
 
 }  // namespace anyrig

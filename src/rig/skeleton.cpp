@@ -2,6 +2,7 @@
 #include "rig/skeleton.hpp"
 
 #include <stdexcept>
+#include <utility>
 
 namespace anyrig {
 
@@ -58,6 +59,7 @@ static void check_index(const Skeleton& s, int j, const char* what) {
 
 bool Skeleton::in_subtree(int top, int j) const {
   if (j >= 0) check_index(*this, j, "in_subtree");  // j = -1 (no joint) is below nothing
+  if (topology_indexed()) return j >= 0 && top >= 0 && top <= j && j < end_[top];
   // Bounded by the joint count, as depth() is.
   for (int steps = 0; j >= 0 && steps <= size(); j = joints[j].parent, ++steps)
     if (j == top) return true;
@@ -66,10 +68,44 @@ bool Skeleton::in_subtree(int top, int j) const {
 
 int Skeleton::depth(int j) const {
   check_index(*this, j, "depth");
+  if (topology_indexed()) return depth_[j];
   int d = 0;
   // Bounded by the joint count so that a malformed parent chain cannot loop forever.
   for (int p = joints[j].parent; p >= 0 && d <= size(); p = joints[p].parent) ++d;
   return d;
+}
+
+int Skeleton::subtree_end(int j) const {
+  check_index(*this, j, "subtree_end");
+  if (topology_indexed()) return end_[j];
+  const int base = depth(j);
+  int e = j + 1;
+  while (e < size() && depth(e) > base) ++e;
+  return e;
+}
+
+void Skeleton::index_topology() {
+  depth_.clear();
+  end_.clear();
+  const int n = size();
+  if (n == 0 || joints[0].parent != -1) return;
+  // Depth-first storage: each joint's parent is on the path from the root to the joint
+  // before it. `path` is that path; a joint whose parent is not on it is out of order.
+  std::vector<int> depth(n, 0), end(n, 0), path{0};
+  for (int j = 1; j < n; ++j) {
+    const int p = joints[j].parent;
+    if (p < 0 || p >= j) return;
+    while (!path.empty() && path.back() != p) {
+      end[path.back()] = j;
+      path.pop_back();
+    }
+    if (path.empty()) return;
+    depth[j] = depth[p] + 1;
+    path.push_back(j);
+  }
+  for (int j : path) end[j] = n;
+  depth_ = std::move(depth);
+  end_ = std::move(end);
 }
 
 std::string Skeleton::path(int j) const {

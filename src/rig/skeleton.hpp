@@ -48,9 +48,25 @@ struct Skeleton {
   int depth(int j) const;  ///< root = 0
   /// Whether joint j is `top` or lies below it (false for j = -1).
   bool in_subtree(int top, int j) const;
+  /// One past the last joint of j's subtree: joints are stored depth-first, so the subtree of
+  /// j is the index range [j, subtree_end(j)).
+  int subtree_end(int j) const;
   /// Slash-separated names from the root, e.g. "Hips/LeftUpLeg/LeftLeg".
   std::string path(int j) const;
   int find(const std::string& name) const;  ///< -1 when absent
+
+  /// Records every joint's depth and subtree end, in one pass, so that depth(), in_subtree()
+  /// and subtree_end() answer in constant time instead of walking the parent chain (which
+  /// makes a loop over the joints of a deep rig quadratic). parse_bvh() and make_rig() call
+  /// it; whoever changes `joints` afterwards calls it again (or the answers are stale). A
+  /// skeleton that is not stored depth-first (a parent after its child, a subtree split) is
+  /// not indexed, and the queries walk the parents as they do on a skeleton never indexed.
+  void index_topology();
+  bool topology_indexed() const { return !depth_.empty() && depth_.size() == joints.size(); }
+
+ private:
+  std::vector<int> depth_;  ///< per joint, when indexed
+  std::vector<int> end_;    ///< per joint, when indexed: one past its subtree's last joint
 };
 
 /// Channel values of every frame, row-major: frames x channels.
