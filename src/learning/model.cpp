@@ -104,7 +104,8 @@ int int_in(const json& v, const std::string& field, int lo, int hi) { return sta
 /// An array of exactly `n` finite numbers in [lo, hi], its size checked before anything is read.
 std::vector<double> numbers_in(const json& v, const std::string& field, std::size_t n, double lo, double hi) {
   if (!v.is_array()) bad_field(field, "should be an array");
-  if (v.size() != n) bad_field(field, "has " + std::to_string(v.size()) + " values, expected " + std::to_string(n));
+  if (v.size() != n)
+    bad_field(field, "has " + std::to_string(v.size()) + " values, expected " + std::to_string(n) + " (for the frames)");
   std::vector<double> out;
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) out.push_back(number_in(v[i], field + "[" + std::to_string(i) + "]", lo, hi));
@@ -248,10 +249,10 @@ void read_config(const Reader& rc, Model& m, int& k) {
   if (rc.has("cycles")) m.train_cycles = int_in(rc.at("cycles"), rc.name("cycles"), 0, kMaxInt);
   const std::size_t T = static_cast<std::size_t>(m.frames);
   if (rc.has("stance") && !(rc.at("stance").is_array() && rc.at("stance").empty()))
-    m.stance = numbers_in(rc.at("stance"), rc.name("stance") + " (2 x frames values)", 2 * T, 0, 1);
+    m.stance = numbers_in(rc.at("stance"), rc.name("stance"), 2 * T, 0, 1);
   if (rc.has("hub_path") && !rc.at("hub_path").empty()) {
     const double big = std::numeric_limits<double>::max();
-    const auto v = numbers_in(rc.at("hub_path"), rc.name("hub_path") + " (3 x frames values)", 3 * T, -big, big);
+    const auto v = numbers_in(rc.at("hub_path"), rc.name("hub_path"), 3 * T, -big, big);
     for (std::size_t t = 0; t < T; ++t) m.hub_path.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
   }
   if (m.method == Method::walk && m.hub_path.size() != T) throw std::runtime_error("a walk model needs its hub_path");

@@ -16,7 +16,7 @@ namespace anyrig {
 
 void ClipOptions::check() const {
   if (!(fps > 0) || !(fps <= limits::kMaxFps))
-    throw std::invalid_argument("fps must be positive and at most " + std::to_string(static_cast<int>(limits::kMaxFps)) +
+    throw std::invalid_argument("--fps must be positive and at most " + std::to_string(static_cast<int>(limits::kMaxFps)) +
                                 " (docs/LIMITS.md)");
   if (!(heading_seconds > 0) || !(heading_seconds <= limits::kMaxCycleSeconds))
     throw std::invalid_argument("heading window must be positive and at most a minute");
