@@ -23,6 +23,8 @@ constexpr int kMaxClipJoints = 1000;
 
 /// Frames of one motion after resampling, of a model's T and of a written motion.
 constexpr int kMaxFrames = 1000000;
+/// Frames of one gait cycle time-normalised for training (the walk method's T, --gait-cycles).
+constexpr int kMaxCycleFrames = 10000;
 /// Channel values (frames x channels) of a resampled or written motion.
 constexpr std::int64_t kMaxMotionValues = 100000000;
 /// Poses (frames x joints) of one prepared clip or one generated cycle: each holds a

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/limits.hpp"
+
 namespace anyrig {
 
 namespace {
@@ -132,6 +134,11 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& o) {
 
 Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
   if (T < 2) throw std::invalid_argument("a cycle needs at least two frames");
+  if (T > limits::kMaxCycleFrames || static_cast<std::int64_t>(T) * clip.rig.size() > limits::kMaxPoses)
+    throw std::invalid_argument("a gait cycle of " + std::to_string(T) + " frames (--frames, --gait-cycles) on a rig of " +
+                                std::to_string(clip.rig.size()) + " joints: more than the " +
+                                std::to_string(limits::kMaxCycleFrames) + " frames or " +
+                                std::to_string(limits::kMaxPoses) + " poses anyrig holds (docs/LIMITS.md)");
   Clip c;
   c.source = clip.source + "#cycle" + std::to_string(index);
   c.subject = clip.subject;
