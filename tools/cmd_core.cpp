@@ -10,6 +10,7 @@
 #include "compute/compute.hpp"
 #include "core/error.hpp"
 #include "core/fileio.hpp"
+#include "core/limits.hpp"
 #include "evaluation/evaluate.hpp"
 #include "evaluation/evaluate_walk.hpp"
 #include "evaluation/walk_figures.hpp"
@@ -120,11 +121,13 @@ void print_training(const TrainReport& rep, const Model& model, const TrainOptio
 
 int cmd_train(const TrainArgs& a, const std::string& out, const Globals& g) {
   const TrainOptions opt = a.options();
+  OutputSet outputs({out, g.json_path});  // all or none: checked now, committed at the end
   std::string chosen;
   auto compute = make_compute(g.backend, g.device, &chosen);
   progress(chosen);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Clip> clips = load(a.data, opt.clip);
+  int skipped_files = 0;
+  const std::vector<Clip> clips = load(a.data, opt.clip, a.skip_bad, &skipped_files);
   const double read_s = seconds_since(t0);
   TrainOptions chosen_opt = opt;
   json selection = nullptr;
@@ -144,15 +147,18 @@ int cmd_train(const TrainArgs& a, const std::string& out, const Globals& g) {
   const Model model = train_model(clips, chosen_opt, *compute, &rep, progress);
   rep.seconds["read"] = read_s;
   if (a.select()) rep.seconds["select"] = select_s;
-  save_model(out, model);
+  save_model(outputs, out, model);
   print_training(rep, model, chosen_opt, a.select(), out);
-  write_json(g.json_path, {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
+  json summary = {{"clips", rep.clips}, {"joints", rep.joints}, {"k", rep.k}, {"frames", rep.frames},
                            {"kmeans_iterations", rep.kmeans_iterations}, {"kmeans_converged", rep.kmeans_converged},
                            {"backend", rep.backend}, {"solver", solver_name(chosen_opt.regression.solver)},
                            {"ridge", chosen_opt.regression.ridge}, {"selection", selection},
                            {"method", method_name(model.method)}, {"cycles", model.train_cycles},
                            {"cycle_seconds", model.cycle_seconds}, {"gd_cost", finite_or_null(rep.gd_cost)},
-                           {"exact_cost", rep.exact_cost}, {"seconds", json(rep.seconds)}, {"model", out}});
+                           {"exact_cost", rep.exact_cost}, {"seconds", json(rep.seconds)}, {"model", out}};
+  if (a.skip_bad) summary["skipped_files"] = skipped_files;
+  write_json(g.json_path, summary, &outputs);
+  outputs.commit();
   return 0;
 }
 
@@ -207,7 +213,8 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   progress("wrote " + paths[0] + " and " + paths[1]);
 }
 
-json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file) {
+json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
+                        OutputSet& outputs) {
   WalkOptions w;
   w.cycles = a.cycles > 0 ? a.cycles : 1;
   w.frames = a.frames;
@@ -215,8 +222,9 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   w.plant_feet = !a.no_plant;
   w = walk_options_for(model, w);
   w.check();
+  limits::check_motion_size(a.frames, 0, "--frames");
   const Motion motion = generate_walk(model, rig, w);
-  write_bvh(a.out, file.skeleton, motion);
+  write_bvh(outputs, a.out, file.skeleton, motion);
   const int per = w.cycle_frames();
   const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
   std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(), rig.size(),
@@ -228,7 +236,7 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
 }
 
 json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
-                         Compute& compute) {
+                         Compute& compute, OutputSet& outputs) {
   if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty())
     throw UsageError("--cycles, --in-place, --no-plant and --plots are for walk models; " + a.model +
                      " is a --paper model");
@@ -236,7 +244,7 @@ json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& r
   g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, rig);
   const Motion motion = curves_to_motion(rig, curves, model.frames, model.clip.fps, g);
-  write_bvh(a.out, file.skeleton, motion);
+  write_bvh(outputs, a.out, file.skeleton, motion);
   std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.size(), motion.frames,
               model.clip.fps);
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", model.clip.fps},
@@ -254,13 +262,15 @@ json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& r
 }
 
 int cmd_generate(const GenerateArgs& a, const Globals& g) {
+  OutputSet outputs({a.out, g.json_path});  // all or none: checked now, committed at the end
   const Model model = load_model(a.model);
   auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
   const BvhFile file = read_bvh(a.rig);
   const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model.clip.reference);
-  const json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file)
-                                              : generate_paper_file(a, model, rig, file, *compute);
-  write_json(g.json_path, j);
+  const json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file, outputs)
+                                              : generate_paper_file(a, model, rig, file, *compute, outputs);
+  write_json(g.json_path, j, &outputs);
+  outputs.commit();
   return 0;
 }
 
@@ -310,12 +320,12 @@ void print_walk(const std::string& title, const WalkEvaluation& ev) {
 json evaluate_walk_model_file(const TrainArgs& a, const EvaluateArgs& e, const WalkEvaluateOptions& w) {
   const Model model = load_model(e.model);
   if (model.method != Method::walk) throw InputError(e.model, 0, "a --paper model: evaluate it with --paper");
-  const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, model.clip), w);
+  const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, model.clip, a.skip_bad), w);
   print_walk("model " + e.model, ev);
   json j = walk_json(ev);
   json fam = json::object();
   for (const std::string& f : e.families) {
-    const WalkEvaluation fe = evaluate_walk_model(model, load({f}, model.clip), w);
+    const WalkEvaluation fe = evaluate_walk_model(model, load({f}, model.clip, a.skip_bad), w);
     print_walk(f, fe);
     fam[f] = walk_json(fe);
   }
@@ -342,15 +352,16 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const Globals& 
   TrainArgs pa = a;
   pa.paper = true;
   const TrainOptions paper = pa.options();
-  const std::vector<Clip> clips = load(a.data, walk.clip);
-  const std::vector<Clip> paper_clips = load(a.data, paper.clip);
+  const std::vector<Clip> clips = load(a.data, walk.clip, a.skip_bad);
+  const std::vector<Clip> paper_clips = load(sources(clips), paper.clip);  // the same files
   const WalkEvaluation ev = evaluate_walk_split(clips, paper_clips, walk, paper, w, *compute, progress);
   print_walk(std::string("split by ") + (w.by_subject ? "subject" : "clip") + " (seed " + std::to_string(e.seed) + ")", ev);
   json j = walk_json(ev);
   j["split"] = w.by_subject ? "subject" : "clip";
   json fam = json::object();
   for (const std::string& f : e.families) {
-    const WalkEvaluation fe = evaluate_walk_transfer(clips, paper_clips, load({f}, walk.clip), load({f}, paper.clip),
+    const std::vector<Clip> fc = load({f}, walk.clip, a.skip_bad);
+    const WalkEvaluation fe = evaluate_walk_transfer(clips, paper_clips, fc, load(sources(fc), paper.clip),
                                                      walk, paper, w, *compute, progress);
     print_walk(f + " (trained on every --data clip)", fe);
     fam[f] = walk_json(fe);
@@ -364,7 +375,7 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const Globals& 
 // A paper model file scored on every clip given.
 json evaluate_paper_model_file(const TrainArgs& a, const EvaluateArgs& e, Compute& compute) {
   const Model model = load_model(e.model);
-  const std::vector<Clip> clips = load(a.data, model.clip);
+  const std::vector<Clip> clips = load(a.data, model.clip, a.skip_bad);
   const Scores s = evaluate_model(model, clips, compute);
   std::printf("model %s on %zu clip(s), T = %d\n", e.model.c_str(), clips.size(), model.frames);
   print_scores("model", s);
@@ -400,7 +411,7 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& e, const Globals& g) {
   eo.split = e.split;
   eo.seed = e.seed;
   eo.check();
-  const std::vector<Clip> clips = load(a.data, opt.clip);
+  const std::vector<Clip> clips = load(a.data, opt.clip, a.skip_bad);
   const SplitReport r = evaluate_split(clips, opt, eo, *compute, progress);
   print_split(r, e.seed);
   json j = scores_json(r.method);
