@@ -226,7 +226,7 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json g = json::parse(slurp(d / "gen.json"));
   EXPECT_EQ(g["frames"], 3 * static_cast<int>(std::lround(cycle * 30)));
-  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm"})
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio"})
     EXPECT_TRUE(g.contains(key)) << key;
   EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_strip.png"));
   EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_feet.png"));
@@ -247,12 +247,12 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
   r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json e = json::parse(slurp(d / "eval.json"));
-  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "dtw_translation"})
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio", "dtw_translation"})
     EXPECT_TRUE(e.contains(key)) << key;
   // (no "real_walk" row here: procedural rigs differ in joint count, and a real walk is only
   // compared on the same skeleton; test_walk checks it on CMU)
   for (const char* base : {"paper", "all_points", "nearest_joint"})
-    for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm"})
+    for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio"})
       EXPECT_TRUE(e["baselines"][base].contains(key)) << base << " " << key;
   EXPECT_EQ(e["split"], "subject");
   EXPECT_EQ(e["train_clips"].get<int>() + e["test_clips"].get<int>(), 8);

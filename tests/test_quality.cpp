@@ -190,6 +190,71 @@ TEST(Quality, StrideRatioOfAHalvedSwingIsAHalf) {
   EXPECT_NEAR(stride_ratio(truth, pred), 2.0, 1e-12);
 }
 
+// walk() with two arms of three joints on the chest, each hand swinging `swing` heights fore
+// and aft of the hub (a sine, one period a cycle, the arms in opposite phase).
+Clip walk_with_arms(int frames, double swing) {
+  const Clip legs = walk(frames);
+  Clip c = legs;
+  auto add = [&](const std::string& name, int parent) {
+    Joint j;
+    j.name = name;
+    j.parent = parent;
+    c.rig.skeleton.joints.push_back(j);
+    c.rig.skeleton.joints[parent].children.push_back(c.rig.skeleton.size() - 1);
+  };
+  add("LeftArm", 3), add("LeftForeArm", kJoints), add("LeftHand", kJoints + 1);
+  add("RightArm", 3), add("RightForeArm", kJoints + 3), add("RightHand", kJoints + 4);
+  c.rig.layout = find_layout(c.rig.skeleton);
+  const int n = c.rig.skeleton.size();
+  c.position.resize(static_cast<std::size_t>(frames) * n);
+  for (int f = 0; f < frames; ++f) {
+    for (int j = 0; j < kJoints; ++j) pos(c, f, j) = legs.pos(f, j);
+    const Vec3 hub = legs.pos(f, kHub);
+    for (int arm = 0; arm < 2; ++arm) {
+      const double x = arm == 0 ? 0.2 : -0.2, sign = arm == 0 ? 1 : -1;
+      const double z = sign * swing * std::sin(2 * M_PI * f / kPeriod);
+      pos(c, f, kJoints + 3 * arm) = hub + Vec3(x, 0.3, 0);
+      pos(c, f, kJoints + 3 * arm + 1) = hub + Vec3(x, 0.15, 0.5 * z);
+      pos(c, f, kJoints + 3 * arm + 2) = hub + Vec3(x, 0.0, z);
+    }
+  }
+  return c;
+}
+
+TEST(Quality, FootLiftIsTheSwingFootsRiseAboveItsStance) {
+  const Clip truth = walk(90);
+  // each foot stands at y = 0 for 18 frames of 30 and swings kLift above it for 12
+  EXPECT_NEAR(foot_lift(truth, 0), kLift, 1e-12);
+  EXPECT_NEAR(foot_lift(truth, 1), kLift, 1e-12);
+  EXPECT_NEAR(foot_lift_ratio(truth, truth), 1.0, 1e-12);
+  Clip low = truth;  // the left foot swings a third as high
+  for (int f = 0; f < low.frames; ++f) pos(low, f, kLeftAnkle).y() /= 3;
+  EXPECT_NEAR(foot_lift(low, 0), kLift / 3, 1e-12);
+  EXPECT_NEAR(foot_lift_ratio(low, truth), (1.0 / 3 + 1.0) / 2, 1e-12);
+  EXPECT_THROW(foot_lift(truth, 2), std::invalid_argument);
+  // no arms: no arm swing to compare
+  EXPECT_TRUE(std::isnan(arm_swing_ratio(truth, truth)));
+  EXPECT_THROW(arm_swing(truth, 0), std::invalid_argument);
+}
+
+TEST(Quality, ArmSwingIsTheHandsTravelAlongTheWalk) {
+  const double swing = 0.12;
+  const Clip truth = walk_with_arms(90, swing);
+  ASSERT_EQ(truth.rig.layout.arm_tips.size(), 2u);
+  // peak to peak of a sampled sine: just under twice its amplitude (the hub's 2.4 heights of
+  // travel over the clip are no part of it)
+  for (int arm = 0; arm < 2; ++arm) {
+    EXPECT_GT(arm_swing(truth, arm), 1.9 * swing);
+    EXPECT_LE(arm_swing(truth, arm), 2 * swing);
+  }
+  const Clip half = walk_with_arms(90, swing / 2);
+  EXPECT_NEAR(arm_swing_ratio(half, truth), 0.5, 1e-12);
+  EXPECT_NEAR(arm_swing_ratio(truth, half), 2.0, 1e-12);
+  const WalkQuality q = walk_quality(half, truth, QualityOptions{});
+  EXPECT_DOUBLE_EQ(q.arm_swing_ratio, arm_swing_ratio(half, truth));
+  EXPECT_DOUBLE_EQ(q.foot_lift_ratio, foot_lift_ratio(half, truth));
+}
+
 TEST(Quality, FootSkateOfPlantedAndSlidingFeet) {
   EXPECT_DOUBLE_EQ(foot_skate_cm_per_s(walk(90), QualityOptions{}), 0.0);
   const double slide = 0.2;  // heights per second, below the contact speed threshold

@@ -43,14 +43,18 @@ void print_scores(const char* label, const Scores& s) {
 }
 
 void print_quality(const char* label, const WalkQuality& q) {
-  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
-              q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm);
+  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm   "
+              "foot lift ratio %5.2f   arm swing ratio %5.2f\n",
+              label, q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm, q.foot_lift_ratio,
+              q.arm_swing_ratio);
 }
 
 json quality_json(const WalkQuality& q) {
   return {{"pose_error_cm", finite_or_null(q.pose_error_cm)}, {"stride_ratio", finite_or_null(q.stride_ratio)},
           {"foot_skate_cm_per_s", finite_or_null(q.foot_skate_cm_per_s)},
-          {"penetration_cm", finite_or_null(q.penetration_cm)}};
+          {"penetration_cm", finite_or_null(q.penetration_cm)},
+          {"foot_lift_ratio", finite_or_null(q.foot_lift_ratio)},
+          {"arm_swing_ratio", finite_or_null(q.arm_swing_ratio)}};
 }
 
 // ---------------------------------------------------------------------------------------------

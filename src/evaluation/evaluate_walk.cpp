@@ -29,15 +29,17 @@ struct Mean {
 };
 
 struct QualityMean {
-  Mean pose, stride, skate, pen, true_skate;
+  Mean pose, stride, skate, pen, true_skate, lift, arms;
   void add(const WalkQuality& q) {
     pose.add(q.pose_error_cm), stride.add(q.stride_ratio), skate.add(q.foot_skate_cm_per_s);
     pen.add(q.penetration_cm), true_skate.add(q.true_foot_skate_cm_per_s);
+    lift.add(q.foot_lift_ratio), arms.add(q.arm_swing_ratio);
   }
   WalkQuality get() const {
     WalkQuality q;
     q.pose_error_cm = pose.get(), q.stride_ratio = stride.get(), q.foot_skate_cm_per_s = skate.get();
     q.penetration_cm = pen.get(), q.true_foot_skate_cm_per_s = true_skate.get();
+    q.foot_lift_ratio = lift.get(), q.arm_swing_ratio = arms.get();
     return q;
   }
 };
@@ -121,18 +123,22 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
                                 truths, s.quality));
     }
     // a real walk of another subject on the same skeleton
-    std::vector<double> pose, stride;
+    std::vector<double> pose, stride, lift, arms;
     for (std::size_t k = 0; k < pool_clip.size(); ++k) {
       const Clip& o = *pool_clip[k];
       if (o.subject == c.subject || o.source == c.source || o.rig.skeleton.size() != c.rig.skeleton.size()) continue;
       const WalkQuality q = mean_quality(pool_cycle[k], truths, s.quality);
       pose.push_back(q.pose_error_cm);
       stride.push_back(q.stride_ratio);
+      lift.push_back(q.foot_lift_ratio);
+      arms.push_back(q.arm_swing_ratio);
     }
     if (!pose.empty()) {
       WalkQuality q;
       q.pose_error_cm = median(pose);
       q.stride_ratio = median(stride);
+      q.foot_lift_ratio = median(lift);
+      q.arm_swing_ratio = median(arms);
       Mean skate;
       for (const Clip& t : truths) skate.add(foot_skate_cm_per_s(t, s.quality));
       q.foot_skate_cm_per_s = q.true_foot_skate_cm_per_s = skate.get();

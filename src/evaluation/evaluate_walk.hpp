@@ -37,7 +37,7 @@ WalkQuality mean_quality(const Clip& predicted, const std::vector<Clip>& truths,
 /// copied: the paper's baseline on cycles), "nearest_joint_relative" (the same joint's
 /// parent-relative cycle, put together from the hub path: the copy in the walk method's own
 /// targets, a stronger baseline), "real_walk" (another subject's real cycle on the same
-/// skeleton: pose error is the median over other subjects' clips; its stride ratio likewise;
+/// skeleton: pose error is the median over other subjects' clips; its stride, foot-lift and arm-swing ratios likewise;
 /// skating and penetration are the held-out clips' own).
 struct WalkEvaluation {
   std::map<std::string, WalkQuality> rows;

@@ -38,6 +38,35 @@ std::vector<Vec3> hub_relative(const Clip& c) {
   return r;
 }
 
+// The 98th minus the 2nd percentile of a series (a peak-to-peak range robust to a stray frame).
+double range_98_2(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return percentile(v, 0.98) - percentile(v, 0.02);
+}
+
+// Leg or arm `i` of a walk's layout, checked.
+int limb_tip(const Clip& walk, const std::vector<int>& tips, int i, const char* what) {
+  if (i < 0 || i >= static_cast<int>(tips.size()))
+    throw std::invalid_argument(std::string(what) + ": walk '" + walk.source + "' has " + std::to_string(tips.size()) +
+                                " such limbs, no limb " + std::to_string(i));
+  if (walk.frames < 1) throw std::invalid_argument(std::string(what) + ": walk '" + walk.source + "' has no frames");
+  return tips[i];
+}
+
+// Mean over limbs of measure(pred) / measure(truth); NaN where there is no limb or a true
+// range is zero.
+template <class Measure>
+double limb_ratio(const Clip& pred, const Clip& truth, std::size_t limbs, const char* what, Measure measure) {
+  check_pair(pred, truth, what);
+  if (limbs == 0) return kNaN;
+  double sum = 0;
+  for (std::size_t i = 0; i < limbs; ++i) {
+    const double t = measure(truth, static_cast<int>(i));
+    sum += t > 0 ? measure(pred, static_cast<int>(i)) / t : kNaN;
+  }
+  return sum / static_cast<double>(limbs);
+}
+
 }  // namespace
 
 void QualityOptions::check() const {
@@ -86,6 +115,29 @@ double foot_swing(const Clip& walk, int foot) {
   for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, L.hub).z();
   std::sort(z.begin(), z.end());
   return percentile(z, 0.95) - percentile(z, 0.05);
+}
+
+double foot_lift(const Clip& walk, int foot) {
+  const int tip = limb_tip(walk, walk.rig.layout.leg_tips, foot, "foot_lift");
+  std::vector<double> h(walk.frames);
+  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, tip, f)).y();
+  return range_98_2(std::move(h));
+}
+
+double arm_swing(const Clip& walk, int arm) {
+  const int tip = limb_tip(walk, walk.rig.layout.arm_tips, arm, "arm_swing");
+  const int hub = walk.rig.layout.hub;
+  std::vector<double> z(walk.frames);
+  for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, hub).z();
+  return range_98_2(std::move(z));
+}
+
+double foot_lift_ratio(const Clip& pred, const Clip& truth) {
+  return limb_ratio(pred, truth, truth.rig.layout.leg_tips.size(), "foot_lift_ratio", foot_lift);
+}
+
+double arm_swing_ratio(const Clip& pred, const Clip& truth) {
+  return limb_ratio(pred, truth, truth.rig.layout.arm_tips.size(), "arm_swing_ratio", arm_swing);
 }
 
 double pose_error_cm(const Clip& pred, const Clip& truth, const QualityOptions& options) {
@@ -152,6 +204,8 @@ WalkQuality walk_quality(const Clip& pred, const Clip& truth, const QualityOptio
   q.foot_skate_cm_per_s = foot_skate_cm_per_s(pred, options);
   q.penetration_cm = penetration_cm(pred, options);
   q.true_foot_skate_cm_per_s = foot_skate_cm_per_s(truth, options);
+  q.foot_lift_ratio = foot_lift_ratio(pred, truth);
+  q.arm_swing_ratio = arm_swing_ratio(pred, truth);
   return q;
 }
 

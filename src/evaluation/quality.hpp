@@ -24,6 +24,8 @@ struct WalkQuality {
   double foot_skate_cm_per_s = std::numeric_limits<double>::quiet_NaN();  ///< of the predicted walk
   double penetration_cm = std::numeric_limits<double>::quiet_NaN();       ///< of the predicted walk
   double true_foot_skate_cm_per_s = std::numeric_limits<double>::quiet_NaN();  ///< of the true walk
+  double foot_lift_ratio = std::numeric_limits<double>::quiet_NaN();  ///< see foot_lift_ratio()
+  double arm_swing_ratio = std::numeric_limits<double>::quiet_NaN();  ///< see arm_swing_ratio()
 };
 
 /// Mean horizontal speed (cm/s) of each foot's lowest joint (its leg tip or the tip's parent,
@@ -40,6 +42,17 @@ double penetration_cm(const Clip& walk, const QualityOptions& options);
 /// interpolation). Throws std::invalid_argument for a clip of no frames or no such foot.
 double foot_swing(const Clip& walk, int foot);
 
+/// Height range of foot `foot`'s lowest joint (lowest_foot_joint: leg tip or its parent) over
+/// the clip, in heights: 98th minus 2nd percentile, i.e. how high the swing foot rises above
+/// its stance level. Throws std::invalid_argument for a clip of no frames or no such foot.
+double foot_lift(const Clip& walk, int foot);
+
+/// Forward (Z: the walking direction of a cycle or a generated walk) range of arm tip `arm`
+/// (the hand; 0 left, 1 right) relative to the hub over the clip, in heights: 98th minus 2nd
+/// percentile (the arm swing, peak to peak). Throws std::invalid_argument for a clip of no
+/// frames or no such arm.
+double arm_swing(const Clip& walk, int arm);
+
 /// Mean joint position error in cm after time alignment: each joint's position relative to the
 /// hub (find_layout's, not joint 0), over the hub and the joints below it (a ground helper above
 /// the hips is no part of the pose), DTW over frames (steps (1,0), (0,1), (1,1)) with local
@@ -52,6 +65,13 @@ double pose_error_cm(const Clip& pred, const Clip& truth, const QualityOptions& 
 /// is zero). Throws std::invalid_argument when the joint counts differ, either clip has no
 /// frames, or the rig has no legs.
 double stride_ratio(const Clip& pred, const Clip& truth);
+
+/// Mean over the feet of foot_lift(pred) / foot_lift(truth), and over the arms of
+/// arm_swing(pred) / arm_swing(truth) (NaN for a limb whose true range is zero, and where the
+/// rig has no such limbs). Throw std::invalid_argument when the joint counts differ or either
+/// clip has no frames.
+double foot_lift_ratio(const Clip& pred, const Clip& truth);
+double arm_swing_ratio(const Clip& pred, const Clip& truth);
 
 /// Every measure above for one predicted walk and its true walk (same throws as each).
 WalkQuality walk_quality(const Clip& pred, const Clip& truth, const QualityOptions& options);
