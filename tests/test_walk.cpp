@@ -27,6 +27,8 @@
 #include "synthesis/synth.hpp"
 #include "test_support.hpp"
 #include "learning/train.hpp"
+#include "learning/walk_targets.hpp"
+#include "generation/generate.hpp"
 
 using namespace anyrig;
 using anyrig::testing::data_dir;
@@ -397,6 +399,60 @@ TEST_F(CmuWalks, StanceScheduleHasTheLeftFootDownFirstAndTheRightHalfACycleLater
       "crosses 0.5 at %d\n",
       T, left(0), left(T / 4), left(T / 2), left(3 * T / 4), right(0), right(T / 4), right(T / 2), right(3 * T / 4),
       rise);
+}
+
+TEST_F(CmuWalks, PhaseAlignedCyclesPutEveryContactAtTheSamePhase) {
+  const int T = kWalkFrames;
+  std::vector<double> phases;
+  const std::vector<Clip> cycles = phase_aligned_cycles(*canonical_, T, GaitOptions{}, &phases);
+  ASSERT_EQ(phases.size(), static_cast<std::size_t>(kCycleEvents));
+  EXPECT_LT(phases[0], phases[1]);
+  EXPECT_LT(phases[1], phases[2]);
+  EXPECT_NEAR(phases[1], 0.5, 0.1);  // the right foot strikes about half a cycle in
+  // the stance schedule on the warped phases: the share of cycles with the right foot down
+  // goes from below a tenth to above nine tenths within a few frames of its common strike
+  // (unwarped, the strike spreads over a tenth of a cycle or more)
+  auto spread = [&](const std::vector<double>& s) {
+    int first = -1, last = -1;
+    for (int t = T / 4; t < 3 * T / 4; ++t) {
+      if (first < 0 && s[T + t] > 0.1) first = t;
+      if (last < 0 && s[T + t] > 0.9) last = t;
+    }
+    return last - first;
+  };
+  const std::vector<double> warped = stance_schedule(*canonical_, T, GaitOptions{}, &phases);
+  const std::vector<double> plain = stance_schedule(*canonical_, T, GaitOptions{});
+  EXPECT_LE(spread(warped), 3);
+  EXPECT_LT(spread(warped), spread(plain));
+  std::printf("[phases] right off %.3f, right strike %.3f, left off %.3f; right strike spread %d frames warped, %d not\n",
+              phases[0], phases[1], phases[2], spread(warped), spread(plain));
+  EXPECT_EQ(cycles.size(), walking_cycles(*canonical_, T, GaitOptions{}).size());
+}
+
+TEST_F(CmuWalks, PeakGainsGiveTheAveragedSwingBackAndOldModelsLoadWithout) {
+  const Model m = train_model(*canonical_, walk_options(), *compute_);
+  ASSERT_EQ(m.peak_gain.size(), 3u * m.k());
+  double most = 0;
+  for (double g : m.peak_gain) {
+    EXPECT_GE(g, 1.0);
+    EXPECT_LE(g, kMaxPeakGain);
+    most = std::max(most, g);
+  }
+  EXPECT_GT(most, 1.05);  // some cluster's average swings noticeably less than its cycles
+  // the gained prediction swings more: foot lift and arm swing of the generated walk
+  Model plain = m;
+  plain.peak_gain.clear();
+  const Clip& c = canonical_->front();
+  const Clip with = motion_as_clip(c.rig, generate_walk(m, c.rig, WalkOptions{}), c.source);
+  const Clip without = motion_as_clip(c.rig, generate_walk(plain, c.rig, WalkOptions{}), c.source);
+  EXPECT_GT(arm_swing_ratio(with, without), 1.0);
+  // a model file without peak_gain (written before it) loads and predicts without it
+  const fs::path file = fs::temp_directory_path() / "anyrig_peak_gain_model.json";
+  save_model(file, plain);
+  EXPECT_TRUE(load_model(file).peak_gain.empty());
+  save_model(file, m);
+  EXPECT_EQ(load_model(file).peak_gain, m.peak_gain);
+  fs::remove(file);
 }
 
 // ---------------------------------------------------------------------------------------------

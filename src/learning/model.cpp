@@ -178,6 +178,12 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
     const int c = nearest_centroid(model.centroids, p.data(), f);
     out.row(j) = X.row(j) * model.theta[c];
     if (labels) (*labels)[j] = c;
+    if (model.peak_gain.size() == 3 * static_cast<std::size_t>(model.k()))
+      for (int a = 0; a < 3; ++a) {
+        auto curve = out.row(j).segment(target_index(a, 0, model.frames), model.frames);
+        const double mean = curve.mean(), g = model.peak_gain[3 * static_cast<std::size_t>(c) + a];
+        curve = (curve.array() - mean) * g + mean;
+      }
   }
   return out;
 }
@@ -203,6 +209,7 @@ std::string format_model(const Model& m) {
                  {"stance", m.stance},
                  {"hub_path", vec3_json(m.hub_path)},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
+  if (!m.peak_gain.empty()) j["config"]["peak_gain"] = m.peak_gain;  // walk models only
   j["feature_mean"] = vector_json(m.rig_std.mean);
   j["feature_sd"] = vector_json(m.rig_std.sd);
   if (m.features.curve) {
@@ -256,6 +263,8 @@ void read_config(const Reader& rc, Model& m, int& k) {
     const auto v = numbers_in(rc.at("hub_path"), rc.name("hub_path"), 3 * T, -big, big);
     for (std::size_t t = 0; t < T; ++t) m.hub_path.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
   }
+  if (rc.has("peak_gain") && !(rc.at("peak_gain").is_array() && rc.at("peak_gain").empty()))
+    m.peak_gain = numbers_in(rc.at("peak_gain"), rc.name("peak_gain"), 3 * static_cast<std::size_t>(k), 0, 100);
   if (m.method == Method::walk && m.hub_path.size() != T) throw std::runtime_error("a walk model needs its hub_path");
   if (m.method == Method::walk && !(m.cycle_seconds > 0))
     bad_field(rc.name("cycle_seconds"), "should be positive in a walk model");

@@ -43,6 +43,10 @@ struct Model {
   int train_cycles = 0;            ///< walk: cycles trained on
   std::vector<double> stance;      ///< walk: stance_schedule() of the training cycles (2 x frames)
   std::vector<Vec3> hub_path;      ///< walk: mean hub position over the training cycles, per frame
+  /// walk: per cluster and axis (k x 3, x y z), how much the predicted position curves'
+  /// swing about their mean over the cycle is scaled (peak_gains() in walk_targets.hpp); empty:
+  /// none (a model written before them)
+  std::vector<double> peak_gain;
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve
@@ -58,8 +62,9 @@ struct Model {
 /// X matrix of the regression: standardised rig features and a bias column of ones.
 RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
 
-/// Predicted curves (joints x 6T) of every joint of a rig; `labels` receives each joint's
-/// cluster when given.
+/// Predicted curves (joints x 6T) of every joint of a rig, position curves scaled about their
+/// mean by the model's peak_gain where it has one; `labels` receives each joint's cluster when
+/// given.
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels = nullptr);
 
 /// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files

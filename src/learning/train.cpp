@@ -305,7 +305,8 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     std::vector<std::string> skipped;
     std::vector<double> seconds;
     std::vector<Vec3> hub_path;
-    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path);
+    std::vector<double> phases;
+    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases);
     if (cycles.empty())
       throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
                        " clip(s) (try --paper)");
@@ -324,8 +325,9 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     for (double x : seconds) sum += x;
     m.cycle_seconds = sum / static_cast<double>(seconds.size());
     m.train_cycles = static_cast<int>(cycles.size());
-    m.stance = stance_schedule(clips, T, options.gait);
+    m.stance = stance_schedule(clips, T, options.gait, &phases);
     m.hub_path = hub_path;
+    m.peak_gain = peak_gains(m, cycles);
     return m;
   }
   if (options.alignment != Alignment::first_frames) {

@@ -1,13 +1,15 @@
 #include "learning/walk_targets.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace anyrig {
 
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped, std::vector<double>* seconds,
-                              std::vector<Vec3>* hub_path) {
-  std::vector<Clip> cycles = walking_cycles(clips, frames, options, skipped, seconds);
+                              std::vector<Vec3>* hub_path, std::vector<double>* phases) {
+  std::vector<Clip> cycles = phase_aligned_cycles(clips, frames, options, phases, skipped, seconds);
   to_walk_targets(cycles, hub_path);
   return cycles;
 }
@@ -24,6 +26,38 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path) {
     *hub_path = sum;
     for (Vec3& p : *hub_path) p /= std::max<std::size_t>(cycles.size(), 1);
   }
+}
+
+std::vector<double> peak_gains(const Model& model, const std::vector<Clip>& cycles) {
+  const int k = model.k(), T = model.frames;
+  std::vector<double> own(3 * static_cast<std::size_t>(k), 0.0), predicted(own.size(), 0.0);
+  // a joint's swing on axis a about its mean over the cycle, over the bone vector's mean
+  // square length: the solve on the rig follows the bones' directions, not their lengths, and
+  // an average of bone vectors that turn differently is shorter as well as stiller
+  auto swing = [T](const auto& row, int a) {
+    double length = 0;
+    for (int b = 0; b < 3; ++b) length += row.segment(target_index(b, 0, T), T).squaredNorm();
+    const auto curve = row.segment(target_index(a, 0, T), T);
+    return length > 1e-24 ? (curve.array() - curve.mean()).square().sum() / length : 0.0;
+  };
+  Model plain = model;
+  plain.peak_gain.clear();
+  for (const Clip& c : cycles) {
+    std::vector<int> labels;
+    const RowMatrix pred = predict_curves(plain, c.rig, &labels);
+    const RowMatrix truth = clip_targets(c, T);
+    for (int j = 0; j < c.rig.size(); ++j)
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t i = 3 * static_cast<std::size_t>(labels[j]) + a;
+        own[i] += swing(truth.row(j), a);
+        predicted[i] += swing(pred.row(j), a);
+      }
+  }
+  std::vector<double> gain(own.size(), 1.0);
+  for (std::size_t i = 0; i < gain.size(); ++i)
+    if (predicted[i] > 1e-12 * own[i] && predicted[i] > 0)
+      gain[i] = std::clamp(std::pow(own[i] / predicted[i], 0.25), 1.0, kMaxPeakGain);
+  return gain;
 }
 
 void to_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, std::vector<Vec3>* hub_path) {

@@ -6,20 +6,35 @@
 #include <string>
 #include <vector>
 
+#include "learning/model.hpp"
 #include "motion/clip.hpp"
 #include "motion/gait.hpp"
 
 namespace anyrig {
 
-/// The walk method's training clips: every straight walking cycle (walking_cycles) with its
-/// positions made parent-relative (to_parent_relative in retarget.hpp). Arguments as
-/// walking_cycles'; `hub_path` (when given) receives the mean hub path over the cycles.
+/// The walk method's training clips: every straight walking cycle, time-warped onto common
+/// contact phases (phase_aligned_cycles: `phases` where given and not empty, else these
+/// cycles' mean, which `phases` then receives), with its positions made parent-relative
+/// (to_parent_relative). Other arguments as walking_cycles'; `hub_path` (when given) receives
+/// the mean hub path over the cycles.
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr,
-                              std::vector<Vec3>* hub_path = nullptr);
+                              std::vector<Vec3>* hub_path = nullptr, std::vector<double>* phases = nullptr);
 /// The second half of walk_cycles: cycles already cut (walking_cycles) given the walk method's
 /// parent-relative targets, in place.
 void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr);
+
+/// Model::peak_gain for a walk model trained on `cycles` (walk_cycles' targets): for each
+/// cluster and axis, the square root of the ratio of the training cycles' own RMS swing to that
+/// of the model's predictions for the same joints (each joint's position curve about its mean
+/// over the cycle, relative to the bone vector's length, pooled over the cluster's joints and
+/// frames), at least 1 and at most kMaxPeakGain. An average over cycles whose peaks differ in
+/// timing and size swings less than any one of them; the full ratio gives back a training
+/// cycle's swing but overshoots on unseen subjects and rigs (the arms most: docs/QUALITY.md),
+/// its square root sits half way, in proportion, between the average and a cycle. 1 where a
+/// cluster's predictions do not swing.
+std::vector<double> peak_gains(const Model& model, const std::vector<Clip>& cycles);
+constexpr double kMaxPeakGain = 2;
 
 /// The walk method's position targets: every joint below the hub relative to its parent
 /// (the bone vector, which carries over between rigs far better than where the joint is),

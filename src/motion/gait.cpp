@@ -16,6 +16,23 @@ constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 
 double ground_angle(const Vec3& d) { return std::atan2(d.x(), d.z()) * kDegreesPerRadian; }
 
+// A cycle's events (GaitCycle::events) from its clip's contacts: the right foot's first lift,
+// its first strike and the left foot's first lift after the cycle starts.
+std::vector<double> cycle_events(const FootContacts& fc, const GaitCycle& c) {
+  if (fc.planted.size() < 2) return {};
+  auto first = [&](int foot, int from, bool planted) {
+    for (int f = from; f < c.end; ++f)
+      if (fc.planted[foot][f] == planted) return f;
+    return -1;
+  };
+  const int right_off = first(1, c.start, false);
+  const int right_on = right_off < 0 ? -1 : first(1, right_off, true);
+  const int left_off = right_on < 0 ? -1 : first(0, right_on, false);
+  if (right_off <= c.start || right_on <= right_off || left_off <= right_on) return {};
+  const double span = c.end - c.start;
+  return {(right_off - c.start) / span, (right_on - c.start) / span, (left_off - c.start) / span};
+}
+
 }  // namespace
 
 void GaitOptions::check() const {
@@ -116,12 +133,46 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& o) {
     if (turn > 180) turn = 360 - turn;
     c.turn_degrees = turn;
     if (turn > o.max_turn_degrees) continue;
+    c.events = cycle_events(fc, c);
     out.push_back(c);
   }
   return out;
 }
 
-Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
+double cycle_source_frame(const GaitCycle& cycle, int t, int T, const std::vector<double>* phases) {
+  if (!phases || phases->size() != kCycleEvents || cycle.events.size() != kCycleEvents)
+    return cycle.start + t * static_cast<double>(cycle.end - cycle.start) / T;
+  const double u = static_cast<double>(t) / T;
+  double v = u;
+  {
+    // piecewise linear through (0, 0), (phases[k], events[k]), (1, 1)
+    double t0 = 0, s0 = 0;
+    for (int k = 0; k <= kCycleEvents; ++k) {
+      const double t1 = k < kCycleEvents ? (*phases)[k] : 1.0, s1 = k < kCycleEvents ? cycle.events[k] : 1.0;
+      if (u <= t1 || k == kCycleEvents) {
+        v = t1 > t0 ? s0 + (u - t0) / (t1 - t0) * (s1 - s0) : s0;
+        break;
+      }
+      t0 = t1, s0 = s1;
+    }
+  }
+  return cycle.start + v * static_cast<double>(cycle.end - cycle.start);
+}
+
+std::vector<double> mean_events(const std::vector<GaitCycle>& cycles) {
+  std::vector<double> sum(kCycleEvents, 0.0);
+  int n = 0;
+  for (const GaitCycle& c : cycles)
+    if (c.events.size() == kCycleEvents) {
+      for (int k = 0; k < kCycleEvents; ++k) sum[k] += c.events[k];
+      ++n;
+    }
+  if (n == 0) return {};
+  for (double& v : sum) v /= n;
+  return sum;
+}
+
+Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index, const std::vector<double>* phases) {
   if (T < 2) throw std::invalid_argument("a cycle needs at least two frames");
   if (T > limits::kMaxCycleFrames || static_cast<std::int64_t>(T) * clip.rig.size() > limits::kMaxPoses)
     throw std::invalid_argument("a gait cycle of " + std::to_string(T) + " frames (--frames, --gait-cycles) on a rig of " +
@@ -145,7 +196,7 @@ Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int T, int index) {
   c.heading_degrees = clip.heading_degrees + yaw;
   const Mat3 H = axis_rotation(1, yaw);
   for (int t = 0; t < T; ++t) {
-    const double s = cycle.start + t * static_cast<double>(cycle.end - cycle.start) / T;
+    const double s = cycle_source_frame(cycle, t, T, phases);
     for (int j = 0; j < n; ++j) {
       Vec3 p = clip.pos_at(s, j);
       p.x() -= start.x();
@@ -185,7 +236,32 @@ std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, con
 
 namespace anyrig {
 
-std::vector<double> stance_schedule(const std::vector<Clip>& clips, int T, const GaitOptions& options) {
+std::vector<Clip> phase_aligned_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                       std::vector<double>* phases, std::vector<std::string>* skipped,
+                                       std::vector<double>* seconds) {
+  std::vector<std::vector<GaitCycle>> per_clip;
+  std::vector<GaitCycle> all;
+  for (const Clip& c : clips) {
+    per_clip.push_back(find_cycles(c, options));
+    all.insert(all.end(), per_clip.back().begin(), per_clip.back().end());
+  }
+  std::vector<double> own;
+  std::vector<double>& target = phases ? *phases : own;
+  if (target.empty()) target = mean_events(all);
+  std::vector<Clip> out;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const auto& cycles = per_clip[i];
+    if (cycles.empty() && skipped) skipped->push_back(clips[i].source);
+    for (std::size_t k = 0; k < cycles.size(); ++k) {
+      out.push_back(cycle_clip(clips[i], cycles[k], frames, static_cast<int>(k), &target));
+      if (seconds) seconds->push_back(cycles[k].seconds);
+    }
+  }
+  return out;
+}
+
+std::vector<double> stance_schedule(const std::vector<Clip>& clips, int T, const GaitOptions& options,
+                                    const std::vector<double>* phases) {
   if (T < 2) throw std::invalid_argument("a stance schedule needs at least two frames");
   std::vector<double> share(2 * static_cast<std::size_t>(T), 0.0);
   int count = 0;
@@ -195,7 +271,7 @@ std::vector<double> stance_schedule(const std::vector<Clip>& clips, int T, const
     const FootContacts fc = foot_contacts(c, options);
     for (const GaitCycle& cy : cycles) {
       for (int t = 0; t < T; ++t) {
-        const double s = cy.start + t * static_cast<double>(cy.end - cy.start) / T;
+        const double s = cycle_source_frame(cy, t, T, phases);
         const int f = std::clamp(static_cast<int>(std::lround(s)), 0, c.frames - 1);
         for (int l = 0; l < 2; ++l)
           if (fc.planted[l][f]) share[static_cast<std::size_t>(l) * T + t] += 1;

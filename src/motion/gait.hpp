@@ -39,7 +39,14 @@ struct GaitCycle {
   double stride = 0;       ///< root travel, heights
   double seconds = 0;      ///< duration
   double turn_degrees = 0; ///< heading change between its two halves
+  /// The contact events inside the cycle as phases in (0, 1), in the order a walk has them:
+  /// the right foot's toe-off, the right foot's strike, the left foot's toe-off. Empty where
+  /// the contacts do not give all three in that order.
+  std::vector<double> events;
 };
+
+/// Events of a walk's cycle: right toe-off, right strike, left toe-off (GaitCycle::events).
+constexpr int kCycleEvents = 3;
 
 /// The straight walking cycles of a clip (left contact to left contact), in time order.
 std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& options);
@@ -47,7 +54,18 @@ std::vector<GaitCycle> find_cycles(const Clip& clip, const GaitOptions& options)
 /// A cycle as a clip of exactly `frames` frames: time-normalised (frame t at phase t/frames),
 /// hub (find_layout) starting at x = z = 0 and the cycle's travel pointing +Z. Its source reads
 /// "FILE#cycleN".
-Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int frames, int index);
+/// With `phases` (kCycleEvents increasing phases in (0, 1)) and a cycle that has its events,
+/// the cycle is time-warped piecewise linearly so that its events fall at those phases: every
+/// cycle cut onto the same phases has its toe-offs and strikes at the same frames, so an
+/// average over cycles keeps the peaks of the swing instead of smearing them.
+Clip cycle_clip(const Clip& clip, const GaitCycle& cycle, int frames, int index,
+                const std::vector<double>* phases = nullptr);
+
+/// Source frame of `cycle` at frame t of the cycle cut to T frames (cycle_clip's time map).
+double cycle_source_frame(const GaitCycle& cycle, int t, int T, const std::vector<double>* phases = nullptr);
+
+/// Mean events of the cycles that have them (kCycleEvents phases); empty when none has.
+std::vector<double> mean_events(const std::vector<GaitCycle>& cycles);
 
 }  // namespace anyrig
 
@@ -59,6 +77,13 @@ namespace anyrig {
 std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                                  std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr);
 
+/// walking_cycles() with every cycle time-warped onto common event phases (cycle_clip):
+/// `phases` where given and not empty, else the mean events of these cycles (mean_events),
+/// which `phases` then receives.
+std::vector<Clip> phase_aligned_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                       std::vector<double>* phases, std::vector<std::string>* skipped = nullptr,
+                                       std::vector<double>* seconds = nullptr);
+
 }  // namespace anyrig
 
 namespace anyrig {
@@ -67,7 +92,9 @@ namespace anyrig {
 /// phases of the cycle (phase 0: the left foot's contact), the share of the straight walking
 /// cycles of `clips` in which that foot is planted. 2 x frames values, left foot first; empty
 /// when there is no cycle.
-std::vector<double> stance_schedule(const std::vector<Clip>& clips, int frames, const GaitOptions& options);
+/// With `phases`, each cycle's phases are those of cycle_clip's warp onto them.
+std::vector<double> stance_schedule(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
+                                    const std::vector<double>* phases = nullptr);
 
 }  // namespace anyrig
 
