@@ -20,6 +20,7 @@
 #include "motion/clip.hpp"
 #include "compute/compute.hpp"
 #include "evaluation/evaluate_walk.hpp"
+#include "core/error.hpp"
 #include "core/fileio.hpp"
 #include "motion/gait.hpp"
 #include "learning/model.hpp"
@@ -453,6 +454,66 @@ TEST_F(CmuWalks, PeakGainsGiveTheAveragedSwingBackAndOldModelsLoadWithout) {
   save_model(file, m);
   EXPECT_EQ(load_model(file).peak_gain, m.peak_gain);
   fs::remove(file);
+}
+
+// Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at
+// either end of the range), the model trained on the others: generated at each held-out walk's
+// speed, the stride is the held-out walk's within 10% on the mean and for two in three walks
+// (some subjects take longer strides than others at the same speed: CMU 07 and 08 by a fifth
+// and more), and nearer than the mean walk's.
+TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStride) {
+  struct Walk {
+    double speed = 0, stride = 0;  // heights per second, heights
+    std::size_t clip = 0;
+  };
+  std::vector<Walk> walks;
+  for (std::size_t i = 0; i < canonical_->size(); ++i) {
+    const std::vector<GaitCycle> cycles = find_cycles((*canonical_)[i], GaitOptions{});
+    if (cycles.empty()) continue;
+    Walk w;
+    w.clip = i;
+    for (const GaitCycle& g : cycles)
+      w.speed += g.stride / g.seconds / cycles.size(), w.stride += g.stride / cycles.size();
+    walks.push_back(w);
+  }
+  std::sort(walks.begin(), walks.end(), [](const Walk& a, const Walk& b) { return a.speed < b.speed; });
+  ASSERT_GE(walks.size(), 20u);
+  std::vector<Clip> train;
+  std::vector<Walk> held;
+  for (std::size_t r = 0; r < walks.size(); ++r)
+    if (r % 5 == 2 && r + 2 < walks.size())
+      held.push_back(walks[r]);
+    else
+      train.push_back((*canonical_)[walks[r].clip]);
+  const Model m = train_model(train, walk_options(), *compute_);
+  ASSERT_TRUE(m.pace.known());
+  double worst = 0, sum = 0, mean_walk = 0;
+  std::size_t within = 0;
+  for (const Walk& w : held) {
+    const Clip& c = (*canonical_)[w.clip];
+    Pace pace;
+    pace.speed = w.speed * kBodyMetres;
+    PaceResult got, plain;
+    generate_walk(m, c.rig, WalkOptions{}, pace, &got);
+    generate_walk(m, c.rig, WalkOptions{}, Pace{}, &plain);
+    const double err = std::abs(got.stride / w.stride - 1), plain_err = std::abs(plain.stride / w.stride - 1);
+    std::printf("[pace] %-12s %.2f m/s: stride %.3f (true %.3f, %+.1f%%), mean walk %.3f (%+.1f%%), cadence %.1f\n",
+                c.source.substr(c.source.find_last_of('/') + 1).c_str(), pace.speed, got.stride, w.stride,
+                100 * (got.stride / w.stride - 1), plain.stride, 100 * (plain.stride / w.stride - 1), got.cadence);
+    EXPECT_NEAR(got.speed, pace.speed, 1e-9 * pace.speed) << c.source;  // the walk goes at the speed asked
+    worst = std::max(worst, err), sum += err, mean_walk += plain_err;
+    within += err < 0.10;
+  }
+  sum /= held.size(), mean_walk /= held.size();
+  std::printf("[pace] %zu walks held out by speed: stride error mean %.1f%%, worst %.1f%%; mean walk %.1f%%\n",
+              held.size(), 100 * sum, 100 * worst, 100 * mean_walk);
+  EXPECT_LT(sum, 0.10);
+  EXPECT_GE(3 * within, 2 * held.size());
+  EXPECT_LT(sum, mean_walk);
+  // a speed outside the training walks' is refused with their range
+  Pace fast;
+  fast.speed = 2 * m.pace.max * kBodyMetres;
+  EXPECT_THROW(generate_walk(m, (*canonical_)[0].rig, WalkOptions{}, fast), InputError);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -174,6 +174,7 @@ struct GenerateArgs {
   int frames = 0;   ///< 0: not given (one cycle, or the paper model's T)
   int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
+  Pace pace;        ///< --speed, --cadence (walk models); 0: not given
 };
 
 /// The rig's own motion, prepared as the model prepares its clips, with its straight walking
@@ -199,7 +200,7 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   w.cycles = 1;
   w.frames = 0;
   w.in_place = false;
-  const Clip one = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
+  const Clip one = motion_as_clip(rig, generate_walk(model, rig, w, a.pace), file.source);
   const QualityOptions quality;
   const WalkQuality q = mean_quality(one, own.cycles, quality);
   std::printf("against the rig's own %zu walking cycle(s):\n", own.cycles.size());
@@ -207,7 +208,7 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   j.update(quality_json(q));
   if (a.plots.empty()) return;
   w.cycles = 2;
-  const Clip two = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
+  const Clip two = motion_as_clip(rig, generate_walk(model, rig, w, a.pace), file.source);
   char sub[160];
   std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
                 std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
@@ -227,22 +228,30 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   w = walk_options_for(model, w);
   w.check();
   limits::check_motion_size(a.frames, 0, "--frames");
-  const Motion motion = generate_walk(model, rig, w);
+  PaceResult pace;
+  const Motion motion = generate_walk(model, rig, w, a.pace, &pace);
   write_bvh(outputs, a.out, file.skeleton, motion);
+  if (a.pace.asked()) w.cycle_seconds = 120.0 / pace.cadence;  // the pace's
   const int per = w.cycle_frames();
   const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
   std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(), rig.size(),
               motion.frames, w.fps, cycles, w.cycle_seconds, a.in_place ? ", in place" : "");
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", w.fps},
-            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}};
+            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}, {"speed_m_per_s", pace.speed},
+            {"cadence_steps_per_min", pace.cadence}, {"stride_heights", pace.stride}};
+  std::printf("pace: %.2f m/s (1.70 m body), %.1f steps/min, stride %.3f body heights\n", pace.speed, pace.cadence,
+              pace.stride);
+  if (a.pace.speed > 0 && std::abs(pace.speed / a.pace.speed - 1) > 0.05)
+    progress("warning: the walk goes at " + fixed(pace.speed, 2) + " m/s, not the " + fixed(a.pace.speed, 2) +
+             " asked: at " + fixed(a.pace.cadence, 1) + " steps/min that needs a stride the model's poses do not reach");
   if (file.motion.frames >= 2) score_walk(a, model, rig, file, w, j);
   return j;
 }
 
 json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
                          Compute& compute, OutputSet& outputs) {
-  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty())
-    throw UsageError("--cycles, --in-place, --no-plant and --plots are for walk models; " + a.model +
+  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.pace.asked())
+    throw UsageError("--cycles, --in-place, --no-plant, --plots, --speed and --cadence are for walk models; " + a.model +
                      " is a --paper model");
   GenerateOptions g;
   g.frames = a.frames;
@@ -474,6 +483,15 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
                   "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder "
                   "(walk models)");
   gen->add_flag("--no-plant", s->gen.no_plant, "keep the predicted root path and height, feet unplanted (walk models)");
+  gen->add_option("--speed", s->gen.pace.speed,
+                  "walking speed in m/s for a 1.70 m body, within the training walks' range (walk models; the pose is "
+                  "the one learned for that speed)")
+      ->check(CLI::PositiveNumber)
+      ->default_str("");
+  gen->add_option("--cadence", s->gen.pace.cadence,
+                  "steps per minute, within the training walks' range (walk models; with --speed: both)")
+      ->check(CLI::PositiveNumber)
+      ->default_str("");
   gen->add_option("--json", g.json_path, "write a summary as JSON");
   add_backend(gen, g);
 

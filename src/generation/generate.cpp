@@ -3,7 +3,13 @@
 #include "core/limits.hpp"
 #include "learning/walk_targets.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
 
 namespace anyrig {
 
@@ -84,10 +90,131 @@ WalkOptions walk_options_for(const Model& model, WalkOptions options) {
   return options;
 }
 
-Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options) {
+void Pace::check() const {
+  if (!(speed >= 0) || !std::isfinite(speed)) throw std::invalid_argument("--speed must be a positive number of m/s");
+  if (!(cadence >= 0) || !std::isfinite(cadence))
+    throw std::invalid_argument("--cadence must be a positive number of steps per minute");
+}
+
+namespace {
+
+std::string two(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+// The pose's speed (heights per second) and the cycle's duration (0: from the stride) for a
+// pace, checked against the training walks' range.
+struct PacePlan {
+  double pose_speed = 0, cycle_seconds = 0;
+};
+PacePlan plan_pace(const WalkPace& p, const Pace& pace) {
+  if (!p.known())
+    throw InputError("--speed and --cadence need a walk model that knows its training walks' pace; train it again");
+  auto speed_range = [&] {
+    return "the training walks' " + two(p.min * kBodyMetres) + " to " + two(p.max * kBodyMetres) + " m/s";
+  };
+  auto check_speed = [&](double v, const std::string& what) {
+    if (v < p.min || v > p.max) throw InputError(what + " is outside " + speed_range() + " (for a 1.70 m body)");
+  };
+  PacePlan plan;
+  if (pace.cadence > 0) {
+    if (pace.cadence < p.cadence_min || pace.cadence > p.cadence_max)
+      throw InputError("--cadence " + two(pace.cadence) + " steps/min is outside the training walks' " +
+                       two(p.cadence_min) + " to " + two(p.cadence_max) + " steps/min");
+    plan.cycle_seconds = 120.0 / pace.cadence;
+  }
+  if (pace.speed > 0) {
+    const double v = pace.speed / kBodyMetres;
+    check_speed(v, "--speed " + two(pace.speed) + " m/s");
+    plan.pose_speed = v;
+    if (pace.cadence > 0) {
+      // the speed whose learned stride, v * 120 / (a + b v), is the one this pace needs
+      const double stride = v * plan.cycle_seconds;
+      const double d = 120.0 - stride * p.cadence_b;
+      plan.pose_speed = d > 0 ? stride * p.cadence_a / d : -1;
+      check_speed(plan.pose_speed, "--speed " + two(pace.speed) + " m/s at --cadence " + two(pace.cadence) +
+                                       " steps/min (the stride of a " + two(std::max(plan.pose_speed, 0.0) * kBodyMetres) +
+                                       " m/s walk)");
+    }
+  } else {
+    plan.pose_speed = std::abs(p.cadence_b) > 1e-9 ? (pace.cadence - p.cadence_a) / p.cadence_b : p.mean;
+    plan.pose_speed = std::clamp(plan.pose_speed, p.min, p.max);
+  }
+  return plan;
+}
+
+// Hub travel over one cycle of a walk of at least two cycles, in heights.
+double cycle_stride(const Rig& rig, const Motion& m, int per) {
+  Pose a, b;
+  forward_kinematics(rig.skeleton, m.frame(0), a);
+  forward_kinematics(rig.skeleton, m.frame(per), b);
+  Vec3 d = b.position[rig.layout.hub] - a.position[rig.layout.hub];
+  d.y() = 0;
+  return d.norm() * rig.reference.scale;
+}
+
+}  // namespace
+
+Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options, const Pace& pace,
+                     PaceResult* result) {
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
-  const RowMatrix curves = predict_curves(model, rig);
-  return solve_walk(rig, walk_positions(model, rig, curves), model.frames, walk_options_for(model, options));
+  pace.check();
+  WalkOptions o = walk_options_for(model, options);
+  if (!pace.asked()) {
+    const RowMatrix curves = predict_curves(model, rig);
+    const Motion m = solve_walk(rig, walk_positions(model, rig, curves), model.frames, o);
+    if (result) {
+      WalkOptions two_cycles = o;
+      two_cycles.cycles = 2, two_cycles.frames = 0, two_cycles.in_place = false;
+      result->stride = cycle_stride(rig, solve_walk(rig, walk_positions(model, rig, curves), model.frames, two_cycles),
+                                    two_cycles.cycle_frames());
+      result->cadence = cadence_of(o.cycle_seconds);
+      result->speed = result->stride / o.cycle_seconds * kBodyMetres;
+      result->pose_speed = model.pace.mean;
+    }
+    return m;
+  }
+  const PacePlan plan = plan_pace(model.pace, pace);
+  const WalkPace& law = model.pace;
+  // The stride a pose plants, over two cycles (a cycle's travel does not depend on its
+  // duration beyond the resampling).
+  WalkOptions probe = o;
+  probe.cycles = 2, probe.frames = 0, probe.in_place = false;
+  probe.cycle_seconds = plan.cycle_seconds > 0 ? plan.cycle_seconds
+                                               : 120.0 / (law.cadence_a + law.cadence_b * plan.pose_speed);
+  probe.check();
+  auto pose_at = [&](double v) { return walk_positions(model, rig, predict_at_speed(model, rig, v)); };
+  auto stride_of = [&](const std::vector<Vec3>& p) {
+    return cycle_stride(rig, solve_walk(rig, p, model.frames, probe), probe.cycle_frames());
+  };
+  double pose_speed = plan.pose_speed;
+  std::vector<Vec3> positions = pose_at(pose_speed);
+  double stride = stride_of(positions);
+  // The pose's stride follows its speed less steeply than the training walks' strides do (an
+  // average again): move the pose's speed along its own stride line until it plants the
+  // stride the learned cadence line gives the pace, at most half the speed range beyond it.
+  const double want = (pace.speed > 0 ? pace.speed / kBodyMetres : plan.pose_speed) * probe.cycle_seconds;
+  const double span = law.max - law.min, dv = 0.25 * span;
+  if (span > 0) {
+    const double other = pose_speed + (pose_speed + dv <= law.max ? dv : -dv);
+    const double per_speed = (stride_of(pose_at(other)) - stride) / (other - pose_speed);
+    if (per_speed > 1e-6) {
+      pose_speed = std::clamp(pose_speed + (want - stride) / per_speed, law.min - 0.5 * span, law.max + 0.5 * span);
+      positions = pose_at(pose_speed);
+      stride = stride_of(positions);
+    }
+  }
+  o.cycle_seconds = plan.cycle_seconds > 0 ? plan.cycle_seconds : stride / (pace.speed / kBodyMetres);
+  o.check();
+  if (result) {
+    result->stride = stride;
+    result->cadence = cadence_of(o.cycle_seconds);
+    result->speed = stride / o.cycle_seconds * kBodyMetres;
+    result->pose_speed = pose_speed;
+  }
+  return solve_walk(rig, positions, model.frames, o);
 }
 
 Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options) {

@@ -33,10 +33,43 @@ std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMa
 /// duration (cycle_seconds 0) and the stance schedule (empty).
 WalkOptions walk_options_for(const Model& model, WalkOptions options);
 
+/// Speeds in metres per second are those of a body kBodyMetres tall (the quality measures'
+/// body); a rig walks at the same speed in its own heights per second.
+constexpr double kBodyMetres = 1.7;
+
+/// A walk's pace as asked for (generate --speed, --cadence); 0: not asked.
+struct Pace {
+  double speed = 0;    ///< metres per second (kBodyMetres body)
+  double cadence = 0;  ///< steps per minute
+  bool asked() const { return speed > 0 || cadence > 0; }
+  void check() const;  ///< throws std::invalid_argument for a negative or non-finite value
+};
+
+/// The pace a walk came out at.
+struct PaceResult {
+  double speed = 0;    ///< metres per second (kBodyMetres body)
+  double cadence = 0;  ///< steps per minute
+  double stride = 0;   ///< hub travel over one cycle, body heights
+  double pose_speed = 0;  ///< the speed (heights per second) the pose was predicted for
+};
+
 /// A walk for `rig` from a Method::walk model: predicted positions solved on the rig
 /// (solve_walk) with walk_options_for(model, options). Throws std::invalid_argument for a
-/// paper model.
-Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options);
+/// paper model. With a pace asked for (the model's Model::pace learned how stride and cadence
+/// follow speed on the training walks): the pose is predicted for the speed (predict_at_speed),
+/// so a brisk walk has the longer stride of a brisk walk rather than the mean walk's played
+/// faster, and:
+/// - speed alone: the cycle lasts the predicted stride over the speed (the walk goes at exactly
+///   that speed; its cadence follows from the stride);
+/// - cadence alone: the pose for the speed the learned line gives that cadence, the cycle
+///   lasting two steps at the cadence;
+/// - both: the cycle two steps at the cadence, the pose for the speed whose learned stride at
+///   that pace covers speed x cycle.
+/// A speed or cadence outside the training walks' range (Model::pace), or any pace with a
+/// model that has none, is an InputError naming the range. `result` (when given) receives the
+/// pace the walk came out at.
+Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options, const Pace& pace = {},
+                     PaceResult* result = nullptr);
 
 /// Predict and convert in one step (the paper's method).
 Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options);

@@ -210,6 +210,11 @@ std::string format_model(const Model& m) {
                  {"hub_path", vec3_json(m.hub_path)},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
   if (!m.peak_gain.empty()) j["config"]["peak_gain"] = m.peak_gain;  // walk models only
+  if (m.pace.known())
+    j["config"]["pace"] = {{"speed_mean", m.pace.mean}, {"speed_min", m.pace.min}, {"speed_max", m.pace.max},
+                           {"cadence_a", m.pace.cadence_a}, {"cadence_b", m.pace.cadence_b},
+                           {"cadence_min", m.pace.cadence_min}, {"cadence_max", m.pace.cadence_max},
+                           {"slope", m.pace.slope}};
   j["feature_mean"] = vector_json(m.rig_std.mean);
   j["feature_sd"] = vector_json(m.rig_std.sd);
   if (m.features.curve) {
@@ -265,6 +270,20 @@ void read_config(const Reader& rc, Model& m, int& k) {
   }
   if (rc.has("peak_gain") && !(rc.at("peak_gain").is_array() && rc.at("peak_gain").empty()))
     m.peak_gain = numbers_in(rc.at("peak_gain"), rc.name("peak_gain"), 3 * static_cast<std::size_t>(k), 0, 100);
+  if (rc.has("pace")) {
+    const Reader p{rc.at("pace"), rc.name("pace") + "."};
+    const double big = 1e6;
+    m.pace.mean = number_in(p.at("speed_mean"), p.name("speed_mean"), 0, big);
+    m.pace.min = number_in(p.at("speed_min"), p.name("speed_min"), 0, big);
+    m.pace.max = number_in(p.at("speed_max"), p.name("speed_max"), 0, big);
+    m.pace.cadence_a = number_in(p.at("cadence_a"), p.name("cadence_a"), -big, big);
+    m.pace.cadence_b = number_in(p.at("cadence_b"), p.name("cadence_b"), -big, big);
+    m.pace.cadence_min = number_in(p.at("cadence_min"), p.name("cadence_min"), 0, big);
+    m.pace.cadence_max = number_in(p.at("cadence_max"), p.name("cadence_max"), 0, big);
+    m.pace.slope = numbers_in(p.at("slope"), p.name("slope"), 3 * static_cast<std::size_t>(k) * T, -big, big);
+    if (!(m.pace.min <= m.pace.mean && m.pace.mean <= m.pace.max && m.pace.max > 0))
+      bad_field(p.name("speed_mean"), "should lie between speed_min and speed_max");
+  }
   if (m.method == Method::walk && m.hub_path.size() != T) throw std::runtime_error("a walk model needs its hub_path");
   if (m.method == Method::walk && !(m.cycle_seconds > 0))
     bad_field(rc.name("cycle_seconds"), "should be positive in a walk model");

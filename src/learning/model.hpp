@@ -28,6 +28,18 @@ enum class Method {
 const char* method_name(Method m);
 Method parse_method(const std::string& name);  ///< throws std::invalid_argument
 
+/// How the training walks' pace varies (walk models; speeds in body heights per second).
+struct WalkPace {
+  double mean = 0, min = 0, max = 0;  ///< speed of the training cycles (hub travel over duration)
+  /// Least-squares line of the cycles' cadence (steps per minute) on their speed: a + b * speed.
+  double cadence_a = 0, cadence_b = 0;
+  double cadence_min = 0, cadence_max = 0;  ///< cadence of the training cycles
+  /// Per cluster (k x 3T, x y z blocks of T frames): how the predicted position curves change
+  /// per unit of speed above the mean (least squares over the training cycles).
+  std::vector<double> slope;
+  bool known() const { return max > 0 && !slope.empty(); }
+};
+
 struct Model {
   static constexpr int kFormatVersion = 1;
   static constexpr const char* kFormatName = "anyrig-model";
@@ -47,6 +59,7 @@ struct Model {
   /// swing about their mean over the cycle is scaled (peak_gains() in walk_targets.hpp); empty:
   /// none (a model written before them)
   std::vector<double> peak_gain;
+  WalkPace pace;                   ///< walk: speed and cadence of the training walks (fit_pace())
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve

@@ -306,7 +306,8 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     std::vector<double> seconds;
     std::vector<Vec3> hub_path;
     std::vector<double> phases;
-    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases);
+    std::vector<GaitCycle> cut;
+    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases, &cut);
     if (cycles.empty())
       throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
                        " clip(s) (try --paper)");
@@ -328,6 +329,7 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     m.stance = stance_schedule(clips, T, options.gait, &phases);
     m.hub_path = hub_path;
     m.peak_gain = peak_gains(m, cycles);
+    m.pace = fit_pace(m, cycles, cut);
     return m;
   }
   if (options.alignment != Alignment::first_frames) {

@@ -8,8 +8,9 @@ namespace anyrig {
 
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped, std::vector<double>* seconds,
-                              std::vector<Vec3>* hub_path, std::vector<double>* phases) {
-  std::vector<Clip> cycles = phase_aligned_cycles(clips, frames, options, phases, skipped, seconds);
+                              std::vector<Vec3>* hub_path, std::vector<double>* phases,
+                              std::vector<GaitCycle>* cut) {
+  std::vector<Clip> cycles = phase_aligned_cycles(clips, frames, options, phases, skipped, seconds, cut);
   to_walk_targets(cycles, hub_path);
   return cycles;
 }
@@ -58,6 +59,58 @@ std::vector<double> peak_gains(const Model& model, const std::vector<Clip>& cycl
     if (predicted[i] > 1e-12 * own[i] && predicted[i] > 0)
       gain[i] = std::clamp(std::pow(own[i] / predicted[i], 0.25), 1.0, kMaxPeakGain);
   return gain;
+}
+
+WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std::vector<GaitCycle>& cut) {
+  if (cycles.size() != cut.size() || cycles.empty()) throw std::invalid_argument("fit_pace: one gait cycle per training cycle");
+  const int k = model.k(), T = model.frames;
+  WalkPace p;
+  std::vector<double> v(cut.size()), cadence(cut.size());
+  p.min = p.cadence_min = 1e300;
+  for (std::size_t i = 0; i < cut.size(); ++i) {
+    v[i] = cut[i].stride / cut[i].seconds;
+    cadence[i] = cadence_of(cut[i].seconds);
+    p.mean += v[i] / static_cast<double>(v.size());
+    p.min = std::min(p.min, v[i]), p.max = std::max(p.max, v[i]);
+    p.cadence_min = std::min(p.cadence_min, cadence[i]), p.cadence_max = std::max(p.cadence_max, cadence[i]);
+  }
+  double cadence_mean = 0, svv = 0, svc = 0;
+  for (double c : cadence) cadence_mean += c / static_cast<double>(cadence.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    svv += (v[i] - p.mean) * (v[i] - p.mean), svc += (v[i] - p.mean) * (cadence[i] - cadence_mean);
+  p.cadence_b = svv > 0 ? svc / svv : 0;
+  p.cadence_a = cadence_mean - p.cadence_b * p.mean;
+  // per cluster: sum over its rows of (v - mean) * residual, over sum of (v - mean)^2
+  const Eigen::Index cols = 3 * static_cast<Eigen::Index>(T);
+  RowMatrix num = RowMatrix::Zero(k, cols);
+  std::vector<double> den(k, 0.0);
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    std::vector<int> labels;
+    const RowMatrix pred = predict_curves(model, cycles[i].rig, &labels);
+    const RowMatrix truth = clip_targets(cycles[i], T);
+    const double dv = v[i] - p.mean;
+    for (int j = 0; j < cycles[i].rig.size(); ++j) {
+      num.row(labels[j]) += dv * (truth.row(j).head(cols) - pred.row(j).head(cols));
+      den[labels[j]] += dv * dv;
+    }
+  }
+  p.slope.assign(static_cast<std::size_t>(k) * cols, 0.0);
+  for (int c = 0; c < k; ++c)
+    if (den[c] > 0)
+      for (Eigen::Index q = 0; q < cols; ++q) p.slope[static_cast<std::size_t>(c) * cols + q] = num(c, q) / den[c];
+  return p;
+}
+
+RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
+  if (!model.pace.known()) throw std::invalid_argument("predict_at_speed: the model has no pace (train it again)");
+  std::vector<int> labels;
+  RowMatrix curves = predict_curves(model, rig, &labels);
+  const Eigen::Index cols = 3 * static_cast<Eigen::Index>(model.frames);
+  const double dv = speed - model.pace.mean;
+  for (int j = 0; j < rig.size(); ++j)
+    curves.row(j).head(cols) +=
+        dv * Eigen::Map<const Eigen::RowVectorXd>(model.pace.slope.data() + static_cast<std::size_t>(labels[j]) * cols, cols);
+  return curves;
 }
 
 void to_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, std::vector<Vec3>* hub_path) {

@@ -19,7 +19,8 @@ namespace anyrig {
 /// the mean hub path over the cycles.
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr,
-                              std::vector<Vec3>* hub_path = nullptr, std::vector<double>* phases = nullptr);
+                              std::vector<Vec3>* hub_path = nullptr, std::vector<double>* phases = nullptr,
+                              std::vector<GaitCycle>* cut = nullptr);
 /// The second half of walk_cycles: cycles already cut (walking_cycles) given the walk method's
 /// parent-relative targets, in place.
 void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr);
@@ -35,6 +36,20 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nu
 /// cluster's predictions do not swing.
 std::vector<double> peak_gains(const Model& model, const std::vector<Clip>& cycles);
 constexpr double kMaxPeakGain = 2;
+
+/// Model::pace for a walk model trained on `cycles` (walk_cycles' targets) cut from the gait
+/// cycles `cut` (one each): their speeds (hub travel over duration, heights per second), the
+/// least-squares line of cadence on speed, and per cluster the least-squares slope, on speed,
+/// of what the model's prediction misses of each training cycle's position curves.
+WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std::vector<GaitCycle>& cut);
+
+/// predict_curves() of a walk model for a walk at `speed` (heights per second): the position
+/// curves moved by (speed - pace.mean) times the joint's cluster's pace slope. Throws
+/// std::invalid_argument for a model without a pace.
+RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed);
+
+/// Cadence in steps per minute of a gait cycle (two steps) of `seconds`.
+inline double cadence_of(double seconds) { return 120.0 / seconds; }
 
 /// The walk method's position targets: every joint below the hub relative to its parent
 /// (the bone vector, which carries over between rigs far better than where the joint is),

@@ -238,7 +238,7 @@ namespace anyrig {
 
 std::vector<Clip> phase_aligned_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                                        std::vector<double>* phases, std::vector<std::string>* skipped,
-                                       std::vector<double>* seconds) {
+                                       std::vector<double>* seconds, std::vector<GaitCycle>* cut) {
   std::vector<std::vector<GaitCycle>> per_clip;
   std::vector<GaitCycle> all;
   for (const Clip& c : clips) {
@@ -255,6 +255,7 @@ std::vector<Clip> phase_aligned_cycles(const std::vector<Clip>& clips, int frame
     for (std::size_t k = 0; k < cycles.size(); ++k) {
       out.push_back(cycle_clip(clips[i], cycles[k], frames, static_cast<int>(k), &target));
       if (seconds) seconds->push_back(cycles[k].seconds);
+      if (cut) cut->push_back(cycles[k]);
     }
   }
   return out;

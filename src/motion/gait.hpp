@@ -80,9 +80,10 @@ std::vector<Clip> walking_cycles(const std::vector<Clip>& clips, int frames, con
 /// walking_cycles() with every cycle time-warped onto common event phases (cycle_clip):
 /// `phases` where given and not empty, else the mean events of these cycles (mean_events),
 /// which `phases` then receives.
+/// `cut` (when given) receives the GaitCycle of each clip returned.
 std::vector<Clip> phase_aligned_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                                        std::vector<double>* phases, std::vector<std::string>* skipped = nullptr,
-                                       std::vector<double>* seconds = nullptr);
+                                       std::vector<double>* seconds = nullptr, std::vector<GaitCycle>* cut = nullptr);
 
 }  // namespace anyrig
 
