@@ -46,6 +46,11 @@ endfunction()
 
 anyrig_stage(core Eigen3::Eigen Threads::Threads)
 anyrig_stage(rig core)
+# glTF rigs (src/rig/gltf_*): tinygltf's header from Debian (libtinygltf-dev), compiled in
+# src/rig/tinygltf.cpp, with nlohmann-json under it.
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+target_include_directories(anyrig_rig SYSTEM PUBLIC ${TINYGLTF_INCLUDE_DIR})
+target_link_libraries(anyrig_rig PUBLIC nlohmann_json::nlohmann_json)
 anyrig_stage(compute core)
 # The CPU reference's numbers must not depend on the instruction set: no a*b+c contracted into
 # a fused multiply-add, which GCC does by default wherever the target has FMA (docs/COMPUTE.md).
@@ -77,6 +82,14 @@ endif()
 file(GLOB ANYRIG_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anyrig ${ANYRIG_TOOL_SOURCES})
 target_link_libraries(anyrig PRIVATE anyrig_lib CLI11::CLI11)
+# The preview page's template, embedded in the binary; three.js is inlined from Debian's
+# libjs-three when a page is written (tools/preview.cpp).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/preview/page.html)
+file(READ ${PROJECT_SOURCE_DIR}/tools/preview/page.html ANYRIG_PREVIEW_HTML)
+configure_file(${PROJECT_SOURCE_DIR}/tools/preview/page.hpp.in ${PROJECT_BINARY_DIR}/generated/preview_page.hpp @ONLY)
+target_include_directories(anyrig PRIVATE ${PROJECT_BINARY_DIR}/generated)
+set(ANYRIG_THREE_JS_DIR /usr/share/javascript/three CACHE PATH "three.js (Debian's libjs-three), inlined in preview pages")
+target_compile_definitions(anyrig PRIVATE ANYRIG_THREE_JS_DIR="${ANYRIG_THREE_JS_DIR}")
 
 if(ANYRIG_TESTS)
   enable_testing()

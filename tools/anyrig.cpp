@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   std::vector<cli::Command> commands = cli::add_core_commands(app, globals);
   for (auto& c : cli::add_reproduce_command(app, globals)) commands.push_back(c);
   for (auto& c : cli::add_bench_commands(app, globals)) commands.push_back(c);
+  for (auto& c : cli::add_preview_command(app, globals)) commands.push_back(c);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

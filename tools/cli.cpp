@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/fileio.hpp"
+#include "rig/gltf.hpp"
 
 namespace anyrig::cli {
 
@@ -24,8 +25,12 @@ void add_backend(CLI::App* app, Globals& g) {
 
 std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options) {
   std::vector<std::string> paths;
-  for (const auto& p : list_bvh_files(data)) paths.push_back(p.string());
-  progress("reading " + std::to_string(paths.size()) + " BVH file(s)");
+  bool gltf = false;  // glTF clips (their first animation) beside the BVH files
+  for (const auto& p : list_files(data, {".bvh", ".gltf", ".glb"})) {
+    paths.push_back(p.string());
+    gltf = gltf || is_gltf_path(p);
+  }
+  progress("reading " + std::to_string(paths.size()) + (gltf ? " BVH and glTF file(s)" : " BVH file(s)"));
   return load_clips(paths, options, progress);
 }
 

@@ -66,5 +66,6 @@ struct TrainArgs {
 std::vector<Command> add_core_commands(CLI::App& app, Globals& g);  // info synth train generate evaluate
 std::vector<Command> add_reproduce_command(CLI::App& app, Globals& g);  // reproduce
 std::vector<Command> add_bench_commands(CLI::App& app, Globals& g);  // devices bench
+std::vector<Command> add_preview_command(CLI::App& app, Globals& g);  // preview
 
 }  // namespace anyrig::cli

@@ -19,6 +19,8 @@
 #include "evaluation/plot.hpp"
 #include "learning/select.hpp"
 #include "synthesis/synth.hpp"
+#include "preview.hpp"
+#include "walk_files.hpp"
 
 namespace anyrig::cli {
 
@@ -47,7 +49,7 @@ void print_scores(const char* label, const Scores& s) {
 }
 
 int cmd_info(const std::string& file, const std::string& json_path) {
-  const BvhFile b = read_bvh(file);
+  const BvhFile b = read_rig_file(file);
   const Reference ref = make_rig(b.skeleton, &b.motion, b.source).reference;
   std::printf("%s\n", file.c_str());
   std::printf("  joints        %d\n", b.skeleton.size());
@@ -161,6 +163,8 @@ struct GenerateArgs {
   std::string model, rig, out, plots;
   int frames = 0, cycles = 1;
   bool in_place = false, no_plant = false;
+  int fps = 0;                  ///< the written walk's rate; 0: the model's
+  std::string preview, out_dir;  ///< a preview page of the walk; the folder of walks for --rig DIR
 };
 
 void print_quality(const char* label, const WalkQuality& q) {
@@ -244,29 +248,33 @@ void write_walk_figures(const std::string& dir, const std::string& stem, const R
 
 int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, const std::string& json_path) {
   const Model model = load_model(a.model);
-  const BvhFile rig = read_bvh(a.rig);
+  const RigInput input = read_rig_input(a.rig);
+  const BvhFile& rig = input.file;
   const Rig target = make_rig(rig.skeleton, &rig.motion, rig.source, model.reference);
   if (model.method == Method::walk) {
     WalkOptions w;
     w.cycles = a.cycles;
     w.in_place = a.in_place;
     w.plant_feet = !a.no_plant;
-    w.fps = model.fps;
+    w.fps = a.fps > 0 ? a.fps : model.fps;
     w.cycle_seconds = model.cycle_seconds;
     w.check();
     const int per = w.cycle_frames();
-    if (a.frames > 0) w.cycles = (a.frames + per - 1) / per;  // exactly this many frames: enough cycles, then cut
+    const int cycles = w.cycles;
+    // Exactly --frames frames (else whole cycles), and a glTF walk one more: its closing key.
+    const int keep = (a.frames > 0 ? a.frames : w.cycles * per) + (writes_gltf(a.out) ? 1 : 0);
+    w.cycles = (keep + per - 1) / per;  // enough cycles, then cut
     Motion motion = generate_walk(model, target, w);
-    if (a.frames > 0) {
-      motion.frames = a.frames;
-      motion.values.resize(static_cast<std::size_t>(a.frames) * motion.channels);
-    }
-    write_bvh(a.out, rig.skeleton, motion);
+    motion.frames = keep;
+    motion.values.resize(static_cast<std::size_t>(keep) * motion.channels);
+    write_walk(a.out, input, target, motion);
     std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(),
-                rig.skeleton.size(), motion.frames, model.fps, w.cycles, model.cycle_seconds,
+                rig.skeleton.size(), motion.frames, w.fps, a.frames > 0 ? w.cycles : cycles, model.cycle_seconds,
                 a.in_place ? ", in place" : "");
-    json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
-              {"method", "walk"}, {"cycles", w.cycles}, {"in_place", a.in_place}};
+    json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", w.fps},
+              {"method", "walk"}, {"cycles", a.frames > 0 ? w.cycles : cycles}, {"in_place", a.in_place}};
+    if (!a.preview.empty()) write_preview(a.preview, a.out, "");
+    w.fps = model.fps;  // scored at the model's rate, as the rig's own walk is read
     if (rig.motion.frames >= 2) {
       // The rig came with its own walk: score against its straight walking cycles.
       ClipOptions co;
@@ -300,11 +308,13 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     write_json(json_path, j);
     return 0;
   }
+  if (a.fps > 0) throw UsageError("--fps is for walk models: a --paper model writes at the rate it was trained at");
   GenerateOptions g;
   g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, target);
   const Motion motion = curves_to_motion(target, curves, model.frames, model.fps, g);
-  write_bvh(a.out, rig.skeleton, motion);
+  write_walk(a.out, input, target, motion);
+  if (!a.preview.empty()) write_preview(a.preview, a.out, "");
   std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.skeleton.size(), motion.frames,
               model.fps);
   json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", model.fps},
@@ -492,8 +502,8 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   auto s = std::make_shared<State>();
   std::vector<Command> out;
 
-  auto* info = app.add_subcommand("info", "describe a BVH file: joints, channels, frames, rate, height, units");
-  info->add_option("file", s->info_file, "BVH file")->required();
+  auto* info = app.add_subcommand("info", "describe a rig (BVH, glTF or GLB): joints, channels, frames, rate, height, units");
+  info->add_option("file", s->info_file, "BVH, glTF or GLB file")->required();
   info->add_option("--json", g.json_path, "write the description as JSON");
 
   auto* synth = app.add_subcommand("synth", "write procedural walk clips on varied humanoid rigs");
@@ -510,8 +520,14 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
 
   auto* gen = app.add_subcommand("generate", "generate a walk for a rig");
   gen->add_option("--model", s->gen.model, "model file")->required();
-  gen->add_option("--rig", s->gen.rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
-  gen->add_option("-o,--out", s->gen.out, "BVH file to write")->required();
+  gen->add_option("--rig", s->gen.rig,
+                  "the rig: a BVH, glTF or GLB file (its motion, if any, is used only to score), or a folder of them "
+                  "with --out-dir")->required();
+  gen->add_option("-o,--out", s->gen.out, "the walk to write: .bvh, or .glb/.gltf (a glTF rig's whole asset with the walk added)");
+  gen->add_option("--out-dir", s->gen.out_dir, "with --rig FOLDER: write one walk per rig here (RIG_walk.EXT)");
+  gen->add_option("--fps", s->gen.fps, "frame rate of the written walk (default: the model's)")
+      ->check(CLI::IsMember({24, 30, 60, 120}));
+  gen->add_option("--preview", s->gen.preview, "also write a preview page of the walk (HTML, opens in any browser)");
   gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)");
   gen->add_option("--cycles", s->gen.cycles, "gait cycles to write; the last flows into the first (walk models)");
   gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models)");
@@ -537,7 +553,21 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth_rigs, s->synth_seed, s->synth_seconds); }});
   out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g.backend, g.device, g.json_path); }});
   out.push_back({gen, [s, &g] {
-    return cmd_generate(s->gen, g.backend, g.device, g.json_path);
+    if (!std::filesystem::is_directory(s->gen.rig)) {
+      if (s->gen.out.empty() || !s->gen.out_dir.empty()) throw UsageError("generate: give -o FILE for one rig (--out-dir is for a folder of rigs)");
+      return cmd_generate(s->gen, g.backend, g.device, g.json_path);
+    }
+    if (s->gen.out_dir.empty() || !s->gen.out.empty() || !s->gen.preview.empty())
+      throw UsageError("generate: --rig FOLDER writes one walk per rig into --out-dir (no -o or --preview)");
+    json summary;
+    const int rc = generate_folder(s->gen.rig, s->gen.out_dir, [&](const std::string& rig, const std::string& out) {
+      GenerateArgs one = s->gen;
+      one.rig = rig;
+      one.out = out;
+      return cmd_generate(one, g.backend, g.device, "");
+    }, summary);
+    write_json(g.json_path, {{"rigs", summary}});
+    return rc;
   }});
   out.push_back({eval, [s, &g] {
     return cmd_evaluate(s->eval_args, s->eval, g.backend, g.device, g.json_path);

@@ -110,15 +110,33 @@ void write_file_atomic(const fs::path& path, std::string_view data) {
 }
 
 namespace {
-bool has_bvh_extension(const fs::path& p) {
+bool has_extension(const fs::path& p, const std::vector<std::string>& extensions) {
   std::string ext = p.extension().string();
-  if (ext.size() != 4) return false;
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".bvh";
+  return std::find(extensions.begin(), extensions.end(), ext) != extensions.end();
 }
 }  // namespace
 
-std::vector<fs::path> list_bvh_files(const std::vector<std::string>& args) {
+std::string base64(std::string_view in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < in.size(); i += 3) {
+    const std::uint32_t a = static_cast<unsigned char>(in[i]);
+    const std::uint32_t b = i + 1 < in.size() ? static_cast<unsigned char>(in[i + 1]) : 0;
+    const std::uint32_t c = i + 2 < in.size() ? static_cast<unsigned char>(in[i + 2]) : 0;
+    const std::uint32_t v = (a << 16) | (b << 8) | c;
+    out += t[(v >> 18) & 63];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? t[v & 63] : '=';
+  }
+  return out;
+}
+
+std::vector<fs::path> list_bvh_files(const std::vector<std::string>& args) { return list_files(args, {".bvh"}); }
+
+std::vector<fs::path> list_files(const std::vector<std::string>& args, const std::vector<std::string>& extensions) {
   std::vector<fs::path> out;
   for (const std::string& arg : args) {
     fs::path p(arg);
@@ -134,12 +152,17 @@ std::vector<fs::path> list_bvh_files(const std::vector<std::string>& args) {
       for (auto it = fs::recursive_directory_iterator(p, fs::directory_options::skip_permission_denied);
            it != fs::recursive_directory_iterator(); ++it) {
         std::error_code e2;
-        if (it->is_regular_file(e2) && has_bvh_extension(it->path())) found.push_back(it->path());
+        if (it->is_regular_file(e2) && has_extension(it->path(), extensions)) found.push_back(it->path());
       }
     } catch (const fs::filesystem_error& e) {
       throw InputError(arg, 0, std::string("cannot list folder: ") + e.code().message());
     }
-    if (found.empty()) throw InputError(arg, 0, "folder has no .bvh files");
+    if (found.empty()) {
+      std::string names;
+      for (std::size_t i = 0; i < extensions.size(); ++i)
+        names += (i == 0 ? "" : i + 1 == extensions.size() ? " or " : ", ") + extensions[i];
+      throw InputError(arg, 0, "folder has no " + names + " files");
+    }
     std::sort(found.begin(), found.end());
     out.insert(out.end(), found.begin(), found.end());
   }

@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "motion/resample.hpp"
-#include "rig/bvh.hpp"
+#include "rig/gltf.hpp"
 
 namespace anyrig {
 
@@ -151,7 +151,7 @@ std::vector<Clip> load_clips(const std::vector<std::string>& paths, const ClipOp
   options.check();
   std::vector<Clip> clips(paths.size());
   parallel_for(static_cast<std::int64_t>(paths.size()), thread_count(),
-               [&](std::int64_t i, int) { clips[i] = prepare_clip(read_bvh(paths[i]), options); });
+               [&](std::int64_t i, int) { clips[i] = prepare_clip(read_rig_file(paths[i]), options); });
   if (progress)
     progress("read " + std::to_string(paths.size()) + " clip(s)");
   return clips;

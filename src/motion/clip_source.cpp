@@ -1,7 +1,7 @@
 #include "motion/clip_source.hpp"
 
 #include "core/error.hpp"
-#include "rig/bvh.hpp"
+#include "rig/gltf.hpp"
 
 namespace anyrig {
 
@@ -16,7 +16,7 @@ FileClipSource::FileClipSource(std::vector<std::string> paths, ClipOptions optio
 }
 
 ClipRig FileClipSource::rig(int i) const {
-  const BvhFile f = read_bvh(paths_[i]);
+  const BvhFile f = read_rig_file(paths_[i]);
   ClipRig out;
   out.source = f.source;
   out.rig = make_rig(f.skeleton, &f.motion, f.source, options_.reference);
@@ -26,7 +26,7 @@ ClipRig FileClipSource::rig(int i) const {
 }
 
 const Clip& FileClipSource::clip(int i, Clip& storage) const {
-  storage = prepare_clip(read_bvh(paths_[i]), options_);
+  storage = prepare_clip(read_rig_file(paths_[i]), options_);
   return storage;
 }
 

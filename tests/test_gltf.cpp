@@ -1,0 +1,278 @@
+// glTF rigs in and out: a character made in the test (tests/gltf_character.hpp: rest
+// rotations, an armature that turns and scales, a skinned mesh) read as a skeleton whose rest
+// pose and animation match the node tree's, written back with a walk that reads back as the
+// same motion and leaves the asset untouched, BVH rigs as skeleton-only files, the refusals,
+// and the command line (generate with glTF rigs and outputs, --fps, folders of rigs, --data).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/fileio.hpp"
+#include "gltf_character.hpp"
+#include "rig/bvh.hpp"
+#include "rig/gltf.hpp"
+#include "synthesis/synth.hpp"
+#include "test_support.hpp"
+
+using namespace anyrig;
+using anyrig::testing::Character;
+using anyrig::testing::make_character;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMetres = 0.0564;  // the synth rigs' CMU units
+
+const BvhFile& synth_rig() {
+  static const BvhFile b = synth_clip(3, 0, 2.0).bvh;
+  return b;
+}
+
+// The joint with the most children below the root (a scale there moves every child).
+int branching_joint(const Skeleton& sk) {
+  int best = 1;
+  for (int j = 1; j < sk.size(); ++j)
+    if (sk.joints[j].children.size() > sk.joints[best].children.size()) best = j;
+  return best;
+}
+
+std::string error_of(const std::string& bytes, const std::string& source = "char.glb") {
+  try {
+    parse_gltf(bytes, source, ".");
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("WRONG EXCEPTION TYPE: ") + e.what();
+  }
+  return "";
+}
+
+#define EXPECT_REFUSED(bytes, part)                                                      \
+  do {                                                                                   \
+    const std::string msg_ = error_of(bytes);                                            \
+    ASSERT_FALSE(msg_.empty()) << "expected an error containing: " << (part);             \
+    EXPECT_EQ(msg_.rfind("char.glb: ", 0), 0u) << msg_;                                   \
+    EXPECT_EQ(msg_.find('\n'), std::string::npos) << msg_;                                \
+    EXPECT_NE(msg_.find(part), std::string::npos) << msg_;                                \
+  } while (0)
+
+// World positions of every joint, frame by frame.
+std::vector<std::vector<Vec3>> positions(const Skeleton& sk, const Motion& m) {
+  std::vector<std::vector<Vec3>> out;
+  Pose p;
+  for (int f = 0; f < m.frames; ++f) {
+    forward_kinematics(sk, m.frame(f), p);
+    out.push_back(p.position);
+  }
+  return out;
+}
+
+double max_distance(const std::vector<std::vector<Vec3>>& a, const std::vector<std::vector<Vec3>>& b, double scale,
+                    const Vec3& shift = Vec3::Zero()) {
+  EXPECT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (std::size_t f = 0; f < std::min(a.size(), b.size()); ++f)
+    for (std::size_t j = 0; j < a[f].size(); ++j) worst = std::max(worst, (a[f][j] - (b[f][j] * scale + shift)).norm());
+  return worst;
+}
+
+// The GLB's JSON chunk and BIN chunk.
+std::pair<json, std::string> split_glb(const std::string& glb) {
+  std::uint32_t jl = 0, bl = 0;
+  std::memcpy(&jl, glb.data() + 12, 4);
+  std::memcpy(&bl, glb.data() + 20 + jl, 4);
+  return {json::parse(glb.substr(20, jl)), glb.substr(28 + jl, bl)};
+}
+
+Motion motion_of(const GltfRig& rig, const Motion& source_motion) {
+  Motion m = source_motion;  // the same channel layout: root 6, others 3, ZYX
+  EXPECT_EQ(m.channels, rig.file.skeleton.channel_count());
+  return m;
+}
+
+}  // namespace
+
+TEST(GltfRead, TheRestPoseIsTheNodeTreesWithRotationsAndScalesBakedIn) {
+  const Skeleton& sk = synth_rig().skeleton;
+  const Character c = make_character(sk, nullptr, kMetres, 7, branching_joint(sk));
+  const GltfRig rig = parse_gltf(c.glb(), "char.glb", ".");
+  ASSERT_EQ(rig.file.skeleton.size(), sk.size());
+  EXPECT_EQ(rig.file.motion.frames, 0);
+  const Pose rest = forward_kinematics(rig.file.skeleton, nullptr);
+  for (int j = 0; j < sk.size(); ++j) {
+    EXPECT_EQ(rig.file.skeleton.joints[j].name, "mixamorig:" + sk.joints[j].name);
+    EXPECT_EQ(rig.file.skeleton.joints[j].parent, sk.joints[j].parent);
+    EXPECT_LT((rest.position[j] - c.world[j].block<3, 1>(0, 3)).norm(), 1e-9) << j;
+    EXPECT_EQ(rig.nodes[j], c.joint_nodes[j]);
+    EXPECT_TRUE(rig.rest_world[j].toRotationMatrix().isApprox(c.world[j].block<3, 3>(0, 0) / rig.rest_scale[j], 1e-9));
+  }
+  EXPECT_EQ(rig.file.skeleton.joints[0].rotation_order(), "ZYX");
+  EXPECT_TRUE(rig.file.skeleton.joints[0].has_position_channels());
+  EXPECT_EQ(rig.file.skeleton.channel_count(), 6 + 3 * (sk.size() - 1));
+  // The same from the .gltf form, the buffer a base64 data URI.
+  const GltfRig text = parse_gltf(c.gltf(), "char.gltf", ".");
+  const Pose text_rest = forward_kinematics(text.file.skeleton, nullptr);
+  for (int j = 0; j < sk.size(); ++j) EXPECT_LT((text_rest.position[j] - rest.position[j]).norm(), 1e-12);
+}
+
+TEST(GltfRead, AnAnimationIsSampledToTheRigsChannels) {
+  const BvhFile& b = synth_rig();
+  const Character c = make_character(b.skeleton, &b.motion, kMetres, 11);
+  const GltfRig rig = parse_gltf(c.glb(), "char.glb", ".");
+  EXPECT_EQ(rig.animation, "mocap");
+  ASSERT_EQ(rig.file.motion.frames, b.motion.frames);
+  EXPECT_NEAR(rig.file.motion.fps(), b.motion.fps(), 1e-9);
+  // The keys are floats: within 0.1 mm of the source motion, placed where the armature stands.
+  EXPECT_LT(max_distance(positions(rig.file.skeleton, rig.file.motion), positions(b.skeleton, b.motion), kMetres,
+                         Vec3(0.5, 0, -0.25)),
+            1e-4);
+}
+
+TEST(GltfWrite, TheWalkReadsBackAsTheSameMotionAndTheAssetIsUntouched) {
+  const BvhFile& b = synth_rig();
+  const Character c = make_character(b.skeleton, nullptr, kMetres, 5, branching_joint(b.skeleton));
+  const GltfRig rig = parse_gltf(c.glb(), "char.glb", ".");
+  const Character animated = make_character(b.skeleton, &b.motion, kMetres, 5, branching_joint(b.skeleton));
+  const Motion walk = parse_gltf(animated.glb(), "a.glb", ".").file.motion;
+  const std::string out = format_gltf(rig, motion_of(rig, walk), GltfAnimationOptions{}, true);
+  const auto [doc, bin] = split_glb(out);
+  for (const char* key : {"meshes", "materials", "skins", "extensionsUsed", "nodes", "scenes", "asset"})
+    EXPECT_EQ(doc[key], c.doc[key]) << key;
+  EXPECT_EQ(bin.substr(0, c.bin.size()), c.bin) << "the input's buffer comes first, byte for byte";
+  ASSERT_EQ(doc["animations"].size(), 1u);
+  EXPECT_EQ(doc["animations"][0]["name"], "walk");
+  EXPECT_EQ(doc["animations"][0]["extras"]["anyrig"]["loop"], true);
+  EXPECT_EQ(doc["animations"][0]["channels"].size(), static_cast<std::size_t>(b.skeleton.size() + 1));
+  const GltfRig back = parse_gltf(out, "walk.glb", ".");
+  ASSERT_EQ(back.file.motion.frames, walk.frames);
+  EXPECT_LT(max_distance(positions(back.file.skeleton, back.file.motion), positions(rig.file.skeleton, walk), 1.0), 1e-4);
+  // Written again into the asset that has it, the walk gets a name of its own.
+  const auto [doc2, bin2] = split_glb(format_gltf(back, back.file.motion, GltfAnimationOptions{}, true));
+  ASSERT_EQ(doc2["animations"].size(), 2u);
+  EXPECT_EQ(doc2["animations"][1]["name"], "walk_1");
+  // As .gltf: one JSON with the buffer inline, the same motion.
+  const GltfRig text = parse_gltf(format_gltf(rig, walk, GltfAnimationOptions{}, false), "walk.gltf", ".");
+  EXPECT_LT(max_distance(positions(text.file.skeleton, text.file.motion), positions(back.file.skeleton, back.file.motion), 1.0),
+            1e-9);
+}
+
+TEST(GltfWrite, ABvhRigBecomesASkeletonInMetresAndReadsBack) {
+  const BvhFile& b = synth_rig();
+  Skeleton sk = b.skeleton;
+  sk.joints.back().has_end_site = true;
+  sk.joints.back().end_site = Vec3(0, 3, 1);
+  sk.joints.back().end_site_name = "Tip";
+  const GltfRig made = gltf_from_skeleton(sk, "dir/rig.bvh", kMetres);
+  const std::string out = format_gltf(made, b.motion, GltfAnimationOptions{}, true);
+  const auto [doc, bin] = split_glb(out);
+  EXPECT_EQ(doc["nodes"][0]["name"], "rig");
+  EXPECT_FALSE(doc.contains("meshes"));
+  EXPECT_EQ(doc["skins"][0]["joints"].size(), static_cast<std::size_t>(sk.size()));
+  const GltfRig back = parse_gltf(out, "rig.glb", ".");
+  ASSERT_EQ(back.file.skeleton.size(), sk.size());
+  for (int j = 0; j < sk.size(); ++j) {
+    EXPECT_EQ(back.file.skeleton.joints[j].name, sk.joints[j].name);
+    EXPECT_LT((back.file.skeleton.joints[j].offset - kMetres * sk.joints[j].offset).norm(), 1e-12);
+  }
+  EXPECT_TRUE(back.file.skeleton.joints.back().has_end_site);
+  EXPECT_EQ(back.file.skeleton.joints.back().end_site_name, "Tip");
+  EXPECT_LT((back.file.skeleton.joints.back().end_site - kMetres * Vec3(0, 3, 1)).norm(), 1e-12);
+  EXPECT_LT(max_distance(positions(back.file.skeleton, back.file.motion), positions(sk, b.motion), kMetres), 1e-4);
+}
+
+TEST(GltfWrite, TheTravelGoesOnTheRootMotionJoint) {
+  const BvhFile& b = synth_rig();
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  EXPECT_EQ(root_motion_joint(rig), 0) << "the synth rigs' root is the hub";
+  // A ground root above a hub with position channels: the hub carries the travel.
+  Skeleton sk;
+  Joint root;
+  root.name = "root";
+  root.channels = {ChannelType::Xposition, ChannelType::Yposition, ChannelType::Zposition};
+  sk.joints.push_back(root);
+  for (Joint j : b.skeleton.joints) {
+    j.parent = j.parent + 1;
+    for (int& c : j.children) ++c;
+    sk.joints.push_back(j);
+  }
+  sk.joints[0].children = {1};
+  int ch = 0;
+  for (Joint& j : sk.joints) j.first_channel = ch, ch += static_cast<int>(j.channels.size());
+  const Rig grounded = make_rig(sk, nullptr, "grounded.bvh");
+  ASSERT_EQ(grounded.layout.hub, 1);
+  EXPECT_EQ(root_motion_joint(grounded), 1);
+}
+
+TEST(GltfRead, BadFilesAreRefusedInOneLineNamingTheFile) {
+  const Skeleton& sk = synth_rig().skeleton;
+  const BvhFile& b = synth_rig();
+  const Character good = make_character(sk, &b.motion, kMetres, 3);
+  EXPECT_REFUSED(std::string("glTF\x02\0\0\0", 8), "glTF");
+  EXPECT_REFUSED(std::string("{\"asset\": {\"version\": \"2.0\"}"), "glTF");
+  EXPECT_REFUSED(good.glb().substr(0, 100), "glTF");
+  {
+    Character c = good;
+    c.doc.erase("skins");
+    c.doc["nodes"][1].erase("skin");
+    EXPECT_REFUSED(c.glb(), "no skin");
+  }
+  {
+    Character c = good;
+    c.doc["nodes"][1]["children"] = {3};  // joint node 3 under the mesh node as well as its parent
+    EXPECT_REFUSED(c.glb(), "two parents");
+  }
+  {
+    Character c = good;  // the root under its own last descendant, nothing above it
+    c.doc["nodes"][0].erase("children");
+    c.doc["nodes"][c.joint_nodes.back()]["children"] = {2};
+    EXPECT_REFUSED(c.glb(), "cycle");
+  }
+  {
+    Character c = good;
+    c.doc["skins"][0]["joints"].push_back(999);
+    EXPECT_REFUSED(c.glb(), "out of range");
+  }
+  {
+    Character c = good;
+    const int last = static_cast<int>(c.doc["accessors"].size()) - 1;
+    c.doc["accessors"][last]["count"] = 100000;  // the root's translation keys, far past the buffer
+    EXPECT_REFUSED(c.glb(), "accessor");
+  }
+  {
+    Character c = good;  // a NaN in the last key of the root translation (the buffer's end)
+    const float nan = std::nanf("");
+    std::memcpy(c.bin.data() + c.bin.size() - 4, &nan, 4);
+    EXPECT_REFUSED(c.glb(), "not a finite number");
+  }
+  {
+    Character c = good;
+    c.doc["nodes"][c.joint_nodes[branching_joint(sk)]]["scale"] = {1.0, 2.0, 1.0};
+    EXPECT_REFUSED(c.glb(), "not uniform");
+  }
+  {
+    Character c = good;
+    c.doc["animations"][0]["samplers"][0]["interpolation"] = "BOUNCY";
+    EXPECT_REFUSED(c.glb(), "interpolation");
+  }
+}
+
+TEST(GltfRead, ReadRigFileAndListFilesTakeBothFormats) {
+  const fs::path dir = anyrig::testing::temp_dir("gltf-files");
+  const BvhFile& b = synth_rig();
+  write_file_atomic(dir / "a.glb", make_character(b.skeleton, nullptr, kMetres, 2).glb());
+  write_bvh(dir / "b.bvh", b.skeleton, b.motion);
+  write_file_atomic(dir / "c.txt", "not a rig");
+  const auto found = list_files({dir.string()}, {".bvh", ".gltf", ".glb"});
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(read_rig_file(found[0]).skeleton.size(), b.skeleton.size());
+  EXPECT_EQ(read_rig_file(found[1]).motion.frames, b.motion.frames);
+  EXPECT_TRUE(is_gltf_path("X.GLB"));
+  EXPECT_FALSE(is_gltf_path("x.bvh"));
+  fs::remove_all(dir);
+}
