@@ -116,6 +116,17 @@ if(ANYRIG_TESTS)
   else()
     message(WARNING "blender not found: the Blender import test is left out (tools/setup.sh installs it)")
   endif()
+  # glTF walks in Blender, three.js (Node) and headless Chromium (tests/gltf_clients.sh).
+  find_program(NODE_EXECUTABLE NAMES node nodejs)
+  find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser)
+  if(BLENDER_EXECUTABLE AND NODE_EXECUTABLE AND CHROMIUM_EXECUTABLE AND EXISTS ${ANYRIG_THREE_JS_DIR}/build/three.min.js)
+    add_test(NAME GltfClients
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/gltf_clients.sh $<TARGET_FILE:anyrig> ${BLENDER_EXECUTABLE}
+                     ${NODE_EXECUTABLE} ${CHROMIUM_EXECUTABLE} ${ANYRIG_THREE_JS_DIR})
+    set_tests_properties(GltfClients PROPERTIES TIMEOUT 600)
+  else()
+    message(WARNING "blender, node, chromium or libjs-three not found: the glTF clients test is left out (tools/setup.sh installs them)")
+  endif()
 endif()
 
 if(ANYRIG_BENCH)

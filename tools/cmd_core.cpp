@@ -264,7 +264,7 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     // Exactly --frames frames (else whole cycles), and a glTF walk one more: its closing key.
     const int keep = (a.frames > 0 ? a.frames : w.cycles * per) + (writes_gltf(a.out) ? 1 : 0);
     w.cycles = (keep + per - 1) / per;  // enough cycles, then cut
-    Motion motion = generate_walk(model, target, w);
+    Motion motion = generate_walk(model, target, w, a.fps);
     motion.frames = keep;
     motion.values.resize(static_cast<std::size_t>(keep) * motion.channels);
     write_walk(a.out, input, target, motion);
@@ -274,7 +274,6 @@ int cmd_generate(const GenerateArgs& a, const std::string& backend, int device, 
     json j = {{"output", a.out}, {"joints", rig.skeleton.size()}, {"frames", motion.frames}, {"fps", w.fps},
               {"method", "walk"}, {"cycles", a.frames > 0 ? w.cycles : cycles}, {"in_place", a.in_place}};
     if (!a.preview.empty()) write_preview(a.preview, a.out, "");
-    w.fps = model.fps;  // scored at the model's rate, as the rig's own walk is read
     if (rig.motion.frames >= 2) {
       // The rig came with its own walk: score against its straight walking cycles.
       ClipOptions co;

@@ -73,9 +73,9 @@ std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMa
   return positions;
 }
 
-Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options) {
+Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options, double fps) {
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
-  options.fps = model.fps;
+  options.fps = fps > 0 ? fps : model.fps;
   options.cycle_seconds = model.cycle_seconds;
   options.stance = model.stance;
   const RowMatrix curves = predict_curves(model, rig);

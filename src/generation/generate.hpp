@@ -31,9 +31,9 @@ std::vector<Vec3> walk_positions(const Model& model, const Rig& rig, const RowMa
 
 /// A walk for `rig` from a Method::walk model: predicted positions solved on the rig
 /// (solve_walk) at the model's rate and cycle duration. `options.fps` and
-/// `options.cycle_seconds` are taken from the model. Throws std::invalid_argument for a
-/// paper model.
-Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options);
+/// `options.cycle_seconds` are taken from the model; `fps` > 0 is the written walk's rate
+/// instead (the cycle lasts as long). Throws std::invalid_argument for a paper model.
+Motion generate_walk(const Model& model, const Rig& rig, WalkOptions options, double fps = 0);
 
 /// Predict and convert in one step (the paper's method).
 Motion generate_motion(const Model& model, const Rig& rig, const GenerateOptions& options);

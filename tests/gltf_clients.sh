@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# CTest: glTF walks as real clients see them. A test character is made by Blender's own tools
+# (tests/gltf_blender_character.py: a procedural BVH rig imported, a box per bone skinned to it,
+# exported as GLB); anyrig walks it (-o walk.glb, with a preview page) and a BVH rig (a
+# skeleton-only GLB, in place). Each GLB written is imported by Blender headless
+# (tests/gltf_blender_import.py: bones, the walk's frame range, the mesh deforms, the root
+# travels) and loaded by three.js's GLTFLoader in Node (tests/gltf_three_check.js: no NaN); the
+# preview page is rendered by headless Chromium, which must draw the figure (pixels differ from
+# the page's empty scene) and log no error (the page's title).
+# Usage: gltf_clients.sh ANYRIG BLENDER NODE CHROMIUM THREE_DIR
+set -euo pipefail
+anyrig=$1 blender=$2 node=$3 chromium=$4 three=$5
+here=$(cd "$(dirname "$0")" && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+python=/usr/bin/python3
+field() { $python -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2], {}, {'d': d}))" "$@"; }
+run_blender() {  # SCRIPT ARGS...: fails with Blender's log
+  local script=$1
+  shift
+  "$blender" -b --factory-startup --python-exit-code 1 --python "$here/$script" -- "$@" >"$work/blender.log" 2>&1 ||
+    { cat "$work/blender.log"; echo "FAILED: blender $script $*"; exit 1; }
+  grep -E "bones|vertices|OK" "$work/blender.log"
+}
+browser() {
+  timeout 120 "$chromium" --headless --no-sandbox --disable-gpu --disable-background-networking \
+    --disable-component-update --disable-sync --no-first-run --user-data-dir="$(mktemp -d -p "$work")" \
+    --window-size=800,600 --virtual-time-budget=1500 "$@" 2>>"$work/chromium.log"
+}
+
+"$anyrig" synth --out "$work/train" --rigs 12 --seed 4 >/dev/null 2>&1
+"$anyrig" synth --out "$work/rig" --rigs 1 --seed 4242 >/dev/null 2>&1
+"$anyrig" train --data "$work/train" -o "$work/model.json" --backend cpu >/dev/null 2>&1
+rig=$(ls "$work"/rig/*.bvh)
+run_blender gltf_blender_character.py "$rig" "$work/character.glb" --no-animation
+
+# The character walks: the whole asset back with the walk, three cycles and the closing key.
+"$anyrig" generate --model "$work/model.json" --rig "$work/character.glb" -o "$work/walk.glb" --cycles 3 \
+  --preview "$work/walk.html" --json "$work/gen.json" --backend cpu >/dev/null
+"$anyrig" info "$work/character.glb" --json "$work/info.json" >/dev/null 2>&1
+bones=$(field "$work/info.json" "d['joint_count']")
+keys=$(field "$work/gen.json" "d['frames']")
+run_blender gltf_blender_import.py "$work/walk.glb" "$bones" "$keys" 30 1.0 100 1
+"$node" "$here/gltf_three_check.js" "$three" "$work/walk.glb" "$keys" "$bones"
+
+# The same at 60 fps: twice the keys over the same time.
+"$anyrig" generate --model "$work/model.json" --rig "$work/character.glb" -o "$work/walk60.glb" --cycles 3 --fps 60 \
+  --json "$work/gen60.json" --backend cpu >/dev/null
+keys60=$(field "$work/gen60.json" "d['frames']")
+[ "$keys60" -ge $((2 * keys - 3)) ] || { echo "FAILED: --fps 60 wrote $keys60 keys against $keys at 30"; exit 1; }
+run_blender gltf_blender_import.py "$work/walk60.glb" "$bones" "$keys60" 60 1.0 100 1
+
+# A BVH rig in place: a skeleton-only GLB, in metres, whose root stays put.
+"$anyrig" generate --model "$work/model.json" --rig "$rig" -o "$work/skeleton.glb" --cycles 2 --in-place \
+  --json "$work/gen_sk.json" --backend cpu >/dev/null
+sk_keys=$(field "$work/gen_sk.json" "d['frames']")
+sk_bones=$(field "$work/gen_sk.json" "d['joints']")
+run_blender gltf_blender_import.py "$work/skeleton.glb" "$sk_bones" "$sk_keys" 30 0 0.05 0
+"$node" "$here/gltf_three_check.js" "$three" "$work/skeleton.glb" "$sk_keys" "$sk_bones"
+
+# The preview page in a browser: the figure drawn, no error; and a page comparing two walks.
+browser --screenshot="$work/walk.png" "file://$work/walk.html"
+browser --screenshot="$work/empty.png" "file://$work/walk.html#empty"
+$python "$here/gltf_png_diff.py" "$work/walk.png" "$work/empty.png" 0.005 30 40 ||
+  { echo "FAILED: the preview draws no figure"; exit 1; }
+"$anyrig" preview "$work/walk.glb" --compare "$rig" -o "$work/compare.html" >/dev/null 2>&1
+for check in "walk.html:1 figure(s), $bones bones, 1 skinned mesh" "compare.html:2 figure(s)"; do
+  page=${check%%:*} want=${check#*:}
+  title=$(browser --dump-dom "file://$work/$page" | grep -o "<title>[^<]*</title>" || true)
+  echo "$page: $title"
+  case "$title" in
+    *"anyrig preview: ok: $want"*) ;;
+    *) echo "FAILED: $page did not report ok: $want"; cat "$work/chromium.log"; exit 1 ;;
+  esac
+done
+if [ -n "${ANYRIG_PREVIEW_PNG:-}" ]; then cp "$work/walk.png" "$ANYRIG_PREVIEW_PNG"; fi
+echo "GLTF CLIENTS OK"
