@@ -276,3 +276,121 @@ TEST(GltfRead, ReadRigFileAndListFilesTakeBothFormats) {
   EXPECT_FALSE(is_gltf_path("x.bvh"));
   fs::remove_all(dir);
 }
+
+namespace {
+
+struct Ran {
+  int code = -1;
+  std::string out, err;
+};
+
+// The anyrig binary with `args`, its stdout and stderr kept.
+Ran anyrig_cli(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const int status = std::system((std::string(ANYRIG_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string()).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(out), read_file(err)};
+}
+
+// A walk model trained on a few procedural walks, and a folder to work in, made once.
+const fs::path& cli_dir() {
+  static const fs::path d = [] {
+    const fs::path p = anyrig::testing::temp_dir("gltf-cli");
+    const Ran s = anyrig_cli("synth --out " + (p / "train").string() + " --rigs 8 --seed 4", p);
+    const Ran t = anyrig_cli("train --backend cpu --data " + (p / "train").string() + " -o " + (p / "model.json").string(), p);
+    EXPECT_EQ(s.code, 0) << s.err;
+    EXPECT_EQ(t.code, 0) << t.err;
+    return p;
+  }();
+  return d;
+}
+
+std::string generate_args(const fs::path& rig, const fs::path& out, const std::string& more = "") {
+  return "generate --backend cpu --model " + (cli_dir() / "model.json").string() + " --rig " + rig.string() + " -o " +
+         out.string() + " " + more;
+}
+
+}  // namespace
+
+TEST(GltfCli, AGltfCharacterWalksOutAsALoopingGlbAndAsBvh) {
+  const fs::path& d = cli_dir();
+  const BvhFile& b = synth_rig();
+  write_file_atomic(d / "char.glb", make_character(b.skeleton, nullptr, kMetres, 9, branching_joint(b.skeleton)).glb());
+  const Ran r = anyrig_cli(generate_args(d / "char.glb", d / "walk.glb", "--cycles 2 --json " + (d / "g.json").string()), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json g = json::parse(read_file(d / "g.json"));
+  const GltfRig walk = read_gltf(d / "walk.glb");
+  EXPECT_EQ(walk.animation, "walk");
+  ASSERT_EQ(walk.file.motion.frames, g["frames"].get<int>());
+  EXPECT_EQ((walk.file.motion.frames - 1) % 2, 0) << "two whole cycles and the closing key";
+  // The closing key is the first pose again (the loop), one walk further on.
+  const Pose first = forward_kinematics(walk.file.skeleton, walk.file.motion.frame(0));
+  const Pose last = forward_kinematics(walk.file.skeleton, walk.file.motion.frame(walk.file.motion.frames - 1));
+  for (int j = 0; j < walk.file.skeleton.size(); ++j) EXPECT_TRUE(first.local[j].isApprox(last.local[j], 1e-5)) << j;
+  EXPECT_GT((last.position[0] - first.position[0]).norm(), 0.5) << "the root travels (metres)";
+  // The same character written as BVH: its rest-baked skeleton in metres.
+  ASSERT_EQ(anyrig_cli(generate_args(d / "char.glb", d / "walk.bvh"), d).code, 0);
+  EXPECT_EQ(read_bvh(d / "walk.bvh").skeleton.size(), b.skeleton.size());
+}
+
+TEST(GltfCli, FpsSetsTheWrittenRateAndOnlyTheRatesGamesUse) {
+  const fs::path& d = cli_dir();
+  const BvhFile& b = synth_rig();
+  write_bvh(d / "rig.bvh", b.skeleton, b.motion);
+  ASSERT_EQ(anyrig_cli(generate_args(d / "rig.bvh", d / "w30.glb", "--json " + (d / "a.json").string()), d).code, 0);
+  ASSERT_EQ(anyrig_cli(generate_args(d / "rig.bvh", d / "w24.glb", "--fps 24 --json " + (d / "b.json").string()), d).code, 0);
+  const GltfRig w30 = read_gltf(d / "w30.glb"), w24 = read_gltf(d / "w24.glb");
+  EXPECT_EQ(w24.file.motion.fps(), 24);
+  EXPECT_EQ(json::parse(read_file(d / "b.json"))["fps"], 24);
+  const double t30 = (w30.file.motion.frames - 1) / 30.0, t24 = (w24.file.motion.frames - 1) / 24.0;
+  EXPECT_NEAR(t24, t30, 1.5 / 24) << "a cycle lasts as long at any rate";
+  const Ran bad = anyrig_cli(generate_args(d / "rig.bvh", d / "w25.glb", "--fps 25"), d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_FALSE(fs::exists(d / "w25.glb"));
+}
+
+TEST(GltfCli, AFolderOfRigsGivesAWalkEachAndReportsTheOneThatFails) {
+  const fs::path& d = cli_dir();
+  const fs::path rigs = d / "rigs", out = d / "walks";
+  fs::create_directories(rigs);
+  const BvhFile& b = synth_rig();
+  write_bvh(rigs / "a.bvh", b.skeleton, b.motion);
+  write_file_atomic(rigs / "b.glb", make_character(b.skeleton, nullptr, kMetres, 4).glb());
+  write_file_atomic(rigs / "c.glb", "glTF but not really");
+  const Ran r = anyrig_cli("generate --backend cpu --model " + (d / "model.json").string() + " --rig " + rigs.string() +
+                               " --out-dir " + out.string() + " --json " + (d / "f.json").string(),
+                           d);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(fs::exists(out / "a_walk.bvh"));
+  EXPECT_TRUE(fs::exists(out / "b_walk.glb"));
+  EXPECT_FALSE(fs::exists(out / "c_walk.glb"));
+  std::istringstream lines(r.err);
+  int errors = 0;
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("c.glb") != std::string::npos) ++errors;
+  EXPECT_EQ(errors, 1) << r.err;
+  const json f = json::parse(read_file(d / "f.json"));
+  ASSERT_EQ(f["rigs"].size(), 3u);
+  EXPECT_TRUE(f["rigs"][2].contains("error"));
+  EXPECT_EQ(anyrig_cli("generate --model x --rig " + rigs.string() + " -o y.bvh", d).code, 2) << "a folder needs --out-dir";
+}
+
+TEST(GltfCli, GltfClipsWithAnimationsTrainBesideBvhFiles) {
+  const fs::path& d = cli_dir();
+  const fs::path data = d / "mixed";
+  fs::create_directories(data);
+  for (int i = 0; i < 3; ++i) {
+    const BvhFile c = synth_clip(8, i, 4.0).bvh;
+    if (i == 0) write_file_atomic(data / "clip0.glb", make_character(c.skeleton, &c.motion, kMetres, 1).glb());
+    else write_bvh(data / ("clip" + std::to_string(i) + ".bvh"), c.skeleton, c.motion);
+  }
+  const Ran r = anyrig_cli("train --backend cpu --ridge 0.01 --data " + data.string() + " -o " + (d / "mixed.json").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("reading 3 BVH and glTF"), std::string::npos) << r.err;
+  // The glTF clip alone: its animation has walking cycles to train on.
+  const Ran one = anyrig_cli("train --backend cpu --ridge 0.01 --data " + (data / "clip0.glb").string() + " -o " +
+                                 (d / "one.json").string(),
+                             d);
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(one.out.find("walk: 0 gait cycles"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("gait cycles"), std::string::npos) << one.out;
+}
