@@ -16,6 +16,10 @@ packages=(
   vulkan-tools                      # vulkaninfo, for diagnosing the device
   blender python3                   # the test that the generated BVH imports in Blender
   libcairo2-dev pkg-config          # the figures of anyrig reproduce --plots
+  libtinygltf-dev                   # glTF rigs in and out (header-only, compiled in src/rig/tinygltf.cpp)
+  libjs-three                       # three.js and its loaders, inlined in anyrig preview pages
+  python3-numpy                     # Blender's glTF add-on imports numpy (the glTF import test)
+  nodejs chromium                   # the glTF test's other clients: three.js in Node, the preview page in a browser
 )
 missing=()
 for p in "${packages[@]}"; do
