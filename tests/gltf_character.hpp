@@ -68,48 +68,9 @@ inline Eigen::Matrix4d trs(const Vec3& t, const Quat& r, double s) {
   return m;
 }
 
-/// The character of `sk` (and, where `motion` has frames, its animation). `roll` draws the
-/// rest rotations (0: none); `scaled_joint` >= 0 gets a uniform rest scale of 2 on its node
-/// (its children's translations halved to keep the pose).
-inline Character make_character(const Skeleton& sk, const Motion* motion, double metres, unsigned roll,
-                                int scaled_joint = -1, const std::string& prefix = "mixamorig:") {
-  Character c;
-  c.doc = {{"scene", 0}, {"nodes", nlohmann::json::array()}, {"bufferViews", nlohmann::json::array()},
-           {"accessors", nlohmann::json::array()}};
-  c.doc["asset"]["version"] = "2.0";
-  c.doc["scenes"] = nlohmann::json::array({nlohmann::json{{"nodes", {0, 1}}}});
-  std::mt19937 rng(roll);
-  std::normal_distribution<double> g(0, 1);
-  const Quat up(Eigen::AngleAxisd(-M_PI / 2, Vec3::UnitX()));  // the armature's turn: its Z-up to Y-up
-  const double cm = 100;                                      // the joints' units: centimetres
-  const Vec3 origin(0.5, 0, -0.25);                            // where the armature stands
-  c.doc["nodes"].push_back({{"name", "Armature"}, {"children", {2}}, {"rotation", {up.x(), up.y(), up.z(), up.w()}},
-                            {"scale", {1 / cm, 1 / cm, 1 / cm}}, {"translation", {origin.x(), origin.y(), origin.z()}}});
-  c.doc["nodes"].push_back({{"name", "Body"}, {"mesh", 0}, {"skin", 0}});
-  const Pose rest = forward_kinematics(sk, nullptr);
-  std::vector<Quat> W(sk.size());    // world rest rotations
-  std::vector<double> S(sk.size());  // world scales
-  for (int j = 0; j < sk.size(); ++j) {
-    const int p = sk.joints[j].parent;
-    W[j] = roll ? Quat(g(rng), g(rng), g(rng), g(rng)).normalized() : up;
-    const Quat Wp = p < 0 ? up : W[p];
-    const double sp = p < 0 ? 1 / cm : S[p], own = j == scaled_joint ? 2.0 : 1.0;
-    S[j] = sp * own;
-    const Vec3 at = rest.position[j] * metres + origin, parent_at = p < 0 ? origin : Vec3(rest.position[p] * metres + origin);
-    const Vec3 t = Wp.conjugate() * (at - parent_at) / sp;
-    const Quat r = Wp.conjugate() * W[j];
-    nlohmann::json node = {{"name", prefix + sk.joints[j].name}, {"translation", {t.x(), t.y(), t.z()}},
-                           {"rotation", {r.x(), r.y(), r.z(), r.w()}}};
-    if (own != 1.0) node["scale"] = {own, own, own};
-    if (!sk.joints[j].children.empty()) {
-      node["children"] = nlohmann::json::array();
-      for (int ch : sk.joints[j].children) node["children"].push_back(ch + 2);
-    }
-    c.doc["nodes"].push_back(node);
-    c.joint_nodes.push_back(j + 2);
-    c.world.push_back(trs(at, W[j], S[j]));
-  }
-  // A box around each bone, its near half on the parent joint, its far half on the child.
+// A box around each bone (its near half on the parent joint, its far half on the child), the skin
+// and a material with an extension, added to the character.
+inline void add_skinned_boxes(Character& c, const Skeleton& sk, const Pose& rest, double metres, const Vec3& origin) {
   std::vector<double> pos, joints, weights, ibm;
   std::vector<double> index;
   for (int j = 0; j < sk.size(); ++j) {
@@ -154,34 +115,83 @@ inline Character make_character(const Skeleton& sk, const Motion* motion, double
   for (int n : c.joint_nodes) skin_joints.push_back(n);
   c.doc["skins"] = nlohmann::json::array(
       {nlohmann::json{{"name", "Armature"}, {"joints", skin_joints}, {"inverseBindMatrices", B}, {"skeleton", 2}}});
-  if (motion && motion->frames > 0) {
-    std::vector<double> times, rot, tr;
-    Pose pose;
-    std::vector<std::vector<double>> per(sk.size());
-    for (int f = 0; f < motion->frames; ++f) {
-      times.push_back(f * motion->frame_time);
-      forward_kinematics(sk, motion->frame(f), pose);
-      for (int j = 0; j < sk.size(); ++j) {
-        const int p = sk.joints[j].parent;
-        const Quat Wp = p < 0 ? up : W[p];
-        const Quat r = Wp.conjugate() * Quat(pose.local[j]) * W[j];  // docs/GLTF.md: r = Wq^-1 L W
-        per[j].insert(per[j].end(), {r.x(), r.y(), r.z(), r.w()});
-      }
-      const Vec3 t = up.conjugate() * (pose.position[0] * metres) * cm;
-      tr.insert(tr.end(), {t.x(), t.y(), t.z()});
-    }
-    const int n = motion->frames;
-    const int T = add_accessor(c, times, "SCALAR", n, {{"min", {times.front()}}, {"max", {times.back()}}});
-    nlohmann::json samplers = nlohmann::json::array(), channels = nlohmann::json::array();
+}
+
+// The motion as an animation "mocap": every joint's rotation (r = Wq^-1 L W, docs/GLTF.md), the
+// root's translation in the armature's space.
+inline void add_mocap(Character& c, const Skeleton& sk, const Motion* motion, double metres, const Quat& up, double cm,
+                      const std::vector<Quat>& W) {
+  std::vector<double> times, tr;
+  Pose pose;
+  std::vector<std::vector<double>> per(sk.size());
+  for (int f = 0; f < motion->frames; ++f) {
+    times.push_back(f * motion->frame_time);
+    forward_kinematics(sk, motion->frame(f), pose);
     for (int j = 0; j < sk.size(); ++j) {
-      samplers.push_back({{"input", T}, {"output", add_accessor(c, per[j], "VEC4", n)}, {"interpolation", "LINEAR"}});
-      channels.push_back({{"sampler", j}, {"target", {{"node", j + 2}, {"path", "rotation"}}}});
+      const int p = sk.joints[j].parent;
+      const Quat Wp = p < 0 ? up : W[p];
+      const Quat r = Wp.conjugate() * Quat(pose.local[j]) * W[j];  // docs/GLTF.md: r = Wq^-1 L W
+      per[j].insert(per[j].end(), {r.x(), r.y(), r.z(), r.w()});
     }
-    samplers.push_back({{"input", T}, {"output", add_accessor(c, tr, "VEC3", n)}, {"interpolation", "LINEAR"}});
-    channels.push_back({{"sampler", sk.size()}, {"target", {{"node", 2}, {"path", "translation"}}}});
-    c.doc["animations"] =
-        nlohmann::json::array({nlohmann::json{{"name", "mocap"}, {"samplers", samplers}, {"channels", channels}}});
+    const Vec3 t = up.conjugate() * (pose.position[0] * metres) * cm;
+    tr.insert(tr.end(), {t.x(), t.y(), t.z()});
   }
+  const int n = motion->frames;
+  const int T = add_accessor(c, times, "SCALAR", n, {{"min", {times.front()}}, {"max", {times.back()}}});
+  nlohmann::json samplers = nlohmann::json::array(), channels = nlohmann::json::array();
+  for (int j = 0; j < sk.size(); ++j) {
+    samplers.push_back({{"input", T}, {"output", add_accessor(c, per[j], "VEC4", n)}, {"interpolation", "LINEAR"}});
+    channels.push_back({{"sampler", j}, {"target", {{"node", j + 2}, {"path", "rotation"}}}});
+  }
+  samplers.push_back({{"input", T}, {"output", add_accessor(c, tr, "VEC3", n)}, {"interpolation", "LINEAR"}});
+  channels.push_back({{"sampler", sk.size()}, {"target", {{"node", 2}, {"path", "translation"}}}});
+  c.doc["animations"] =
+      nlohmann::json::array({nlohmann::json{{"name", "mocap"}, {"samplers", samplers}, {"channels", channels}}});
+}
+
+/// The character of `sk` (and, where `motion` has frames, its animation). `roll` draws the
+/// rest rotations (0: none); `scaled_joint` >= 0 gets a uniform rest scale of 2 on its node
+/// (its children's translations halved to keep the pose).
+inline Character make_character(const Skeleton& sk, const Motion* motion, double metres, unsigned roll,
+                                int scaled_joint = -1, const std::string& prefix = "mixamorig:") {
+  Character c;
+  c.doc = {{"scene", 0}, {"nodes", nlohmann::json::array()}, {"bufferViews", nlohmann::json::array()},
+           {"accessors", nlohmann::json::array()}};
+  c.doc["asset"]["version"] = "2.0";
+  c.doc["scenes"] = nlohmann::json::array({nlohmann::json{{"nodes", {0, 1}}}});
+  std::mt19937 rng(roll);
+  std::normal_distribution<double> g(0, 1);
+  const Quat up(Eigen::AngleAxisd(-M_PI / 2, Vec3::UnitX()));  // the armature's turn: its Z-up to Y-up
+  const double cm = 100;                                      // the joints' units: centimetres
+  const Vec3 origin(0.5, 0, -0.25);                            // where the armature stands
+  c.doc["nodes"].push_back({{"name", "Armature"}, {"children", {2}}, {"rotation", {up.x(), up.y(), up.z(), up.w()}},
+                            {"scale", {1 / cm, 1 / cm, 1 / cm}}, {"translation", {origin.x(), origin.y(), origin.z()}}});
+  c.doc["nodes"].push_back({{"name", "Body"}, {"mesh", 0}, {"skin", 0}});
+  const Pose rest = forward_kinematics(sk, nullptr);
+  std::vector<Quat> W(sk.size());    // world rest rotations
+  std::vector<double> S(sk.size());  // world scales
+  for (int j = 0; j < sk.size(); ++j) {
+    const int p = sk.joints[j].parent;
+    W[j] = roll ? Quat(g(rng), g(rng), g(rng), g(rng)).normalized() : up;
+    const Quat Wp = p < 0 ? up : W[p];
+    const double sp = p < 0 ? 1 / cm : S[p], own = j == scaled_joint ? 2.0 : 1.0;
+    S[j] = sp * own;
+    const Vec3 at = rest.position[j] * metres + origin, parent_at = p < 0 ? origin : Vec3(rest.position[p] * metres + origin);
+    const Vec3 t = Wp.conjugate() * (at - parent_at) / sp;
+    const Quat r = Wp.conjugate() * W[j];
+    nlohmann::json node = {{"name", prefix + sk.joints[j].name}, {"translation", {t.x(), t.y(), t.z()}},
+                           {"rotation", {r.x(), r.y(), r.z(), r.w()}}};
+    if (own != 1.0) node["scale"] = {own, own, own};
+    if (!sk.joints[j].children.empty()) {
+      node["children"] = nlohmann::json::array();
+      for (int ch : sk.joints[j].children) node["children"].push_back(ch + 2);
+    }
+    c.doc["nodes"].push_back(node);
+    c.joint_nodes.push_back(j + 2);
+    c.world.push_back(trs(at, W[j], S[j]));
+  }
+  add_skinned_boxes(c, sk, rest, metres, origin);
+  if (motion && motion->frames > 0) add_mocap(c, sk, motion, metres, up, cm, W);
   while (c.bin.size() % 4) c.bin += '\0';
   c.doc["buffers"] = nlohmann::json::array({nlohmann::json{{"byteLength", c.bin.size()}}});
   return c;
