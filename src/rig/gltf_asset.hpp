@@ -12,7 +12,7 @@
 namespace anyrig {
 
 struct GltfAsset {
-  nlohmann::json doc;                ///< the document's JSON, untouched
+  nlohmann::ordered_json doc;        ///< the document's JSON, untouched (its keys in their order)
   std::vector<std::string> buffers;  ///< each buffer's bytes (GLB chunk, data URI or file)
   std::filesystem::path base_dir;    ///< where the file's relative URIs (images) are
   /// World rest transform of the root joint's parent node (identity at a scene root), the

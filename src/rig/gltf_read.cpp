@@ -169,12 +169,12 @@ Mat4 gltf_rest_local(const tinygltf::Model& m, int n, const std::string& source)
 namespace {
 
 // The End Site anyrig writes into a leaf joint's extras (gltf_from_skeleton), in world space.
-void end_site_of(const nlohmann::json& doc, int n, const Mat4& world, Joint& jt) {
+void end_site_of(const nlohmann::ordered_json& doc, int n, const Mat4& world, Joint& jt) {
   const auto& nodes = doc.find("nodes");
   if (nodes == doc.end() || !nodes->is_array() || n >= static_cast<int>(nodes->size())) return;
-  const nlohmann::json& node = (*nodes)[n];
+  const nlohmann::ordered_json& node = (*nodes)[n];
   if (!node.contains("extras") || !node["extras"].is_object() || !node["extras"].contains("anyrig_end_site")) return;
-  const nlohmann::json& e = node["extras"]["anyrig_end_site"];
+  const nlohmann::ordered_json& e = node["extras"]["anyrig_end_site"];
   if (!e.is_object() || !e.contains("offset") || !e["offset"].is_array() || e["offset"].size() != 3) return;
   Vec3 local;
   for (int a = 0; a < 3; ++a) {
@@ -265,7 +265,7 @@ GltfRig parse_gltf(std::string_view bytes, const std::string& source, const fs::
     if (bytes.size() < 20 || length > bytes.size() - 20) fail(source, "glTF: the JSON chunk runs past the end of the file");
     json_text = bytes.substr(20, length);
   }
-  asset->doc = nlohmann::json::parse(json_text, nullptr, false);
+  asset->doc = nlohmann::ordered_json::parse(json_text, nullptr, false);
   if (asset->doc.is_discarded() || !asset->doc.is_object()) fail(source, "glTF: the JSON does not parse");
   for (const tinygltf::Buffer& b : m.buffers) asset->buffers.emplace_back(b.data.begin(), b.data.end());
   GltfRig rig;

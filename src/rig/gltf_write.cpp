@@ -15,7 +15,7 @@ namespace anyrig {
 namespace {
 
 namespace fs = std::filesystem;
-using json = nlohmann::json;
+using json = nlohmann::ordered_json;
 
 void pad(std::string& bin, std::size_t to, char with = '\0') {
   while (bin.size() % to) bin += with;
