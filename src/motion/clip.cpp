@@ -11,7 +11,7 @@
 #include "core/limits.hpp"
 #include "core/parallel.hpp"
 #include "motion/resample.hpp"
-#include "rig/bvh.hpp"
+#include "rig/gltf.hpp"
 
 namespace anyrig {
 
@@ -174,7 +174,7 @@ namespace {
 
 // One file for load_clips: read, within the joint limit, prepared.
 Clip load_clip(const std::string& path, const ClipOptions& options) {
-  const BvhFile file = read_bvh(path);
+  const BvhFile file = read_rig_file(path);
   if (file.skeleton.size() > limits::kMaxClipJoints)
     throw InputError(path, 0, "a rig of " + std::to_string(file.skeleton.size()) + " joints: anyrig trains on and scores rigs of at most " +
                                   std::to_string(limits::kMaxClipJoints) + " (docs/LIMITS.md)");
