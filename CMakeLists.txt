@@ -8,10 +8,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(ANYRIG_NATIVE "Compile for this machine's processor (-march=native)" ON)
+option(ANYRIG_NATIVE "Compile for this machine's processor (-march=native); the binaries then run only on like processors" OFF)
 option(ANYRIG_VULKAN "Build the Vulkan compute backend (needs libvulkan-dev and glslang-tools)" ON)
 option(ANYRIG_TESTS "Build the tests" ON)
 option(ANYRIG_BENCH "Build the benchmarks" ON)
+option(ANYRIG_WERROR "Treat the project's warnings as errors (CI turns it on)" OFF)
+option(ANYRIG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer, stopping at the first error" OFF)
+option(ANYRIG_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 # Where the real data lives: ../shared/data beside the project, or ANYRIG_DATA at run time.
 set(ANYRIG_DEFAULT_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real mocap data folder")
@@ -23,9 +26,32 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # the figures of anyrig reproduce --plots
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Warnings for the project's own code: the third-party headers (Eigen, nlohmann-json, CLI11,
+# GoogleTest, Google Benchmark, Vulkan-Hpp) come in through imported targets or /usr/include,
+# both system include directories, so their warnings are not reported. -Wno-psabi: GCC's note
+# that a function passing a vector type by value has another ABI under other -march settings;
+# every such function is internal to one file, compiled with one setting.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-psabi)
+if(ANYRIG_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(ANYRIG_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(ANYRIG_SANITIZE)
+  # Line tables only (-g1): enough for the reports' file:line, cheaper to build than -g.
+  set(ANYRIG_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+                             -fno-omit-frame-pointer -g1)
+  add_compile_options(${ANYRIG_SANITIZER_FLAGS})
+  add_link_options(${ANYRIG_SANITIZER_FLAGS})
+endif()
+if(ANYRIG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ANYRIG_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The library is instrumented for coverage; each fuzz target links libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g1)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # The library: a folder per stage of the data flow, each its own static library whose
@@ -80,6 +106,10 @@ if(ANYRIG_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ANYRIG_TESTS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/test_*.cpp)
+  if(NOT TARGET anyrig_vulkan)  # these two test the Vulkan backend itself
+    list(REMOVE_ITEM ANYRIG_TESTS_SOURCES ${PROJECT_SOURCE_DIR}/tests/test_parity.cpp
+                                          ${PROJECT_SOURCE_DIR}/tests/test_vulkan.cpp)
+  endif()
   foreach(src ${ANYRIG_TESTS_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
@@ -100,6 +130,37 @@ if(ANYRIG_TESTS)
   else()
     message(WARNING "blender not found: the Blender import test is left out (tools/setup.sh installs it)")
   endif()
+endif()
+
+# Fuzz targets of the readers (tests/fuzz, docs/CI.md): with ANYRIG_FUZZ, libFuzzer programs
+# fuzz_bvh and fuzz_model; in every test build, the same targets driven by replay.cpp over the
+# seed corpus that fuzz_corpus writes and over the saved crash inputs of tests/fuzz/regressions.
+set(ANYRIG_FUZZ_TARGETS bvh:anyrig_rig model:anyrig_learning)
+if(ANYRIG_FUZZ OR ANYRIG_TESTS)
+  add_executable(fuzz_corpus ${PROJECT_SOURCE_DIR}/tests/fuzz/make_corpus.cpp)
+  target_link_libraries(fuzz_corpus PRIVATE anyrig_synthesis anyrig_learning)
+endif()
+foreach(entry ${ANYRIG_FUZZ_TARGETS})
+  string(REPLACE ":" ";" entry ${entry})
+  list(GET entry 0 reader)
+  list(GET entry 1 stage)
+  if(ANYRIG_FUZZ)
+    add_executable(fuzz_${reader} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
+    target_link_libraries(fuzz_${reader} PRIVATE ${stage})
+    target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
+  elseif(ANYRIG_TESTS)
+    add_executable(fuzz_${reader}_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp
+                                         ${PROJECT_SOURCE_DIR}/tests/fuzz/replay.cpp)
+    target_link_libraries(fuzz_${reader}_replay PRIVATE ${stage})
+    file(GLOB regressions ${PROJECT_SOURCE_DIR}/tests/fuzz/regressions/${reader}/*)
+    add_test(NAME FuzzReplay.${reader}
+             COMMAND fuzz_${reader}_replay ${CMAKE_BINARY_DIR}/fuzz-corpus/${reader} ${regressions})
+    set_tests_properties(FuzzReplay.${reader} PROPERTIES FIXTURES_REQUIRED FuzzCorpus)
+  endif()
+endforeach()
+if(ANYRIG_TESTS AND NOT ANYRIG_FUZZ)
+  add_test(NAME FuzzCorpus COMMAND fuzz_corpus ${CMAKE_BINARY_DIR}/fuzz-corpus)
+  set_tests_properties(FuzzCorpus PROPERTIES FIXTURES_SETUP FuzzCorpus)
 endif()
 
 if(ANYRIG_BENCH)

@@ -316,8 +316,8 @@ double Context::take_device_ms() {
 Kernel& Context::kernel(const std::string& name, uint32_t bindings, uint32_t push_bytes,
                         const std::vector<int32_t>& spec, uint32_t uniform_mask) {
   std::string key = name;
-  for (int32_t v : spec) key += ":" + std::to_string(v);
-  if (uniform_mask) key += ":u" + std::to_string(uniform_mask);
+  for (int32_t v : spec) key.append(":").append(std::to_string(v));
+  if (uniform_mask) key.append(":u").append(std::to_string(uniform_mask));
   if (auto it = kernels_.find(key); it != kernels_.end()) return *it->second;
 
   auto mod = modules_.find(name);

@@ -39,7 +39,9 @@ TEST(Gait, ContactsAlternateBetweenTheFeet) {
   // a planted foot barely moves
   for (int foot = 0; foot < 2; ++foot)
     for (int f = 1; f < c.frames; ++f)
-      if (fc.planted[foot][f] && fc.planted[foot][f - 1]) EXPECT_LT(fc.height[foot][f], 0.06);
+      if (fc.planted[foot][f] && fc.planted[foot][f - 1]) {
+        EXPECT_LT(fc.height[foot][f], 0.06);
+      }
 }
 
 TEST(Gait, CycleClipStartsAtTheOriginHeadsPlusZAndHasTFrames) {

@@ -222,7 +222,7 @@ TEST(Reproduce, CommandLineWritesJsonAndPlots) {
   std::string data;
   for (const auto& p : picks) {
     if (!fs::exists(cmu_dir() / p)) GTEST_SKIP() << "missing " << (cmu_dir() / p);
-    data += " " + (cmu_dir() / p).string();
+    data.append(" ").append((cmu_dir() / p).string());
   }
   const std::string cmd = std::string(ANYRIG_BINARY) + " reproduce --backend cpu --seeds 2 --data" + data +
                           " --json " + (d / "r.json").string() + " --plots " + (d / "plots").string() + " > " +

@@ -322,10 +322,11 @@ TEST(SolveRotations, CanonicalPriorKeepsTorsoAndLegsOnAForwardFacingPose) {
       }
       EXPECT_LT(worst, 0.05) << r.name << " frame " << f << ": " << where;
       rig_worst = std::max(rig_worst, worst);
-      if (r.name.find("reallusion") == std::string::npos)
+      if (r.name.find("reallusion") == std::string::npos) {
         for (int leg : L.legs)
           EXPECT_LT((b.position[leg] - X[leg]).norm() * c.reference.scale, 0.015)
               << r.name << " frame " << f << ": " << s.joints[leg].name;
+      }
     }
     std::printf("[solve] %-52s torso and legs with the prior: worst %.4f heights\n", r.name.c_str(), rig_worst);
   }

@@ -238,7 +238,9 @@ TEST(Synth, RestPoseIsUprightWithLeftAtPlusX) {
     EXPECT_GT(rest.position[0].y(), rest.position[r.rfoot].y() + 0.3 * height) << c.name;
     EXPECT_LT(std::abs(rest.position[r.top].x()), 0.05 * height) << c.name;  // the head, centred
     for (int j = 0; j < sk.size(); ++j) {
-      if (names_left(sk.joints[j].name)) EXPECT_GE(rest.position[j].x(), 0.0) << c.name << " " << sk.joints[j].name;
+      if (names_left(sk.joints[j].name)) {
+        EXPECT_GE(rest.position[j].x(), 0.0) << c.name << " " << sk.joints[j].name;
+      }
     }
   }
 }

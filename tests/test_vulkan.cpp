@@ -192,7 +192,9 @@ TEST(Vulkan, ReportsKernelTimeAndKeepsAPipelineCache) {
     EXPECT_GT(gpu->last_kernel_ms(), 0.0);
     path = gpu->pipeline_cache_path();
   }
-  if (!path.empty()) EXPECT_TRUE(std::filesystem::exists(path)) << path;
+  if (!path.empty()) {
+    EXPECT_TRUE(std::filesystem::exists(path)) << path;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what anyrig needs on a fresh Debian machine (as root, or with sudo) and builds it
 # into build/. Safe to run again: it installs only what is missing and rebuilds what changed.
+# Arguments are passed to CMake's configure step (tools/test.sh passes -DANYRIG_WERROR=ON).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,6 +17,7 @@ packages=(
   vulkan-tools                      # vulkaninfo, for diagnosing the device
   blender python3                   # the test that the generated BVH imports in Blender
   libcairo2-dev pkg-config          # the figures of anyrig reproduce --plots
+  clang libclang-rt-14-dev          # the fuzz targets (libFuzzer) of tools/test.sh
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -29,5 +31,5 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 cmake --build build -j"$(nproc)"

@@ -1,7 +1,85 @@
 #!/usr/bin/env bash
-# Installs, builds and runs every test (GoogleTest through CTest). Vulkan tests run on the
-# first Vulkan device (lavapipe where there is no GPU) with the Khronos validation layer on.
+# Installs, builds and runs every test; CI runs exactly this (.ci/run). Four legs, in order,
+# each in its own build folder, stopping at the first failure (docs/CI.md):
+#   main      build/       Release, Vulkan (lavapipe where there is no GPU, the Khronos
+#                          validation layer on), warnings as errors: the whole CTest suite
+#   cpu       build-cpu/   -DANYRIG_VULKAN=OFF: the whole suite without the Vulkan backend
+#   sanitize  build-asan/  AddressSanitizer + UndefinedBehaviorSanitizer, halting at the first
+#                          error, leaks of the Vulkan layer/loader and fontconfig suppressed by
+#                          name (tests/sanitizer/lsan.supp): the whole suite
+#   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target for FUZZ_SECONDS (60)
+#                          from the seed corpus that fuzz_corpus writes
+# Arguments name legs to run (default: all four), e.g. `bash tools/test.sh cpu fuzz`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash tools/setup.sh
-ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 900
+root=$PWD
+jobs=$(nproc)
+legs=("$@")
+((${#legs[@]})) || legs=(main cpu sanitize fuzz)
+fuzz_seconds=${FUZZ_SECONDS:-60}
+
+leg() { echo; echo "=== test.sh: $1 ($(date +%T))"; }
+run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900; }
+
+for l in "${legs[@]}"; do
+  case $l in
+    main)
+      leg "main: Release, Vulkan, -Werror (build/)"
+      bash tools/setup.sh -DANYRIG_WERROR=ON
+      run_suite build
+      ;;
+    cpu)
+      leg "cpu: -DANYRIG_VULKAN=OFF (build-cpu/)"
+      cmake -S . -B build-cpu -DCMAKE_BUILD_TYPE=Release -DANYRIG_VULKAN=OFF -DANYRIG_BENCH=OFF \
+            -DANYRIG_WERROR=ON >/dev/null
+      cmake --build build-cpu -j"$jobs"
+      run_suite build-cpu
+      ;;
+    sanitize)
+      leg "sanitize: ASan + UBSan (build-asan/)"
+      export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
+      export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+      export LSAN_OPTIONS=suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0
+      cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DANYRIG_SANITIZE=ON -DANYRIG_BENCH=OFF \
+            -DANYRIG_WERROR=ON >/dev/null
+      cmake --build build-asan -j"$jobs"
+      run_suite build-asan
+      unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
+      ;;
+    fuzz)
+      leg "fuzz: libFuzzer, ${fuzz_seconds} s a reader (build-fuzz/)"
+      cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DANYRIG_FUZZ=ON \
+            -DANYRIG_TESTS=OFF -DANYRIG_BENCH=OFF -DANYRIG_VULKAN=OFF >/dev/null
+      cmake --build build-fuzz -j"$jobs" --target fuzz_corpus fuzz_bvh fuzz_model
+      build-fuzz/fuzz_corpus build-fuzz/seed
+      pids=()
+      for r in bvh model; do  # the readers run side by side, one core each
+        mkdir -p "build-fuzz/corpus/$r" "build-fuzz/crashes/$r"
+        dirs=("build-fuzz/corpus/$r" "build-fuzz/seed/$r")
+        [ -d "tests/fuzz/regressions/$r" ] && dirs+=("tests/fuzz/regressions/$r")
+        build-fuzz/fuzz_$r -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 \
+          -dict="tests/fuzz/$r.dict" -artifact_prefix="build-fuzz/crashes/$r/" -print_final_stats=1 \
+          "${dirs[@]}" >"build-fuzz/fuzz_$r.log" 2>&1 &
+        pids+=($!)
+      done
+      failed=0
+      for i in 0 1; do
+        r=$([ $i -eq 0 ] && echo bvh || echo model)
+        if wait "${pids[$i]}"; then
+          grep -E "^stat::number_of_executed_units|^#[0-9]+ *DONE" "build-fuzz/fuzz_$r.log" | tail -2
+        else
+          failed=1
+          tail -60 "build-fuzz/fuzz_$r.log"
+          echo "test.sh: fuzz_$r found a failing input in build-fuzz/crashes/$r/: add it to" \
+               "tests/fuzz/regressions/$r/ (a test replays it) and fix the reader"
+        fi
+      done
+      ((failed == 0))
+      ;;
+    *)
+      echo "test.sh: unknown leg '$l' (main, cpu, sanitize, fuzz)" >&2
+      exit 2
+      ;;
+  esac
+done
+echo "=== test.sh: all legs passed ($(date +%T))"
