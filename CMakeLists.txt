@@ -42,7 +42,9 @@ if(ANYRIG_SANITIZE)
   # Line tables only (-g1): enough for the reports' file:line, cheaper to build than -g.
   set(ANYRIG_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
                              -fno-omit-frame-pointer -g1)
-  add_compile_options(${ANYRIG_SANITIZER_FLAGS})
+  # GCC's flow warnings see the instrumentation and report false positives (std::regex's
+  # std::function "may be used uninitialized"); the other configurations keep the warning.
+  add_compile_options(${ANYRIG_SANITIZER_FLAGS} -Wno-maybe-uninitialized)
   add_link_options(${ANYRIG_SANITIZER_FLAGS})
 endif()
 if(ANYRIG_FUZZ)
@@ -79,6 +81,9 @@ anyrig_stage(learning motion compute nlohmann_json::nlohmann_json)
 anyrig_stage(generation learning)
 anyrig_stage(evaluation generation PkgConfig::CAIRO)
 target_compile_definitions(anyrig_core PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
+if(ANYRIG_SANITIZE)  # every program keeps the libraries it opens (tests/sanitizer/keep_libraries.cpp)
+  target_sources(anyrig_core INTERFACE ${PROJECT_SOURCE_DIR}/tests/sanitizer/keep_libraries.cpp)
+endif()
 
 # Everything the programs link: every stage, and the Vulkan backend where it is built.
 add_library(anyrig_lib INTERFACE)

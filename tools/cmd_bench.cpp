@@ -32,6 +32,7 @@ namespace {
 // ------------------------------------------------------------------------------------------
 // devices
 
+#ifdef ANYRIG_HAVE_VULKAN
 /// Preference of `auto` (device -1) by the type list_vulkan_devices() prints, as the host
 /// driver ranks them: discrete, integrated, virtual, CPU, other.
 int type_rank(const std::string& line) {
@@ -41,6 +42,7 @@ int type_rank(const std::string& line) {
   if (line.find("(CPU)") != std::string::npos) return 3;
   return 4;
 }
+#endif
 
 int cmd_devices(const std::string& json_path) {
 #ifdef ANYRIG_HAVE_VULKAN
