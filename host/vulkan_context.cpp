@@ -364,7 +364,7 @@ vk::DescriptorType descriptor_type(const KernelLayout& layout, uint32_t binding)
 
 Kernel& Context::kernel(const KernelLayout& interface, const std::vector<int32_t>& spec) {
   std::string key = interface.name;
-  for (int32_t v : spec) key += ":" + std::to_string(v);
+  for (int32_t v : spec) key.append(":").append(std::to_string(v));
   if (auto it = kernels_.find(key); it != kernels_.end()) return *it->second;
 
   const std::string name = interface.name;
