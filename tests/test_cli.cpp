@@ -243,6 +243,19 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(last_line(r.err).find("--cycles"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "w0.bvh"));
+  // a walk at a speed inside the training walks' range goes at that speed; one outside is
+  // refused, naming the range, and nothing is written
+  const json pace = json::parse(slurp(d / "walk.json"))["config"]["pace"];
+  const double speed = 1.7 * pace["speed_mean"].get<double>();
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "ws.bvh").string() +
+          " --speed " + std::to_string(speed) + " --backend cpu --json " + (d / "gens.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(json::parse(slurp(d / "gens.json"))["speed_m_per_s"].get<double>(), speed, 1e-3 * speed);
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "wf.bvh").string() +
+          " --speed " + std::to_string(3 * 1.7 * pace["speed_max"].get<double>()) + " --backend cpu");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(last_line(r.err).find("outside the training walks'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "wf.bvh"));
 
   r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
