@@ -170,6 +170,7 @@ struct GenerateArgs {
   int frames = 0;   ///< 0: not given (one cycle, or the paper model's T)
   int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
+  std::string root_motion = "auto";  ///< which joint carries the travel (walk models)
 };
 
 /// The rig's own motion, prepared as the model prepares its clips, with its straight walking
@@ -195,6 +196,7 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   w.cycles = 1;
   w.frames = 0;
   w.in_place = false;
+  if (w.root_motion == RootMotion::none) w.root_motion = RootMotion::automatic;  // the same body, travelling
   const Clip one = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
   const QualityOptions quality;
   const WalkQuality q = mean_quality(one, own.cycles, quality);
@@ -219,6 +221,7 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   w.cycles = a.cycles > 0 ? a.cycles : 1;
   w.frames = a.frames;
   w.in_place = a.in_place;
+  w.root_motion = parse_root_motion(a.root_motion);
   w.plant_feet = !a.no_plant;
   w = walk_options_for(model, w);
   w.check();
@@ -227,18 +230,24 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   write_bvh(outputs, a.out, file.skeleton, motion);
   const int per = w.cycle_frames();
   const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
+  const bool in_place = a.in_place || w.root_motion == RootMotion::none;
   std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(), rig.size(),
-              motion.frames, w.fps, cycles, w.cycle_seconds, a.in_place ? ", in place" : "");
+              motion.frames, w.fps, cycles, w.cycle_seconds, in_place ? ", in place" : "");
+  const std::string& carrier = rig.skeleton.joints[travel_joint(rig.skeleton, rig.layout, rig.reference.root, w.root_motion)].name;
+  if (rig.reference.root.present)
+    std::printf("root motion %s: %s %s the travel; the root %s keeps its own rotation\n", root_motion_name(w.root_motion),
+                carrier.c_str(), in_place ? "would carry" : "carries", rig.skeleton.joints[0].name.c_str());
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", w.fps},
-            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}};
+            {"method", "walk"}, {"cycles", cycles}, {"in_place", in_place}};
+  if (rig.reference.root.present) j.update({{"root_motion", root_motion_name(w.root_motion)}, {"travel_joint", carrier}});
   if (file.motion.frames >= 2) score_walk(a, model, rig, file, w, j);
   return j;
 }
 
 json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
                          Compute& compute, OutputSet& outputs) {
-  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty())
-    throw UsageError("--cycles, --in-place, --no-plant and --plots are for walk models; " + a.model +
+  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.root_motion != "auto")
+    throw UsageError("--cycles, --in-place, --root-motion, --no-plant and --plots are for walk models; " + a.model +
                      " is a --paper model");
   GenerateOptions g;
   g.frames = a.frames;
@@ -465,7 +474,11 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
       ->check(at_least(1, 100000))
       ->default_str("")
       ->excludes(frames);
-  gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models)");
+  gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models; as --root-motion none)");
+  gen->add_option("--root-motion", s->gen.root_motion,
+                  "which joint carries the travel (walk models): auto (as the rig's own motion does, else a ground "
+                  "root, else the hips; docs/RIGS.md), root, hips or none (in place)")
+      ->check(CLI::IsMember({"auto", "root", "hips", "none"}));
   gen->add_option("--plots", s->gen.plots,
                   "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder "
                   "(walk models)");

@@ -17,14 +17,6 @@ bool has_position_channels(const Joint& j) {
   return std::any_of(j.channels.begin(), j.channels.end(), [](ChannelType c) { return !is_rotation(c); });
 }
 
-// Sum of the OFFSETs from the root (excluded) down to j (included): where j is when every
-// joint above it keeps its rest rotation.
-Vec3 path_offset(const Skeleton& s, int j) {
-  Vec3 sum = Vec3::Zero();
-  for (; j > 0; j = s.joints[j].parent) sum += s.joints[j].offset;
-  return sum;
-}
-
 // Periodic linear interpolation of a series of T values at phase u in [0, T): value T is
 // value 0 plus `drift`.
 Vec3 periodic_at(const std::vector<Vec3>& x, double u, const Vec3& drift) {
@@ -207,27 +199,51 @@ std::vector<SolvedFrame> solve_frames(const Rig& rig, const ClosedCycle& c, int 
   return frames;
 }
 
-// Channel values of one frame with the hub at a given place (rig units). A hub below the root
-// with position channels carries the travel, the root staying on the ground under it; else the
-// root moves so that the hub lands there; other position channels keep their OFFSET.
+// Channel values of one frame with the hub at a given place (rig units). The joints above the
+// hub keep their rotation (the root helper its own, the others their rest relation) and their
+// OFFSETs. The travel joint (travel_joint()) carries the travel: the root, standing on the
+// ground under the hub while the hub's position channels carry the rest (or, where the hub has
+// none, placed so that the hub lands where it goes); or the hub, the root staying where it
+// stands. Other position channels keep their OFFSET.
 class FrameWriter {
  public:
-  explicit FrameWriter(const Rig& rig)
-      : s_(rig.skeleton), hub_(rig.layout.hub), hub_moves_(hub_ != 0 && has_position_channels(s_.joints[hub_])) {}
+  FrameWriter(const Rig& rig, RootMotion mode)
+      : s_(rig.skeleton), hub_(rig.layout.hub), hub_moves_(hub_ != 0 && has_position_channels(s_.joints[hub_])),
+        root_travels_(travel_joint(s_, rig.layout, rig.reference.root, mode) == 0),
+        root_height_(rig.reference.root.on_ground ? 0.0 : rig.reference.root.height), fixed_(s_.size(), Mat3::Identity()) {
+    if (hub_ == 0) return;
+    fixed_[0] = rig.reference.root.rotation;
+    // the world frame of each joint above the hub, the root at the origin
+    std::vector<Mat3> W(s_.size(), Mat3::Identity());
+    std::vector<Vec3> P(s_.size(), Vec3::Zero());
+    for (int j = 0; j < s_.size(); ++j) {
+      if (s_.in_subtree(hub_, j)) continue;
+      const int p = s_.joints[j].parent;
+      W[j] = p >= 0 ? Mat3(W[p] * fixed_[j]) : fixed_[j];
+      if (p >= 0) P[j] = P[p] + W[p] * s_.joints[j].offset;
+    }
+    const int p = s_.joints[hub_].parent;
+    above_ = W[p];
+    above_at_ = P[p];
+  }
   void write(const SolvedFrame& f, const Vec3& hub_at, double* out, const double* hint) const {
-    Vec3 root_pos, hub_trans = Vec3::Zero();
-    if (hub_ == 0) {
-      root_pos = hub_at;
-    } else if (hub_moves_) {  // root on the ground under the hub; the hub carries the rest
-      root_pos = Vec3(hub_at.x(), 0, hub_at.z());
-      hub_trans = hub_at - (root_pos + path_offset(s_, s_.joints[hub_].parent));
-    } else {
-      root_pos = hub_at - path_offset(s_, hub_);
+    Vec3 root_pos = hub_at, hub_trans = Vec3::Zero();
+    if (hub_ != 0) {
+      if (!root_travels_)
+        root_pos = Vec3(0, root_height_, 0);
+      else if (hub_moves_)
+        root_pos = Vec3(hub_at.x(), root_height_, hub_at.z());
+      else
+        root_pos = hub_at - above_at_ - above_ * s_.joints[hub_].offset;
+      hub_trans = above_.transpose() * (hub_at - root_pos - above_at_);
     }
     for (int j = 0; j < s_.size(); ++j) {
       const Joint& joint = s_.joints[j];
       const Vec3 pos = j == 0 ? root_pos : (j == hub_ && hub_moves_ ? hub_trans : joint.offset);
-      set_local_rotation(joint, f.local[j], out, hint);
+      // solve_rotations() gives the joints above the hub the identity: the hub's local rotation is its world one
+      const Mat3 local = hub_ == 0 || s_.in_subtree(hub_, j) ? (j == hub_ ? Mat3(above_.transpose() * f.local[j]) : f.local[j])
+                                                               : fixed_[j];
+      set_local_rotation(joint, local, out, hint);
       for (std::size_t c = 0; c < joint.channels.size(); ++c) {
         const ChannelType ch = joint.channels[c];
         if (is_position(ch)) out[joint.first_channel + c] = pos[channel_axis(ch)];
@@ -238,7 +254,12 @@ class FrameWriter {
  private:
   const Skeleton& s_;
   int hub_;
-  bool hub_moves_;
+  bool hub_moves_;     ///< the hub has position channels: it can move relative to the root
+  bool root_travels_;  ///< the root carries the travel, else the hub
+  double root_height_;  ///< the root's height above the ground
+  std::vector<Mat3> fixed_;  ///< local rotation of each joint above the hub
+  Mat3 above_ = Mat3::Identity();  ///< world rotation of the hub's parent
+  Vec3 above_at_ = Vec3::Zero();   ///< position of the hub's parent relative to the root
 };
 
 // Where the hub goes in each frame of one cycle and how far a cycle carries it.
@@ -338,7 +359,7 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
   const ClosedCycle cycle = close_cycle(P, T, n, rig.layout.hub);
   const int per = o.cycle_frames();
   const std::vector<SolvedFrame> frames = solve_frames(rig, cycle, T, per);
-  const FrameWriter writer(rig);
+  const FrameWriter writer(rig, o.root_motion);
   Travel travel;
   if (o.plant_feet && rig.layout.leg_tips.size() == 2) {
     travel = planted_travel(rig, frames, writer, o, T);
@@ -356,7 +377,7 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
   for (int f = 0; f < m.frames; ++f) {
     const int i = f % per, c = f / per;
     Vec3 at = travel.hub_at[i] - start + static_cast<double>(c) * travel.per_cycle;
-    if (o.in_place) at.x() = at.z() = 0;
+    if (o.in_place || o.root_motion == RootMotion::none) at.x() = at.z() = 0;
     writer.write(frames[i], at, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
   }
   return m;

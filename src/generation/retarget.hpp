@@ -16,6 +16,8 @@ struct WalkOptions {
   /// is then not used); 0: `cycles` whole cycles.
   int frames = 0;
   bool in_place = false;       ///< keep the hub over the origin (no horizontal root travel)
+  /// Which joint carries the travel (travel_joint()); none is in_place.
+  RootMotion root_motion = RootMotion::automatic;
   bool plant_feet = true;      ///< ground the lowest foot each frame, root travel from the stance feet
   double cycle_seconds = 0;    ///< duration of one cycle; 0: the model's (generate_walk)
   double fps = 0;              ///< rate of the written motion; 0: the model's (generate_walk)
@@ -56,8 +58,10 @@ std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, 
 /// rotations, then (plant_feet) lift or lower the body so the lowest foot point touches y = 0
 /// and move the root horizontally by minus the stance feet's motion relative to it (weighted
 /// by how near the ground each foot is), so a stance foot does not slide and the speed is the
-/// one this rig's legs make; repeat `cycles` times (or write `frames` frames). Non-root position channels keep their
-/// OFFSET except a hub below a ground-projected root, which carries the hub's translation.
+/// one this rig's legs make; repeat `cycles` times (or write `frames` frames). The joint that
+/// options.root_motion names carries the travel (travel_joint()); a root helper above the hub keeps
+/// its own rotation (Reference::root) and stands on the ground under the hub, or stays where it
+/// stands while the hub travels. Other position channels keep their OFFSET.
 Motion solve_walk(const Rig& rig, const std::vector<Vec3>& positions, int T, const WalkOptions& options);
 
 }  // namespace anyrig

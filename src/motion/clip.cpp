@@ -64,10 +64,19 @@ void normalise_clip(Clip& clip, std::vector<Vec3>& ends, const std::vector<Mat3>
       if (body_axes(s, L, pj, pe, up, fw)) up_sum += up;
     }
   }
-  // The world frame of the motion: Y up, unless the body's own up says otherwise.
+  // The world frame of the motion: Y up, unless the body's own up says otherwise; then the
+  // world axis nearest to it where within 30 degrees (a Z-up file's ground stays level: a
+  // walker's forward lean is no tilt of the world), else the body's mean up itself.
   Mat3 M = Mat3::Identity();
-  if (up_sum.norm() > 1e-9 && up_sum.normalized().dot(Vec3::UnitY()) < kUprightCos)
-    M = rotation_between(up_sum.normalized(), Vec3::UnitY());
+  if (up_sum.norm() > 1e-9 && up_sum.normalized().dot(Vec3::UnitY()) < kUprightCos) {
+    const Vec3 up = up_sum.normalized();
+    int a = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(up[k]) > std::abs(up[a])) a = k;
+    Vec3 axis = Vec3::Zero();
+    axis[a] = up[a] > 0 ? 1.0 : -1.0;
+    M = rotation_between(up.dot(axis) >= kUprightCos ? axis : up, Vec3::UnitY());
+  }
   const double sc = clip.rig.reference.scale;
   for (auto& p : clip.position) p = sc * (M * p);
   for (auto& p : ends) p = sc * (M * p);

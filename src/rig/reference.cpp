@@ -56,9 +56,14 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   std::vector<Vec3> out(n, Vec3::UnitY());   // direction of the main bone leaving j
   std::vector<Vec3> end_dir(n, Vec3::UnitY());  // direction of j's End Site
   std::vector<char> main(n, 0);
+  // a bone shorter than a millionth of the rig's bones together has no direction: a zero-length
+  // bone whose position channels carry rounding noise (as Blender's exporter writes them)
+  double total = 0;
+  for (const Joint& j : s.joints) total += j.offset.norm();
+  const double eps = 1e-6 * std::max(total, 1e-12);
   auto rest_dir = [&](const Vec3& from, const Vec3& to, Vec3& d) {
     d = to - from;
-    if (d.norm() < 1e-12) return false;
+    if (d.norm() < eps) return false;
     d.normalize();
     return true;
   };
@@ -68,7 +73,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   Mat3 G = Mat3::Identity();
   if (L.legs.size() == 2 && L.spine >= 0) {
     auto root_of = [&](int j) {
-      while (rest.position[j].isApprox(rest.position[L.hub], 1e-12) && !s.joints[j].children.empty())
+      while ((rest.position[j] - rest.position[L.hub]).norm() < eps && !s.joints[j].children.empty())
         j = s.joints[j].children.front();
       return rest.position[j];
     };
@@ -170,7 +175,101 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
     if (!s.in_subtree(hub, j)) joints[j] = ends[j] = Vec3(0, lo, 0);
 }
 
+// The axis-aligned rotation (a signed permutation) nearest to R where within `degrees` of it, else R.
+Mat3 snap_to_axes(const Mat3& R, double degrees) {
+  Mat3 M = Mat3::Zero();
+  for (int r = 0; r < 3; ++r) {
+    int c = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(R(r, k)) > std::abs(R(r, c))) c = k;
+    M(r, c) = R(r, c) > 0 ? 1.0 : -1.0;
+  }
+  if (std::abs(M.determinant() - 1.0) > 1e-9 || !(M.transpose() * M).isIdentity(1e-9)) return R;
+  const double cos_angle = std::clamp(((M.transpose() * R).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(cos_angle) * 180.0 / std::numbers::pi < degrees ? M : R;
+}
+
+// R less its turn about the vertical (the twist about +Y of a swing-twist split).
+Mat3 without_heading(const Mat3& R) {
+  const Quat q(R);
+  const double norm = std::hypot(q.w(), q.y());
+  if (norm < 1e-9) return R;  // a half turn about a horizontal axis: no turn about +Y to take off
+  const Quat twist(q.w() / norm, 0, q.y() / norm, 0);
+  return (twist.conjugate() * q).toRotationMatrix();
+}
+
+bool has_position_channels(const Joint& j) {
+  return std::any_of(j.channels.begin(), j.channels.end(), [](ChannelType c) { return is_position(c); });
+}
+
 }  // namespace
+
+RootHelper find_root_helper(const Skeleton& s, const RigLayout& L, const Motion* motion) {
+  RootHelper h;
+  if (L.hub <= 0 || L.hub >= s.size()) return h;
+  h.present = true;
+  const bool moves = motion && motion->frames > 0 && motion->channels == s.channel_count();
+  const Pose pose = forward_kinematics(s, moves ? motion->frame(0) : nullptr);
+  // the pose stood upright (a Z-up file's world, a rest pose lying down)
+  Mat3 U = Mat3::Identity();
+  Vec3 up, forward;
+  if (body_axes(s, L, pose.position, pose.end_site, up, forward) && up.dot(Vec3::UnitY()) < kUprightCos)
+    U = rotation_between(up.normalized(), Vec3::UnitY());
+  double lo = 1e300, hi = -1e300;
+  for (int j = 0; j < s.size(); ++j) {
+    lo = std::min({lo, (U * pose.position[j]).y(), (U * pose.end_site[j]).y()});
+    hi = std::max({hi, (U * pose.position[j]).y(), (U * pose.end_site[j]).y()});
+  }
+  h.height = (U * pose.position[0]).y() - lo;
+  h.on_ground = std::abs(h.height) <= 0.1 * (hi - lo);
+  h.rotation = snap_to_axes(without_heading(U * pose.rotation[0]), 1.0);
+  if (moves && motion->frames >= 2) {
+    const Pose last = forward_kinematics(s, motion->frame(motion->frames - 1));
+    auto ground_travel = [&](int j) {
+      Vec3 d = U * (last.position[j] - pose.position[j]);
+      d.y() = 0;
+      return d.norm();
+    };
+    const double hub = ground_travel(L.hub);
+    if (hub >= 0.1 * (hi - lo)) h.root_travels = ground_travel(0) > 0.5 * hub ? 1 : 0;
+  }
+  return h;
+}
+
+const char* root_motion_name(RootMotion mode) {
+  switch (mode) {
+    case RootMotion::root: return "root";
+    case RootMotion::hips: return "hips";
+    case RootMotion::none: return "none";
+    default: return "auto";
+  }
+}
+
+RootMotion parse_root_motion(const std::string& name) {
+  if (name == "auto") return RootMotion::automatic;
+  if (name == "root") return RootMotion::root;
+  if (name == "hips") return RootMotion::hips;
+  if (name == "none") return RootMotion::none;
+  throw std::invalid_argument("unknown root motion '" + name + "' (auto, root, hips or none)");
+}
+
+int travel_joint(const Skeleton& s, const RigLayout& L, const RootHelper& root, RootMotion mode) {
+  if (L.hub <= 0) return 0;
+  const bool hub_moves = has_position_channels(s.joints[L.hub]);
+  if (!has_position_channels(s.joints[0]) && hub_moves) return L.hub;  // a root that cannot move
+  if (mode == RootMotion::root) return 0;
+  if (mode == RootMotion::hips) {
+    if (!hub_moves)
+      throw std::invalid_argument("--root-motion hips: the hips (" + s.joints[L.hub].name +
+                                  ") have no position channels, so only the root (" + s.joints[0].name +
+                                  ") can carry the travel");
+    return L.hub;
+  }
+  if (root.root_travels == 1) return 0;
+  if (root.root_travels == 0 && hub_moves) return L.hub;
+  if (root.on_ground) return 0;
+  return hub_moves ? L.hub : 0;
+}
 
 const char* reference_mode_name(ReferenceMode mode) {
   return mode == ReferenceMode::paper ? "paper" : "canonical";
@@ -199,6 +298,7 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
                                     " joint(s); anyrig needs a skeleton of at least two");
   Pose rest = forward_kinematics(skeleton, nullptr);
   Reference ref;
+  ref.root = find_root_helper(skeleton, L, motion);
   Vec3 up, forward;
   const bool found = body_axes(skeleton, L, rest.position, rest.end_site, up, forward);
   if (mode == ReferenceMode::canonical && L.legs.size() == 2) {

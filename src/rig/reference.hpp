@@ -14,6 +14,44 @@ namespace anyrig {
 /// A pose whose body's up is within 30 degrees of +Y counts as upright.
 constexpr double kUprightCos = 0.866;
 
+/// The joint above the hub at the top of the hierarchy, where there is one (Bandai Namco's
+/// joint_Root, Reallusion's RL_BoneRoot, Unreal's root, LaFAN1's SimulationBone, a scene node):
+/// what a generated walk keeps of it. Read from the rig's own first frame of motion where it has
+/// one, else from the rest pose.
+struct RootHelper {
+  bool present = false;    ///< the root is not the hub
+  bool on_ground = false;  ///< it stands on the ground (within a tenth of the body's height of its lowest point)
+  /// Its local rotation in a generated walk: the first frame's less its turn about the vertical
+  /// (the walk sets the heading), else the turn that stands the rest body upright; snapped to a
+  /// quarter turn about an axis where within a degree of one (a Z-up root's -90 degrees about X).
+  Mat3 rotation = Mat3::Identity();
+  double height = 0.0;     ///< its height above the lowest point of that pose (rig units)
+  /// Which joint travels in the rig's own motion: 1 the root (it moves with the hub), 0 the hub
+  /// (the root stays while the hub walks away), -1 unknown (no motion, or the hub stays too).
+  int root_travels = -1;
+};
+
+/// The root helper of a rig whose body is `layout` (`motion` may be null or empty).
+RootHelper find_root_helper(const Skeleton& skeleton, const RigLayout& layout, const Motion* motion);
+
+/// Which joint carries a generated walk's travel over the ground.
+enum class RootMotion {
+  automatic,  ///< as the rig's own motion does, else the root where it is a ground root, else the hips
+  root,       ///< the root joint (the game-engine convention); the hips move under it
+  hips,       ///< the hub (the hips); a root helper stays where it stands
+  none,       ///< in place: the body stays over the origin
+};
+const char* root_motion_name(RootMotion mode);
+RootMotion parse_root_motion(const std::string& name);  ///< throws std::invalid_argument
+
+/// The joint that carries the travel of a walk written for the rig under `mode` (none: the one
+/// automatic would choose, kept over the origin). automatic: the joint that travels in the
+/// rig's own motion, else the root where it is a ground root or the hub, else the hub where it
+/// has position channels, else the root. root: the root. hips: the hub; throws
+/// std::invalid_argument where the hub is below the root and has no position channels (it
+/// cannot move without the root).
+int travel_joint(const Skeleton& skeleton, const RigLayout& layout, const RootHelper& root, RootMotion mode);
+
 /// The upright reference pose of a rig and the map from rig units to normalised units.
 struct Reference {
   /// "rest" (the all-zero pose stands upright), "first-frame" (it does not, and the first
@@ -29,6 +67,7 @@ struct Reference {
   /// of this pose: the paper's mode where the rest pose is not upright; the canonical mode
   /// where neither the names nor the rest pose tell left from right.
   bool wants_motion = false;
+  RootHelper root;  ///< the joint above the hub, where there is one
 };
 
 /// How the reference pose is found.
