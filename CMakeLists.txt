@@ -86,6 +86,9 @@ if(ANYRIG_TESTS)
   foreach(src ${ANYRIG_TESTS_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
+    if(name STREQUAL "test_rigs")  # the rig classes it builds
+      target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_classes.cpp)
+    endif()
     target_link_libraries(${name} PRIVATE anyrig_lib GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE ANYRIG_BINARY="$<TARGET_FILE:anyrig>"
                                                ANYRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

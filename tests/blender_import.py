@@ -21,6 +21,7 @@ builtins.open = _open_compat
 args = sys.argv[sys.argv.index("--") + 1:]
 path, bones, frames, min_travel = args[:4]
 max_travel = float(args[4]) if len(args) > 4 else float("inf")
+mover = args[5] if len(args) > 5 else ""  # the joint that carries the travel (generate's travel_joint)
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True)
 armatures = [o for o in bpy.data.objects if o.type == "ARMATURE"]
@@ -30,7 +31,7 @@ arm = armatures[0]
 action = arm.animation_data.action
 first, last = (int(round(f)) for f in action.frame_range)
 scene = bpy.context.scene
-root = arm.pose.bones[0]
+root = arm.pose.bones[mover] if mover else arm.pose.bones[0]
 scene.frame_set(first)
 start = arm.matrix_world @ root.head
 scene.frame_set(last)

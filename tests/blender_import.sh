@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # CTest: generate walks for a procedural rig and (where the data is) a CMU rig, import each in
 # Blender headless (tests/blender_import.py), and check the rig's bone count, the frame range
-# and a travelling root. Usage: blender_import.sh ANYRIG BLENDER DATA_DIR
+# and a travelling root (or the joint generate says carries the travel). Usage: blender_import.sh ANYRIG BLENDER DATA_DIR
 set -euo pipefail
 anyrig=$1 blender=$2 data=${ANYRIG_DATA:-$3}
 here=$(cd "$(dirname "$0")" && pwd)
@@ -14,13 +14,14 @@ check() {  # RIG MODEL MIN_TRAVEL_IN_HEIGHTS MAX_TRAVEL_IN_HEIGHTS [generate fla
   shift 4
   "$anyrig" generate --model "$model" --rig "$rig" -o "$out" --json "$work/gen.json" --backend cpu "$@" >/dev/null
   "$anyrig" info "$rig" --json "$work/info.json" >/dev/null 2>&1
-  local bones frames travel max_travel
+  local bones frames travel max_travel mover
   bones=$(field "$work/info.json" "d['joint_count']")
+  mover=$(field "$work/gen.json" "d.get('travel_joint', '')")  # a rig with a root helper names it
   frames=$(field "$work/gen.json" "d['frames']")
   travel=$(field "$work/info.json" "$share * d['rest_height']")
   max_travel=$(field "$work/info.json" "$most * d['rest_height']")
   "$blender" -b --factory-startup --python-exit-code 1 --python "$here/blender_import.py" -- \
-    "$out" "$bones" "$frames" "$travel" "$max_travel" >"$work/blender.log" 2>&1 || { cat "$work/blender.log"; exit 1; }
+    "$out" "$bones" "$frames" "$travel" "$max_travel" "$mover" >"$work/blender.log" 2>&1 || { cat "$work/blender.log"; exit 1; }
   echo "generate $* for $(basename "$rig"):"
   grep -E "bones, frames|BLENDER IMPORT OK" "$work/blender.log"
 }

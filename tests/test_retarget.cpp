@@ -632,8 +632,10 @@ TEST_F(GeneratedWalk, RootTravelsForwardByAPlausibleStrideEachCycle) {
     // leg length: hub height in the canonical pose (legs straight down), rig units
     const double leg = r.rig.reference.joints[hub].y() / r.rig.reference.scale;
     ASSERT_GT(leg, 0) << r.name;
+    // the joint that carries the travel: the root, or the hips where a root helper stays (Bandai Namco's)
+    const int mover = travel_joint(s, r.rig.layout, r.rig.reference.root, RootMotion::automatic);
     for (int c = 0; c + 1 < 3; ++c) {
-      const Vec3 d = P[(c + 1) * per].position[0] - P[c * per].position[0];
+      const Vec3 d = P[(c + 1) * per].position[mover] - P[c * per].position[mover];
       if (c == 0)
         std::printf("[walk] %-14s root travel per cycle (%.3f, %.3f, %.3f), %.2f leg lengths\n", r.name.c_str(), d.x(),
                     d.y(), d.z(), d.z() / leg);

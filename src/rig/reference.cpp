@@ -49,7 +49,9 @@ int pose_side(const Skeleton& s, const RigLayout& L, const Pose& pose, int a, in
 
 // The canonical T-pose (ReferenceMode::canonical) in rig units: joint and End Site positions,
 // hub at the origin. `left` is +1 where legs[0]/arms[0] are the left limbs, -1 where right.
-void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int leg_left, int arm_left,
+// `moving` (frames spread over the rig's motion, or none) tells the segments of one limb bone
+// from two bones that happen to lie along one line in the rest pose (straight legs).
+void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, const std::vector<Pose>& moving, int leg_left, int arm_left,
                     std::vector<Vec3>& joints, std::vector<Vec3>& ends) {
   const int n = s.size();
   std::vector<Vec3> dir(n, Vec3::UnitY());   // direction of the bone from the parent to j
@@ -97,11 +99,37 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
     std::vector<double> len;
     for (int j : chain) len.push_back(s.joints[j].offset.norm());
     len.push_back(s.joints[tip].has_end_site ? s.joints[tip].end_site.norm() : 0.0);
+    // bones along one line in the rest pose and in the motion (a limb bone cut into segments,
+    // as Rigify's .001 bones are) count as one: their lengths add up and they share its direction
+    std::vector<int> group(len.size());
+    std::vector<double> glen;
+    std::vector<Vec3> prev;
+    for (std::size_t k = 0; k < len.size(); ++k) {
+      bool along = !moving.empty() && k > 0;
+      prev.resize(moving.size() + 1, Vec3::Zero());
+      for (std::size_t q = 0; q <= moving.size(); ++q) {
+        const Pose& pose = q == 0 ? rest : moving[q - 1];
+        const int above = s.joints[chain[0]].parent;
+        const Vec3& from = k > 0 ? pose.position[chain[k - 1]] : pose.position[above >= 0 ? above : chain[0]];
+        const Vec3& to = k < chain.size() ? pose.position[chain[k]] : pose.end_site[tip];
+        Vec3 d;
+        const bool ok = rest_dir(from, to, d);
+        along = along && ok && d.dot(prev[q]) > std::cos(std::numbers::pi / 180);
+        prev[q] = ok ? d : Vec3::Zero();
+      }
+      if (along) {
+        group[k] = group[k - 1];
+        glen.back() += len[k];
+      } else {
+        group[k] = static_cast<int>(glen.size());
+        glen.push_back(len[k]);
+      }
+    }
     std::vector<Mat3> turn(chain.size(), Mat3::Identity());  // rest main bone -> its canonical direction
     for (std::size_t k = 0; k < chain.size(); ++k) {
       main[chain[k]] = 1;
-      dir[chain[k]] = direction_of_bone(k, len);
-      out[chain[k]] = end_dir[chain[k]] = direction_of_bone(k + 1, len);
+      dir[chain[k]] = direction_of_bone(group[k], glen);
+      out[chain[k]] = end_dir[chain[k]] = direction_of_bone(group[k + 1], glen);
       Vec3 r;
       const Vec3& next = k + 1 < chain.size() ? rest.position[chain[k + 1]] : rest.end_site[chain[k]];
       turn[k] = G;
@@ -328,8 +356,11 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     if (!rest_stands) ref.wants_motion = true;
     const bool use_first = !rest_stands && motion && motion->frames > 0;
     const Pose shape = use_first ? forward_kinematics(skeleton, motion->frame(0)) : rest;
+    std::vector<Pose> moving;  // eight frames spread over the motion
+    if (motion && motion->frames > 0 && motion->channels == skeleton.channel_count())
+      for (int q = 0; q < 8; ++q) moving.push_back(forward_kinematics(skeleton, motion->frame(q * (motion->frames - 1) / 7)));
     std::vector<Vec3> j, e;
-    canonical_pose(skeleton, L, shape, side(L.legs), side(L.arms), j, e);
+    canonical_pose(skeleton, L, shape, moving, side(L.legs), side(L.arms), j, e);
     double lo = 1e300, hi = -1e300;
     for (int k = 0; k < skeleton.size(); ++k) {
       lo = std::min({lo, j[k].y(), e[k].y()});

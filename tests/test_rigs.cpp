@@ -1,0 +1,377 @@
+// The rigs people have (tests/rig_classes.hpp builds each from a real CMU walk), root helpers
+// on the real rigs that have one (Bandai Namco's joint_Root, Reallusion's RL_BoneRoot), and the
+// clips of the Blender round trip, each walked by a model trained on the CMU walks of the other
+// subjects: the upper arms hang (5-35 degrees from vertical; real walks hold 10-22), the feet
+// stay planted, a root helper stays where the source keeps it, and the pose error against the
+// rig's own walk is the plain CMU rig's. Needs the real data; skipped with a message without it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "compute/compute.hpp"
+#include "evaluation/evaluate_walk.hpp"
+#include "evaluation/quality.hpp"
+#include "generation/generate.hpp"
+#include "learning/train.hpp"
+#include "rig/bvh.hpp"
+#include "rig/kinematics.hpp"
+#include "rig_classes.hpp"
+#include "test_support.hpp"
+
+using namespace anyrig;
+using anyrig::testing::data_dir;
+using anyrig::testing::RigClass;
+using anyrig::testing::RigClassOptions;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kBodyCm = 170.0;  // the quality measures' body height
+
+// What a generated walk of a rig is measured by.
+struct Measured {
+  double arm_low = 1e300, arm_high = -1e300;  ///< upper arm from hanging straight down, degrees, both arms, every frame
+  double arm_mean[2] = {0, 0};                ///< each arm's mean over the walk, degrees
+  double skate = 0;                           ///< foot skate, cm/s
+  double pose_error = 0;                      ///< against the rig's own walking cycles, cm (NaN where it has none)
+  double root_low = 1e300, root_high = -1e300;  ///< joint 0's height, rig units
+};
+
+class RigWalks : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const fs::path cmu = data_dir() / "cmu-walk";
+    if (!fs::exists(cmu / "07_01.bvh")) return;
+    std::vector<std::string> paths;
+    for (const fs::path& p : list_bvh_files({cmu.string()}))
+      if (p.filename().string().rfind("07_", 0) != 0) paths.push_back(p.string());  // 07_01 held out
+    const TrainOptions o = default_train_options(Method::walk);
+    const std::vector<Clip> clips = load_clips(paths, o.clip);
+    auto compute = make_compute("cpu");
+    model_ = new Model(train_model(clips, o, *compute));
+    source_ = new BvhFile(read_bvh(cmu / "07_01.bvh"));
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete source_;
+    model_ = nullptr;
+    source_ = nullptr;
+  }
+  void SetUp() override {
+    if (!model_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
+  }
+
+  static Rig rig_of(const BvhFile& b) { return make_rig(b.skeleton, &b.motion, b.source, model_->clip.reference); }
+
+  // Two cycles of the walk generated for `b`, measured; `arm` and `fore` name each side's upper
+  // arm and forearm joints (left, right).
+  static Measured measure(const BvhFile& b, const std::vector<std::string>& arm, const std::vector<std::string>& fore,
+                          RootMotion mode = RootMotion::automatic) {
+    const Rig rig = rig_of(b);
+    WalkOptions w;
+    w.cycles = 2;
+    w.root_motion = mode;
+    const Motion m = generate_walk(*model_, rig, w);
+    Measured out;
+    Pose p;
+    for (int f = 0; f < m.frames; ++f) {
+      forward_kinematics(b.skeleton, m.frame(f), p);
+      for (std::size_t s = 0; s < arm.size(); ++s) {
+        const Vec3 bone = p.position[b.skeleton.find(fore[s])] - p.position[b.skeleton.find(arm[s])];
+        const double deg = std::acos(std::clamp(-bone.normalized().y(), -1.0, 1.0)) * kDeg;
+        out.arm_low = std::min(out.arm_low, deg), out.arm_high = std::max(out.arm_high, deg);
+        out.arm_mean[s] += deg / m.frames;
+      }
+      out.root_low = std::min(out.root_low, p.position[0].y()), out.root_high = std::max(out.root_high, p.position[0].y());
+    }
+    const QualityOptions q;
+    out.skate = foot_skate_cm_per_s(motion_as_clip(rig, m, b.source), q);
+    w.cycles = 1;
+    const Clip one = motion_as_clip(rig, generate_walk(*model_, rig, w), b.source);
+    const std::vector<Clip> own = true_cycles(prepare_clip(rig, b.motion, b.source, model_->clip), GaitOptions{});
+    out.pose_error = own.empty() ? std::nan("") : mean_quality(one, own, q).pose_error_cm;
+    return out;
+  }
+  static Measured measure_class(RigClass c, const RigClassOptions& o, const BvhFile& b) {
+    using anyrig::testing::class_joint;
+    return measure(b, {class_joint(c, "LeftArm"), class_joint(c, "RightArm")},
+                   {class_joint(c, "LeftForeArm"), class_joint(c, "RightForeArm")});
+  }
+  static const Measured& plain() {
+    static const Measured m = measure(*source_, {"LeftArm", "RightArm"}, {"LeftForeArm", "RightForeArm"});
+    return m;
+  }
+  static void report(const std::string& name, const Measured& m, double cm_per_unit, double body = std::nan("")) {
+    std::printf("[rigs] %-22s upper arm %4.1f-%4.1f deg (means %4.1f, %4.1f), foot skate %5.2f cm/s, pose error %5.2f cm, "
+                "root %6.1f to %6.1f cm, body joints %5.2f cm from the plain rig's walk\n",
+                name.c_str(), m.arm_low, m.arm_high, m.arm_mean[0], m.arm_mean[1], m.skate, m.pose_error,
+                m.root_low * cm_per_unit, m.root_high * cm_per_unit, body);
+  }
+  // Both arms hang as in real walks: each arm's mean over the walk 5-35 degrees from vertical
+  // (real walks: 10-22), never raised past 45.
+  static void expect_arms_hang(const Measured& m, const std::string& name) {
+    for (double mean : m.arm_mean) {
+      EXPECT_GE(mean, 5.0) << name;
+      EXPECT_LE(mean, 35.0) << name;
+    }
+    EXPECT_LE(m.arm_high, 45.0) << name;
+  }
+  // Mean distance (cm of a 170 cm body) of the body joints of class `c`'s walk from the plain
+  // CMU rig's, hub-relative, frame by frame (both walks come from the same model and phase).
+  static double body_distance_cm(const BvhFile& b, RigClass c, double scale) {
+    WalkOptions w;
+    w.cycles = 1;
+    const Motion mine = generate_walk(*model_, rig_of(b), w), theirs = generate_walk(*model_, rig_of(*source_), w);
+    const int hub = b.skeleton.find(anyrig::testing::class_joint(c, "Hips"));
+    double sum = 0;
+    int count = 0;
+    Pose p, q;
+    for (int f = 0; f < std::min(mine.frames, theirs.frames); ++f) {
+      forward_kinematics(b.skeleton, mine.frame(f), p);
+      forward_kinematics(source_->skeleton, theirs.frame(f), q);
+      for (int j = 0; j < source_->skeleton.size(); ++j) {
+        const int k = b.skeleton.find(anyrig::testing::class_joint(c, source_->skeleton.joints[j].name));
+        if (k < 0) continue;
+        sum += ((p.position[k] - p.position[hub]) / scale - (q.position[j] - q.position[0])).norm(), ++count;
+      }
+    }
+    return sum / count * kBodyCm / rig_of(*source_).reference.height;
+  }
+
+  // Builds the class, checks the rewrite keeps the motion, and walks it: arms hanging, feet
+  // planted, the pose error of the same motion on the plain CMU rig.
+  static void walks_like_the_cmu_rig(RigClass c, const RigClassOptions& o) {
+    const BvhFile b = anyrig::testing::rewrite_as(*source_, c, o);
+    // the rewrite is the same motion (source units): twist and segment bones do not bend a limb
+    EXPECT_LT(anyrig::testing::rewrite_error(*source_, b, c, o), 0.1) << rig_class_name(c);
+    const Measured m = measure_class(c, o, b);
+    const std::string name = std::string(rig_class_name(c)) + (o.a_pose ? " A-pose" : "") + (o.z_up ? " Z-up" : "") +
+                             (o.head_tail > 0 ? " head tail" : "");
+    const double body = body_distance_cm(b, c, o.scale);
+    report(name, m, kBodyCm / rig_of(b).reference.height, body);
+    expect_arms_hang(m, name);
+    EXPECT_LT(m.skate, 10.0) << name;  // real walks skate 11.8 cm/s by this measure
+    EXPECT_LT(body, 2.0) << name;      // the same walk as the plain rig's
+  }
+
+  static Model* model_;
+  static BvhFile* source_;
+};
+
+Model* RigWalks::model_ = nullptr;
+BvhFile* RigWalks::source_ = nullptr;
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// the rig classes
+
+TEST_F(RigWalks, ThePlainCmuRigHangsItsArmsAndPlantsItsFeet) {
+  const Measured& m = plain();
+  report("cmu 07_01", m, kBodyCm / rig_of(*source_).reference.height);
+  expect_arms_hang(m, "cmu 07_01");
+  EXPECT_LT(m.skate, 10.0);
+  EXPECT_LT(m.pose_error, 10.0);
+}
+
+// Blocked by the body map: the End Site Blender writes at HeadTop_End's bone tail counts in the
+// body's height and scale, which moves the body and lifts the left arm's swing below 5 degrees
+// mean; the body map's rule that extras never count in the height (branch bodymap) is the fix.
+TEST_F(RigWalks, DISABLED_MixamoAsBlenderExportsItWithTheHeadTopTail) {
+  walks_like_the_cmu_rig(RigClass::mixamo, {.head_tail = 0.125, .scale = 5.64});
+}
+
+TEST_F(RigWalks, Mixamo) { walks_like_the_cmu_rig(RigClass::mixamo, {.scale = 5.64}); }
+
+TEST_F(RigWalks, UnrealWithTwistAndIkHelperBones) { walks_like_the_cmu_rig(RigClass::unreal, {.scale = 5.64}); }
+
+// Blocked by the body map: Rigify's .001 segment bones inside the arm and leg chains are taken
+// for body joints, their predicted places (mid-bone, a joint no CMU rig has) bend the limbs and
+// raise the arms; the body map's twist and segment role, looked through by the solve like a
+// zero-length bone, is the fix (branch bodymap). The canonical pose already merges the segments.
+TEST_F(RigWalks, DISABLED_RigifyDeformBonesZUp) {
+  walks_like_the_cmu_rig(RigClass::rigify, {.z_up = true, .scale = 0.0564});
+}
+
+TEST_F(RigWalks, VroidHumanoid) { walks_like_the_cmu_rig(RigClass::vroid, {.scale = 0.0564}); }
+
+TEST_F(RigWalks, APoseRests) {
+  walks_like_the_cmu_rig(RigClass::vroid, {.a_pose = true, .scale = 0.0564});
+  walks_like_the_cmu_rig(RigClass::mixamo, {.a_pose = true, .scale = 5.64});
+}
+
+TEST_F(RigWalks, BlenderExporterStyleYUpAndZUp) {
+  walks_like_the_cmu_rig(RigClass::blender, {});
+  walks_like_the_cmu_rig(RigClass::blender, {.z_up = true});
+}
+
+// ---------------------------------------------------------------------------------------------
+// root helpers
+
+TEST_F(RigWalks, UnrealRootStaysOnTheGroundUnderThePelvisAndCarriesTheTravel) {
+  const BvhFile b = anyrig::testing::rewrite_as(*source_, RigClass::unreal, {.scale = 5.64});
+  const Rig rig = rig_of(b);
+  ASSERT_TRUE(rig.reference.root.present);
+  EXPECT_TRUE(rig.reference.root.on_ground);
+  EXPECT_EQ(rig.reference.root.root_travels, 1);  // as in its own motion
+  const int pelvis = b.skeleton.find("pelvis");
+  EXPECT_EQ(travel_joint(rig.skeleton, rig.layout, rig.reference.root, RootMotion::automatic), 0);
+  for (RootMotion mode : {RootMotion::automatic, RootMotion::root, RootMotion::hips, RootMotion::none}) {
+    WalkOptions w;
+    w.cycles = 2;
+    w.root_motion = mode;
+    const Motion m = generate_walk(*model_, rig, w);
+    double root_high = 0, off_hub = 0, root_travel = 0, hub_travel = 0;
+    Pose first, p;
+    forward_kinematics(b.skeleton, m.frame(0), first);
+    for (int f = 0; f < m.frames; ++f) {
+      forward_kinematics(b.skeleton, m.frame(f), p);
+      root_high = std::max(root_high, std::abs(p.position[0].y()));
+      off_hub = std::max(off_hub, std::hypot(p.position[0].x() - p.position[pelvis].x(), p.position[0].z() - p.position[pelvis].z()));
+      root_travel = std::max(root_travel, (p.position[0] - first.position[0]).norm());
+      hub_travel = std::max(hub_travel, std::abs(p.position[pelvis].z() - first.position[pelvis].z()));
+    }
+    const double cm = kBodyCm / rig.reference.height;
+    EXPECT_LT(root_high * cm, 1e-6) << root_motion_name(mode);  // on the ground in every mode
+    if (mode == RootMotion::hips) {
+      EXPECT_LT(root_travel * cm, 1e-6);  // stays where it stands
+      EXPECT_GT(hub_travel * cm, 100.0);
+    } else if (mode == RootMotion::none) {
+      EXPECT_LT(hub_travel * cm, 1e-6);
+      EXPECT_LT(root_travel * cm, 1e-6);
+    } else {
+      EXPECT_LT(off_hub * cm, 1e-6) << root_motion_name(mode);  // under the pelvis
+      EXPECT_GT(root_travel * cm, 100.0) << root_motion_name(mode);
+    }
+  }
+}
+
+namespace {
+
+// joint 0's world height and rotation in the frames of `m` (rig units)
+struct RootTrack {
+  double low = 1e300, high = -1e300, mean = 0;
+  Mat3 rotation = Mat3::Identity();  // first frame
+};
+RootTrack root_track(const Skeleton& s, const Motion& m) {
+  RootTrack r;
+  Pose p;
+  for (int f = 0; f < m.frames; ++f) {
+    forward_kinematics(s, m.frame(f), p);
+    r.low = std::min(r.low, p.position[0].y()), r.high = std::max(r.high, p.position[0].y());
+    r.mean += p.position[0].y() / m.frames;
+    if (f == 0) r.rotation = p.rotation[0];
+  }
+  return r;
+}
+
+double angle_deg(const Mat3& a, const Mat3& b) {
+  return std::acos(std::clamp(((a.transpose() * b).trace() - 1) / 2, -1.0, 1.0)) * kDeg;
+}
+
+}  // namespace
+
+// The root helpers of the real rigs: over the generated walk the root's height is the source
+// clips' (within 3 cm: a root under hips without position channels carries the hips' bob), and
+// its rotation is the source's less the heading (Reallusion's -90 degrees about X).
+TEST_F(RigWalks, RealRootHelpersStayWhereTheSourceKeepsThem) {
+  int checked = 0;
+  for (const char* family : {"other-rigs/bandai-namco", "other-rigs/reallusion-cc-dragonforged"}) {
+    if (!fs::is_directory(data_dir() / family)) continue;
+    for (const fs::path& f : list_bvh_files({(data_dir() / family).string()})) {
+      const BvhFile b = read_bvh(f);
+      const Rig rig = rig_of(b);
+      if (!rig.reference.root.present) continue;  // some Reallusion files have the hips as root
+      ++checked;
+      const RootTrack src = root_track(b.skeleton, b.motion);
+      for (RootMotion mode : {RootMotion::automatic, RootMotion::root, RootMotion::hips}) {
+        const bool hub_moves = b.skeleton.joints[rig.layout.hub].has_position_channels();
+        if (mode == RootMotion::hips && !hub_moves) {
+          EXPECT_THROW(travel_joint(rig.skeleton, rig.layout, rig.reference.root, mode), std::invalid_argument) << f;
+          continue;
+        }
+        WalkOptions w;
+        w.cycles = 2;
+        w.root_motion = mode;
+        const RootTrack gen = root_track(b.skeleton, generate_walk(*model_, rig, w));
+        const std::string what = f.filename().string() + " " + root_motion_name(mode);
+        std::printf("[rigs] %-34s root height: source %6.2f to %6.2f, generated %6.2f to %6.2f (file units)\n", what.c_str(),
+                    src.low, src.high, gen.low, gen.high);
+        EXPECT_NEAR(gen.mean, src.mean, 3.0) << what;  // both rigs are in centimetres
+        if (hub_moves) {  // the hips carry the bob: the root stays level
+          EXPECT_GT(gen.low, src.low - 0.5) << what;
+          EXPECT_LT(gen.high, src.high + 0.5) << what;
+        } else {  // the root carries the hips' bob (a walk's is under 15 cm)
+          EXPECT_LT(gen.high - gen.low, 15.0) << what;
+        }
+        EXPECT_LT(angle_deg(gen.rotation, rig.reference.root.rotation), 1e-6) << what;
+      }
+      // the source's rotation less its heading (a turn about the vertical): the same local up
+      const Vec3 up_then = src.rotation.transpose() * Vec3::UnitY(), up_now = rig.reference.root.rotation.transpose() * Vec3::UnitY();
+      EXPECT_GT(up_then.dot(up_now), std::cos(1.0 / kDeg)) << f;
+      if (family == std::string("other-rigs/reallusion-cc-dragonforged"))  // a Z-up root: -90 degrees about X
+        EXPECT_LT(angle_deg(rig.reference.root.rotation, axis_rotation(0, -90)), 1e-6) << f;
+    }
+  }
+  if (checked == 0) GTEST_SKIP() << "no rig with a root helper under " << data_dir() / "other-rigs";
+}
+
+TEST_F(RigWalks, BandaiKeepsJointRootAtTheOriginAsItsClipsDo) {
+  const fs::path f = data_dir() / "other-rigs/bandai-namco/dataset-2_walk_normal_001.bvh";
+  SKIP_WITHOUT(f);
+  const BvhFile b = read_bvh(f);
+  const Rig rig = rig_of(b);
+  EXPECT_EQ(rig.reference.root.root_travels, 0);
+  EXPECT_EQ(travel_joint(rig.skeleton, rig.layout, rig.reference.root, RootMotion::automatic), rig.layout.hub);
+  WalkOptions w;
+  w.cycles = 2;
+  const Motion m = generate_walk(*model_, rig, w);
+  Pose p;
+  for (int fr = 0; fr < m.frames; ++fr) {
+    forward_kinematics(b.skeleton, m.frame(fr), p);
+    EXPECT_LT(p.position[0].norm(), 1e-9) << fr;
+  }
+  EXPECT_GT(p.position[rig.layout.hub].z(), 100.0);  // the hips walked on
+}
+
+// ---------------------------------------------------------------------------------------------
+// the Blender round trip
+
+TEST_F(RigWalks, BlenderRoundTripWalksAsItsSource) {
+  const fs::path rt = data_dir() / "blender-roundtrip";
+  SKIP_WITHOUT(rt);
+  for (const char* name : {"07_01.bvh", "02_01.bvh"}) {
+    const BvhFile a = read_bvh(data_dir() / "cmu-walk" / name);
+    const BvhFile b = read_bvh(rt / name);
+    const Rig ra = rig_of(a), rb = rig_of(b);
+    EXPECT_NEAR(rb.reference.height, ra.reference.height, 1e-3 * ra.reference.height) << name;
+    const std::vector<Clip> own_a = true_cycles(prepare_clip(ra, a.motion, a.source, model_->clip), GaitOptions{});
+    const std::vector<Clip> own_b = true_cycles(prepare_clip(rb, b.motion, b.source, model_->clip), GaitOptions{});
+    EXPECT_EQ(own_b.size(), own_a.size()) << name;  // its own walking cycles are found
+    const Measured ma = measure(a, {"LeftArm", "RightArm"}, {"LeftForeArm", "RightForeArm"});
+    const Measured mb = measure(b, {"LeftArm", "RightArm"}, {"LeftForeArm", "RightForeArm"});
+    report(std::string("blender round trip ") + name, mb, kBodyCm / rb.reference.height);
+    EXPECT_NEAR(mb.pose_error, ma.pose_error, 0.1) << name;
+    EXPECT_NEAR(mb.arm_low, ma.arm_low, 0.5) << name;
+    EXPECT_NEAR(mb.arm_high, ma.arm_high, 0.5) << name;
+    // the neck and head stand up over the chest (the generated walk is Y-up whatever the file)
+    WalkOptions w;
+    const Motion m = generate_walk(*model_, rb, w);
+    Pose p;
+    double worst = 0;
+    for (int f = 0; f < m.frames; ++f) {
+      forward_kinematics(b.skeleton, m.frame(f), p);
+      const Vec3 neck = p.position[b.skeleton.find("Head")] - p.position[b.skeleton.find("Spine1")];
+      worst = std::max(worst, std::acos(std::clamp(neck.normalized().y(), -1.0, 1.0)) * kDeg);
+    }
+    EXPECT_LT(worst, 25.0) << name;
+  }
+}
