@@ -309,6 +309,33 @@ Plan make_plan(const Skeleton& src, RigClass c, const RigClassOptions& o) {
   return p;
 }
 
+// End Sites: the source's where the joint stands for a source leaf, else at the bone's tail
+// (HeadTop_End's `head_tail` of the body's height above the head where asked).
+void set_end_sites(Plan& p, const Skeleton& src, const Pose& rest, const RigClassOptions& o) {
+  Skeleton& t = p.skeleton;
+  double lo = 1e300, hi = -1e300;
+  for (const Vec3& q : rest.end_site) lo = std::min(lo, q.y()), hi = std::max(hi, q.y());
+  for (const Vec3& q : rest.position) lo = std::min(lo, q.y()), hi = std::max(hi, q.y());
+  const double height = hi - lo;
+  for (int k = 0; k < t.size(); ++k) {
+    Joint& j = t.joints[k];
+    if (!j.children.empty()) continue;
+    j.has_end_site = true;
+    const Joint& sj = src.joints[p.a[k]];
+    if (p.specs[k].kind == Kind::body && sj.has_end_site && sj.children.empty()) {
+      j.end_site = o.scale * (p.change[k] * sj.end_site);
+    } else if (p.specs[k].kind == Kind::follow) {
+      j.end_site = Vec3::Zero();  // a target, not a bone
+    } else {
+      const Vec3 bone = j.offset.norm() > 1e-9 ? j.offset.normalized() : Vec3(p.up * Vec3::UnitY());
+      const double length = p.specs[k].kind == Kind::end && o.head_tail > 0 && p.specs[k].a == "Head"
+                                ? o.head_tail * height * o.scale
+                                : 0.5 * j.offset.norm();
+      j.end_site = length * bone;
+    }
+  }
+}
+
 }  // namespace
 
 const char* rig_class_name(RigClass c) {
@@ -323,15 +350,8 @@ const char* rig_class_name(RigClass c) {
 }
 
 std::string class_joint(RigClass c, const std::string& cmu) {
-  const Skeleton none;
-  Skeleton cmu_names;
-  for (const std::string& n : {"Hips", "LeftArm", "RightArm", "LeftForeArm", "RightForeArm", "LeftHand", "RightHand",
-                               "LeftUpLeg", "RightUpLeg", "LeftFoot", "RightFoot", "Head"}) {
-    Joint j;
-    j.name = n;
-    cmu_names.joints.push_back(j);
-  }
-  for (const Spec& s : specs_of(c, c == RigClass::blender ? cmu_names : none))
+  if (c == RigClass::blender) return cmu;  // the source's own hierarchy
+  for (const Spec& s : specs_of(c, Skeleton{}))
     if (s.a == cmu && s.kind == Kind::body) return s.name;
   return "";
 }
@@ -356,30 +376,7 @@ BvhFile rewrite_as(const BvhFile& source, RigClass c, const RigClassOptions& o) 
     rest_world[k] = (par >= 0 ? rest_world[par] : Vec3::Zero()) + o.scale * (Cp * local);
     t.joints[k].offset = par >= 0 ? Vec3(rest_world[k] - rest_world[par]) : Vec3::Zero();
   }
-  // End Sites: the source's where the joint stands for a source leaf, else at the bone's tail
-  const double height = [&] {
-    double lo = 1e300, hi = -1e300;
-    for (const Vec3& q : rest.end_site) lo = std::min(lo, q.y()), hi = std::max(hi, q.y());
-    for (const Vec3& q : rest.position) lo = std::min(lo, q.y()), hi = std::max(hi, q.y());
-    return hi - lo;
-  }();
-  for (int k = 0; k < n; ++k) {
-    Joint& j = t.joints[k];
-    if (!j.children.empty()) continue;
-    j.has_end_site = true;
-    const Joint& sj = src.joints[p.a[k]];
-    if (p.specs[k].kind == Kind::body && sj.has_end_site && sj.children.empty()) {
-      j.end_site = o.scale * (p.change[k] * sj.end_site);
-    } else if (p.specs[k].kind == Kind::follow) {
-      j.end_site = Vec3::Zero();  // a target, not a bone
-    } else {
-      const Vec3 bone = j.offset.norm() > 1e-9 ? j.offset.normalized() : Vec3(p.up * Vec3::UnitY());
-      const double length = p.specs[k].kind == Kind::end && o.head_tail > 0 && p.specs[k].a == "Head"
-                                ? o.head_tail * height * o.scale
-                                : 0.5 * j.offset.norm();
-      j.end_site = length * bone;
-    }
-  }
+  set_end_sites(p, src, rest, o);
   t.index_topology();
   // the motion: world rotations from the source joints (turned by the rest change), the bone to
   // a single child swung onto the source's, places from the parents'

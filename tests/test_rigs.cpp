@@ -5,11 +5,14 @@
 // stay planted, a root helper stays where the source keeps it, and the pose error against the
 // rig's own walk is the plain CMU rig's. Needs the real data; skipped with a message without it.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -19,6 +22,7 @@
 #include "evaluation/evaluate_walk.hpp"
 #include "evaluation/quality.hpp"
 #include "generation/generate.hpp"
+#include "learning/model.hpp"
 #include "learning/train.hpp"
 #include "rig/bvh.hpp"
 #include "rig/kinematics.hpp"
@@ -374,4 +378,52 @@ TEST_F(RigWalks, BlenderRoundTripWalksAsItsSource) {
     }
     EXPECT_LT(worst, 25.0) << name;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// the command line
+
+namespace {
+
+struct Ran {
+  int code = -1;
+  std::string out, err;
+};
+Ran run_anyrig(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  Ran r;
+  FILE* p = popen((std::string(ANYRIG_BINARY) + " " + args + " 2>" + err.string()).c_str(), "r");
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream f(err);
+  r.err.assign(std::istreambuf_iterator<char>(f), {});
+  return r;
+}
+
+}  // namespace
+
+TEST_F(RigWalks, GenerateNamesTheTravelJointAndRefusesHipsThatCannotMove) {
+  const fs::path bandai = data_dir() / "other-rigs/bandai-namco/dataset-2_walk_normal_001.bvh";
+  const fs::path reallusion = data_dir() / "other-rigs/reallusion-cc-dragonforged/002_01.bvh";
+  SKIP_WITHOUT(bandai);
+  SKIP_WITHOUT(reallusion);
+  const fs::path dir = anyrig::testing::temp_dir("rigs-cli");
+  const fs::path model = dir / "cmu.json";
+  save_model(model, *model_);
+  const std::string common = " --model " + model.string() + " --backend cpu -o " + (dir / "walk.bvh").string();
+  for (const auto& [mode, joint] : {std::pair{"auto", "Hips"}, {"root", "joint_Root"}, {"hips", "Hips"}, {"none", "Hips"}}) {
+    const Ran r = run_anyrig("generate --rig " + bandai.string() + common + " --root-motion " + mode + " --json " +
+                                 (dir / "g.json").string(), dir);
+    ASSERT_EQ(r.code, 0) << mode << ": " << r.err;
+    std::ifstream f(dir / "g.json");
+    const std::string json((std::istreambuf_iterator<char>(f)), {});
+    EXPECT_NE(json.find(std::string("\"travel_joint\": \"") + joint + "\""), std::string::npos) << mode << ": " << json;
+    EXPECT_NE(json.find(std::string("\"root_motion\": \"") + mode + "\""), std::string::npos) << mode << ": " << json;
+  }
+  const Ran refused = run_anyrig("generate --rig " + reallusion.string() + common + " --root-motion hips", dir);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("no position channels"), std::string::npos) << refused.err;
+  EXPECT_EQ(run_anyrig("generate --rig " + bandai.string() + common + " --root-motion feet", dir).code, 2);
 }

@@ -20,6 +20,8 @@
 #include "report_json.hpp"
 #include "rig/bvh.hpp"
 #include "synthesis/synth.hpp"
+#include "preview.hpp"
+#include "walk_files.hpp"
 
 namespace anyrig::cli {
 
@@ -57,7 +59,7 @@ json quality_json(const WalkQuality& q) {
 // info, synth
 
 int cmd_info(const std::string& file, const std::string& json_path) {
-  const BvhFile b = read_bvh(file);
+  const BvhFile b = read_rig_file(file);
   const Reference ref = make_rig(b.skeleton, &b.motion, b.source).reference;
   std::printf("%s\n", file.c_str());
   std::printf("  joints        %d\n", b.skeleton.size());
@@ -171,6 +173,8 @@ struct GenerateArgs {
   int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
   std::string root_motion = "auto";  ///< which joint carries the travel (walk models)
+  int fps = 0;                  ///< the written walk's rate; 0: the model's
+  std::string preview, out_dir;  ///< a preview page of the walk; the folder of walks for --rig DIR
 };
 
 /// The rig's own motion, prepared as the model prepares its clips, with its straight walking
@@ -215,19 +219,24 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   progress("wrote " + paths[0] + " and " + paths[1]);
 }
 
-json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
+json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const RigInput& input,
                         OutputSet& outputs) {
+  const BvhFile& file = input.file;
   WalkOptions w;
   w.cycles = a.cycles > 0 ? a.cycles : 1;
   w.frames = a.frames;
+  w.fps = a.fps;  // 0: the model's
   w.in_place = a.in_place;
   w.root_motion = parse_root_motion(a.root_motion);
   w.plant_feet = !a.no_plant;
   w = walk_options_for(model, w);
   w.check();
   limits::check_motion_size(a.frames, 0, "--frames");
-  const Motion motion = generate_walk(model, rig, w);
-  write_bvh(outputs, a.out, file.skeleton, motion);
+  WalkOptions written = w;
+  // A glTF walk has one frame more, its closing key (the first pose again), so players loop it.
+  if (writes_gltf(a.out)) written.frames = w.total_frames() + 1;
+  const Motion motion = generate_walk(model, rig, written);
+  write_walk(outputs, a.out, input, rig, motion);
   const int per = w.cycle_frames();
   const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
   const bool in_place = a.in_place || w.root_motion == RootMotion::none;
@@ -244,16 +253,17 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   return j;
 }
 
-json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
+json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const RigInput& input,
                          Compute& compute, OutputSet& outputs) {
-  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.root_motion != "auto")
-    throw UsageError("--cycles, --in-place, --root-motion, --no-plant and --plots are for walk models; " + a.model +
-                     " is a --paper model");
+  const BvhFile& file = input.file;
+  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.fps > 0 || a.root_motion != "auto")
+    throw UsageError("--cycles, --in-place, --root-motion, --no-plant, --plots and --fps are for walk models; " + a.model +
+                     " is a --paper model (it writes at the rate it was trained at)");
   GenerateOptions g;
   g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, rig);
   const Motion motion = curves_to_motion(rig, curves, model.frames, model.clip.fps, g);
-  write_bvh(outputs, a.out, file.skeleton, motion);
+  write_walk(outputs, a.out, input, rig, motion);
   std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.size(), motion.frames,
               model.clip.fps);
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", model.clip.fps},
@@ -274,13 +284,36 @@ int cmd_generate(const GenerateArgs& a, const Globals& g) {
   OutputSet outputs({a.out, g.json_path});  // all or none: checked now, committed at the end
   const Model model = load_model(a.model);
   auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
-  const BvhFile file = read_bvh(a.rig);
-  const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model.clip.reference);
-  const json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file, outputs)
-                                              : generate_paper_file(a, model, rig, file, *compute, outputs);
+  const RigInput input = read_rig_input(a.rig);
+  const Rig rig = make_rig(input.file.skeleton, &input.file.motion, input.file.source, model.clip.reference);
+  const json j = model.method == Method::walk ? generate_walk_file(a, model, rig, input, outputs)
+                                              : generate_paper_file(a, model, rig, input, *compute, outputs);
   write_json(g.json_path, j, &outputs);
   outputs.commit();
+  if (!a.preview.empty()) write_preview(a.preview, a.out, "");
   return 0;
+}
+
+// generate with --rig FILE -o OUT, or --rig FOLDER --out-dir DIR: one walk per rig there.
+int cmd_generate_rigs(const GenerateArgs& a, const Globals& g) {
+  if (!std::filesystem::is_directory(a.rig)) {
+    if (a.out.empty() || !a.out_dir.empty())
+      throw UsageError("generate: give -o FILE for one rig (--out-dir is for a folder of rigs)");
+    return cmd_generate(a, g);
+  }
+  if (a.out_dir.empty() || !a.out.empty() || !a.preview.empty())
+    throw UsageError("generate: --rig FOLDER writes one walk per rig into --out-dir (no -o or --preview)");
+  Globals quiet = g;
+  quiet.json_path.clear();  // one summary for the folder, below
+  json summary;
+  const int rc = generate_folder(a.rig, a.out_dir, [&](const std::string& rig, const std::string& out) {
+    GenerateArgs one = a;
+    one.rig = rig;
+    one.out = out;
+    return cmd_generate(one, quiet);
+  }, summary);
+  write_json(g.json_path, {{"rigs", summary}});
+  return rc;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -447,8 +480,8 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   auto s = std::make_shared<State>();
   std::vector<Command> out;
 
-  auto* info = app.add_subcommand("info", "describe a BVH file: joints, channels, frames, rate, height, units");
-  info->add_option("file", s->info_file, "BVH file")->required();
+  auto* info = app.add_subcommand("info", "describe a rig (BVH, glTF or GLB): joints, channels, frames, rate, height, units");
+  info->add_option("file", s->info_file, "BVH, glTF or GLB file")->required();
   info->add_option("--json", g.json_path, "write the description as JSON");
 
   auto* synth = app.add_subcommand("synth", "write procedural walk clips on varied humanoid rigs");
@@ -465,8 +498,15 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
 
   auto* gen = app.add_subcommand("generate", "generate a walk for a rig");
   gen->add_option("--model", s->gen.model, "model file")->required();
-  gen->add_option("--rig", s->gen.rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
-  gen->add_option("-o,--out", s->gen.out, "BVH file to write")->required();
+  gen->add_option("--rig", s->gen.rig,
+                  "the rig: a BVH, glTF or GLB file (its motion, if any, is used only to score), or a folder of them "
+                  "with --out-dir")->required();
+  gen->add_option("-o,--out", s->gen.out, "the walk to write: .bvh, or .glb/.gltf (a glTF rig's whole asset with the walk added)");
+  gen->add_option("--out-dir", s->gen.out_dir, "with --rig FOLDER: write one walk per rig here (RIG_walk.EXT)");
+  gen->add_option("--fps", s->gen.fps, "frame rate of the written walk (walk models; default: the model's)")
+      ->check(CLI::IsMember({24, 30, 60, 120}))
+      ->default_str("");
+  gen->add_option("--preview", s->gen.preview, "also write a preview page of the walk (HTML, opens in any browser)");
   auto* frames = gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)")
                      ->check(at_least(1, 10000000))
                      ->default_str("");
@@ -501,7 +541,7 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   out.push_back({info, [s, &g] { return cmd_info(s->info_file, g.json_path); }});
   out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth); }});
   out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g); }});
-  out.push_back({gen, [s, &g] { return cmd_generate(s->gen, g); }});
+  out.push_back({gen, [s, &g] { return cmd_generate_rigs(s->gen, g); }});
   out.push_back({eval, [s, &g] { return cmd_evaluate(s->eval_args, s->eval, g); }});
   return out;
 }

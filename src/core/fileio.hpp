@@ -17,6 +17,9 @@ namespace anyrig {
 /// writer) or larger than `max_bytes`.
 std::string read_file(const std::filesystem::path& path, std::int64_t max_bytes = limits::kMaxInputBytes);
 
+/// `bytes` in base64 (RFC 4648, padded), as data URIs carry them.
+std::string base64(std::string_view bytes);
+
 /// Writes `data` to a temporary file `.NAME.tmp-PID-N` beside `path`, then renames it over
 /// `path`. Replaces only a regular file: a target that is a folder, a device, a FIFO or a
 /// socket is refused (InputError naming it), and a symbolic link is followed to the regular
@@ -56,5 +59,10 @@ class OutputSet {
 /// The .bvh files named by each argument: a file as itself, a folder by its .bvh files
 /// (recursively, sorted by path). Throws InputError for a missing path or a folder with none.
 std::vector<std::filesystem::path> list_bvh_files(const std::vector<std::string>& args);
+
+/// The same for files ending in any of `extensions` (lower case, with the dot: ".glb"; matched
+/// in any case).
+std::vector<std::filesystem::path> list_files(const std::vector<std::string>& args,
+                                              const std::vector<std::string>& extensions);
 
 }  // namespace anyrig
