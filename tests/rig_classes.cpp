@@ -1,9 +1,9 @@
 #include "rig_classes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
-#include <numbers>
 #include <stdexcept>
 
 #include "rig/kinematics.hpp"
@@ -30,10 +30,6 @@ struct Spec {
   double t = 0.5;            ///< segment: share of the way from a to b
   Vec3 delta = Vec3::Zero(); ///< extra: rest place relative to a's (source units, the source's rest frame)
   bool six = false;          ///< position channels
-};
-
-struct Sided {
-  std::string left, right;
 };
 
 // The rest place of a finger joint relative to the hand (source units, CMU rest frame: the
