@@ -321,8 +321,9 @@ TEST_F(RigWalks, RealRootHelpersStayWhereTheSourceKeepsThem) {
       // the source's rotation less its heading (a turn about the vertical): the same local up
       const Vec3 up_then = src.rotation.transpose() * Vec3::UnitY(), up_now = rig.reference.root.rotation.transpose() * Vec3::UnitY();
       EXPECT_GT(up_then.dot(up_now), std::cos(1.0 / kDeg)) << f;
-      if (family == std::string("other-rigs/reallusion-cc-dragonforged"))  // a Z-up root: -90 degrees about X
+      if (family == std::string("other-rigs/reallusion-cc-dragonforged")) {  // a Z-up root: -90 degrees about X
         EXPECT_LT(angle_deg(rig.reference.root.rotation, axis_rotation(0, -90)), 1e-6) << f;
+      }
     }
   }
   if (checked == 0) GTEST_SKIP() << "no rig with a root helper under " << data_dir() / "other-rigs";
