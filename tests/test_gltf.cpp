@@ -190,7 +190,9 @@ TEST(GltfWrite, TheTravelGoesOnTheRootMotionJoint) {
   const BvhFile& b = synth_rig();
   const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
   EXPECT_EQ(root_motion_joint(rig), 0) << "the synth rigs' root is the hub";
-  // A ground root above a hub with position channels: the hub carries the travel.
+  // A root above a hub with position channels, no motion to tell which travels: at the hub's
+  // place (not on the ground) the hub carries the travel; on the ground under it, the root
+  // (the game-engine convention, docs/RIGS.md).
   Skeleton sk;
   Joint root;
   root.name = "root";
@@ -207,6 +209,25 @@ TEST(GltfWrite, TheTravelGoesOnTheRootMotionJoint) {
   const Rig grounded = make_rig(sk, nullptr, "grounded.bvh");
   ASSERT_EQ(grounded.layout.hub, 1);
   EXPECT_EQ(root_motion_joint(grounded), 1);
+  Skeleton standing = sk;
+  const Pose rest = forward_kinematics(sk, nullptr);
+  double lo = 0;
+  for (int j = 0; j < sk.size(); ++j) lo = std::min({lo, rest.position[j].y(), rest.end_site[j].y()});
+  standing.joints[1].offset.y() -= lo;  // the hub stands over the root, the feet on its ground
+  EXPECT_EQ(root_motion_joint(make_rig(standing, nullptr, "standing.bvh")), 0);
+  // where its own motion keeps the root still while the hips walk, the hips carry it
+  Motion still;
+  still.frames = 2;
+  still.channels = sk.channel_count();
+  still.frame_time = 1.0 / 30;
+  still.values.assign(2 * static_cast<std::size_t>(still.channels), 0.0);
+  const int hub_z = sk.joints[1].first_channel + 2;  // the hub's Zposition (synth roots: X Y Z first)
+  ASSERT_EQ(sk.joints[1].channels[2], ChannelType::Zposition);
+  for (int f = 0; f < 2; ++f)
+    for (std::size_t c = 0; c < 3; ++c) still.values[f * still.channels + sk.joints[1].first_channel + c] = sk.joints[1].offset[c];
+  still.values[still.channels + hub_z] += 2.0 * grounded.reference.height;
+  const Rig walking_hips = make_rig(sk, &still, "grounded.bvh");
+  EXPECT_EQ(root_motion_joint(walking_hips), 1);
 }
 
 TEST(GltfRead, BadFilesAreRefusedInOneLineNamingTheFile) {

@@ -176,6 +176,7 @@ struct GenerateArgs {
   int frames = 0;   ///< 0: not given (one cycle, or the paper model's T)
   int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
+  std::string root_motion = "auto";  ///< which joint carries the travel (walk models)
   int fps = 0;                  ///< the written walk's rate; 0: the model's
   std::string preview, out_dir;  ///< a preview page of the walk; the folder of walks for --rig DIR
   Pace pace;                    ///< --speed, --cadence (walk models); 0: not given
@@ -204,6 +205,7 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   w.cycles = 1;
   w.frames = 0;
   w.in_place = false;
+  if (w.root_motion == RootMotion::none) w.root_motion = RootMotion::automatic;  // the same body, travelling
   const Clip one = motion_as_clip(rig, generate_walk(model, rig, w, a.pace), file.source);
   const QualityOptions quality;
   const WalkQuality q = mean_quality(one, own.cycles, quality);
@@ -230,6 +232,7 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   w.frames = a.frames;
   w.fps = a.fps;  // 0: the model's
   w.in_place = a.in_place;
+  w.root_motion = parse_root_motion(a.root_motion);
   w.plant_feet = !a.no_plant;
   w = walk_options_for(model, w);
   w.check();
@@ -246,11 +249,17 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
   write_walk(outputs, a.out, input, rig, motion);
   const int per = w.cycle_frames();
   const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
+  const bool in_place = a.in_place || w.root_motion == RootMotion::none;
   std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(), rig.size(),
-              motion.frames, w.fps, cycles, w.cycle_seconds, a.in_place ? ", in place" : "");
+              motion.frames, w.fps, cycles, w.cycle_seconds, in_place ? ", in place" : "");
+  const std::string& carrier = rig.skeleton.joints[travel_joint(rig.skeleton, rig.layout, rig.reference.root, w.root_motion)].name;
+  if (rig.reference.root.present)
+    std::printf("root motion %s: %s %s the travel; the root %s keeps its own rotation\n", root_motion_name(w.root_motion),
+                carrier.c_str(), in_place ? "would carry" : "carries", rig.skeleton.joints[0].name.c_str());
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", w.fps},
-            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}, {"speed_m_per_s", pace.speed},
+            {"method", "walk"}, {"cycles", cycles}, {"in_place", in_place}, {"speed_m_per_s", pace.speed},
             {"cadence_steps_per_min", pace.cadence}, {"stride_heights", pace.stride}};
+  if (rig.reference.root.present) j.update({{"root_motion", root_motion_name(w.root_motion)}, {"travel_joint", carrier}});
   std::printf("pace: %.2f m/s (1.70 m body), %.1f steps/min, stride %.3f body heights\n", pace.speed, pace.cadence,
               pace.stride);
   if (a.pace.speed > 0 && std::abs(pace.speed / a.pace.speed - 1) > 0.05)
@@ -263,9 +272,10 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
 json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const RigInput& input,
                          Compute& compute, OutputSet& outputs) {
   const BvhFile& file = input.file;
-  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.fps > 0 || a.pace.asked())
-    throw UsageError("--cycles, --in-place, --no-plant, --plots, --fps, --speed and --cadence are for walk models; " +
-                     a.model + " is a --paper model (it writes at the rate it was trained at)");
+  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.fps > 0 || a.pace.asked() ||
+      a.root_motion != "auto")
+    throw UsageError("--cycles, --in-place, --root-motion, --no-plant, --plots, --fps, --speed and --cadence are for walk "
+                     "models; " + a.model + " is a --paper model (it writes at the rate it was trained at)");
   GenerateOptions g;
   g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, rig);
@@ -521,7 +531,11 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
       ->check(at_least(1, 100000))
       ->default_str("")
       ->excludes(frames);
-  gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models)");
+  gen->add_flag("--in-place", s->gen.in_place, "no horizontal root travel (walk models; as --root-motion none)");
+  gen->add_option("--root-motion", s->gen.root_motion,
+                  "which joint carries the travel (walk models): auto (as the rig's own motion does, else a ground "
+                  "root, else the hips; docs/RIGS.md), root, hips or none (in place)")
+      ->check(CLI::IsMember({"auto", "root", "hips", "none"}));
   gen->add_option("--plots", s->gen.plots,
                   "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder "
                   "(walk models)");

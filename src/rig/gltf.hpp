@@ -56,8 +56,8 @@ GltfRig gltf_from_skeleton(const Skeleton& skeleton, const std::string& source, 
 /// or metres where the height is a person's in those units, else 1.
 double metres_per_unit(double height);
 
-/// The joint that carries the travel in a written animation: the root where it is the hub,
-/// else the hub where it has position channels, else the root (the joints the BVH path moves).
+/// The joint that carries the travel in a written animation: travel_joint() with
+/// RootMotion::automatic (docs/RIGS.md), the joint the BVH path moves.
 int root_motion_joint(const Rig& rig);
 
 /// What to add to the asset.

@@ -302,10 +302,7 @@ double metres_per_unit(double height) {
 }
 
 int root_motion_joint(const Rig& rig) {
-  const int hub = rig.layout.hub;
-  if (hub == 0) return 0;
-  if (hub > 0 && hub < rig.size() && rig.skeleton.joints[hub].has_position_channels()) return hub;
-  return 0;
+  return travel_joint(rig.skeleton, rig.layout, rig.reference.root, RootMotion::automatic);
 }
 
 }  // namespace anyrig

@@ -49,16 +49,23 @@ int pose_side(const Skeleton& s, const RigLayout& L, const Pose& pose, int a, in
 
 // The canonical T-pose (ReferenceMode::canonical) in rig units: joint and End Site positions,
 // hub at the origin. `left` is +1 where legs[0]/arms[0] are the left limbs, -1 where right.
-void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int leg_left, int arm_left,
+// `moving` (frames spread over the rig's motion, or none) tells the segments of one limb bone
+// from two bones that happen to lie along one line in the rest pose (straight legs).
+void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, const std::vector<Pose>& moving, int leg_left, int arm_left,
                     std::vector<Vec3>& joints, std::vector<Vec3>& ends) {
   const int n = s.size();
   std::vector<Vec3> dir(n, Vec3::UnitY());   // direction of the bone from the parent to j
   std::vector<Vec3> out(n, Vec3::UnitY());   // direction of the main bone leaving j
   std::vector<Vec3> end_dir(n, Vec3::UnitY());  // direction of j's End Site
   std::vector<char> main(n, 0);
+  // a bone shorter than a millionth of the rig's bones together has no direction: a zero-length
+  // bone whose position channels carry rounding noise (as Blender's exporter writes them)
+  double total = 0;
+  for (const Joint& j : s.joints) total += j.offset.norm();
+  const double eps = 1e-6 * std::max(total, 1e-12);
   auto rest_dir = [&](const Vec3& from, const Vec3& to, Vec3& d) {
     d = to - from;
-    if (d.norm() < 1e-12) return false;
+    if (d.norm() < eps) return false;
     d.normalize();
     return true;
   };
@@ -68,7 +75,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   Mat3 G = Mat3::Identity();
   if (L.legs.size() == 2 && L.spine >= 0) {
     auto root_of = [&](int j) {
-      while (rest.position[j].isApprox(rest.position[L.hub], 1e-12) && !s.joints[j].children.empty())
+      while ((rest.position[j] - rest.position[L.hub]).norm() < eps && !s.joints[j].children.empty())
         j = s.joints[j].children.front();
       return rest.position[j];
     };
@@ -92,11 +99,37 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
     std::vector<double> len;
     for (int j : chain) len.push_back(s.joints[j].offset.norm());
     len.push_back(s.joints[tip].has_end_site ? s.joints[tip].end_site.norm() : 0.0);
+    // bones along one line in the rest pose and in the motion (a limb bone cut into segments,
+    // as Rigify's .001 bones are) count as one: their lengths add up and they share its direction
+    std::vector<int> group(len.size());
+    std::vector<double> glen;
+    std::vector<Vec3> prev;
+    for (std::size_t k = 0; k < len.size(); ++k) {
+      bool along = !moving.empty() && k > 0;
+      prev.resize(moving.size() + 1, Vec3::Zero());
+      for (std::size_t q = 0; q <= moving.size(); ++q) {
+        const Pose& pose = q == 0 ? rest : moving[q - 1];
+        const int above = s.joints[chain[0]].parent;
+        const Vec3& from = k > 0 ? pose.position[chain[k - 1]] : pose.position[above >= 0 ? above : chain[0]];
+        const Vec3& to = k < chain.size() ? pose.position[chain[k]] : pose.end_site[tip];
+        Vec3 d;
+        const bool ok = rest_dir(from, to, d);
+        along = along && ok && d.dot(prev[q]) > std::cos(std::numbers::pi / 180);
+        prev[q] = ok ? d : Vec3::Zero();
+      }
+      if (along) {
+        group[k] = group[k - 1];
+        glen.back() += len[k];
+      } else {
+        group[k] = static_cast<int>(glen.size());
+        glen.push_back(len[k]);
+      }
+    }
     std::vector<Mat3> turn(chain.size(), Mat3::Identity());  // rest main bone -> its canonical direction
     for (std::size_t k = 0; k < chain.size(); ++k) {
       main[chain[k]] = 1;
-      dir[chain[k]] = direction_of_bone(k, len);
-      out[chain[k]] = end_dir[chain[k]] = direction_of_bone(k + 1, len);
+      dir[chain[k]] = direction_of_bone(group[k], glen);
+      out[chain[k]] = end_dir[chain[k]] = direction_of_bone(group[k + 1], glen);
       Vec3 r;
       const Vec3& next = k + 1 < chain.size() ? rest.position[chain[k + 1]] : rest.end_site[chain[k]];
       turn[k] = G;
@@ -170,7 +203,101 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
     if (!s.in_subtree(hub, j)) joints[j] = ends[j] = Vec3(0, lo, 0);
 }
 
+// The axis-aligned rotation (a signed permutation) nearest to R where within `degrees` of it, else R.
+Mat3 snap_to_axes(const Mat3& R, double degrees) {
+  Mat3 M = Mat3::Zero();
+  for (int r = 0; r < 3; ++r) {
+    int c = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(R(r, k)) > std::abs(R(r, c))) c = k;
+    M(r, c) = R(r, c) > 0 ? 1.0 : -1.0;
+  }
+  if (std::abs(M.determinant() - 1.0) > 1e-9 || !(M.transpose() * M).isIdentity(1e-9)) return R;
+  const double cos_angle = std::clamp(((M.transpose() * R).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(cos_angle) * 180.0 / std::numbers::pi < degrees ? M : R;
+}
+
+// R less its turn about the vertical (the twist about +Y of a swing-twist split).
+Mat3 without_heading(const Mat3& R) {
+  const Quat q(R);
+  const double norm = std::hypot(q.w(), q.y());
+  if (norm < 1e-9) return R;  // a half turn about a horizontal axis: no turn about +Y to take off
+  const Quat twist(q.w() / norm, 0, q.y() / norm, 0);
+  return (twist.conjugate() * q).toRotationMatrix();
+}
+
+bool has_position_channels(const Joint& j) {
+  return std::any_of(j.channels.begin(), j.channels.end(), [](ChannelType c) { return is_position(c); });
+}
+
 }  // namespace
+
+RootHelper find_root_helper(const Skeleton& s, const RigLayout& L, const Motion* motion) {
+  RootHelper h;
+  if (L.hub <= 0 || L.hub >= s.size()) return h;
+  h.present = true;
+  const bool moves = motion && motion->frames > 0 && motion->channels == s.channel_count();
+  const Pose pose = forward_kinematics(s, moves ? motion->frame(0) : nullptr);
+  // the pose stood upright (a Z-up file's world, a rest pose lying down)
+  Mat3 U = Mat3::Identity();
+  Vec3 up, forward;
+  if (body_axes(s, L, pose.position, pose.end_site, up, forward) && up.dot(Vec3::UnitY()) < kUprightCos)
+    U = rotation_between(up.normalized(), Vec3::UnitY());
+  double lo = 1e300, hi = -1e300;
+  for (int j = 0; j < s.size(); ++j) {
+    lo = std::min({lo, (U * pose.position[j]).y(), (U * pose.end_site[j]).y()});
+    hi = std::max({hi, (U * pose.position[j]).y(), (U * pose.end_site[j]).y()});
+  }
+  h.height = (U * pose.position[0]).y() - lo;
+  h.on_ground = std::abs(h.height) <= 0.1 * (hi - lo);
+  h.rotation = snap_to_axes(without_heading(U * pose.rotation[0]), 1.0);
+  if (moves && motion->frames >= 2) {
+    const Pose last = forward_kinematics(s, motion->frame(motion->frames - 1));
+    auto ground_travel = [&](int j) {
+      Vec3 d = U * (last.position[j] - pose.position[j]);
+      d.y() = 0;
+      return d.norm();
+    };
+    const double hub = ground_travel(L.hub);
+    if (hub >= 0.1 * (hi - lo)) h.root_travels = ground_travel(0) > 0.5 * hub ? 1 : 0;
+  }
+  return h;
+}
+
+const char* root_motion_name(RootMotion mode) {
+  switch (mode) {
+    case RootMotion::root: return "root";
+    case RootMotion::hips: return "hips";
+    case RootMotion::none: return "none";
+    default: return "auto";
+  }
+}
+
+RootMotion parse_root_motion(const std::string& name) {
+  if (name == "auto") return RootMotion::automatic;
+  if (name == "root") return RootMotion::root;
+  if (name == "hips") return RootMotion::hips;
+  if (name == "none") return RootMotion::none;
+  throw std::invalid_argument("unknown root motion '" + name + "' (auto, root, hips or none)");
+}
+
+int travel_joint(const Skeleton& s, const RigLayout& L, const RootHelper& root, RootMotion mode) {
+  if (L.hub <= 0) return 0;
+  const bool hub_moves = has_position_channels(s.joints[L.hub]);
+  if (!has_position_channels(s.joints[0]) && hub_moves) return L.hub;  // a root that cannot move
+  if (mode == RootMotion::root) return 0;
+  if (mode == RootMotion::hips) {
+    if (!hub_moves)
+      throw std::invalid_argument("--root-motion hips: the hips (" + s.joints[L.hub].name +
+                                  ") have no position channels, so only the root (" + s.joints[0].name +
+                                  ") can carry the travel");
+    return L.hub;
+  }
+  if (root.root_travels == 1) return 0;
+  if (root.root_travels == 0 && hub_moves) return L.hub;
+  if (root.on_ground) return 0;
+  return hub_moves ? L.hub : 0;
+}
 
 const char* reference_mode_name(ReferenceMode mode) {
   return mode == ReferenceMode::paper ? "paper" : "canonical";
@@ -199,6 +326,7 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
                                     " joint(s); anyrig needs a skeleton of at least two");
   Pose rest = forward_kinematics(skeleton, nullptr);
   Reference ref;
+  ref.root = find_root_helper(skeleton, L, motion);
   Vec3 up, forward;
   const bool found = body_axes(skeleton, L, rest.position, rest.end_site, up, forward);
   if (mode == ReferenceMode::canonical && L.legs.size() == 2) {
@@ -228,8 +356,11 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     if (!rest_stands) ref.wants_motion = true;
     const bool use_first = !rest_stands && motion && motion->frames > 0;
     const Pose shape = use_first ? forward_kinematics(skeleton, motion->frame(0)) : rest;
+    std::vector<Pose> moving;  // eight frames spread over the motion
+    if (motion && motion->frames > 0 && motion->channels == skeleton.channel_count())
+      for (int q = 0; q < 8; ++q) moving.push_back(forward_kinematics(skeleton, motion->frame(q * (motion->frames - 1) / 7)));
     std::vector<Vec3> j, e;
-    canonical_pose(skeleton, L, shape, side(L.legs), side(L.arms), j, e);
+    canonical_pose(skeleton, L, shape, moving, side(L.legs), side(L.arms), j, e);
     double lo = 1e300, hi = -1e300;
     for (int k = 0; k < skeleton.size(); ++k) {
       lo = std::min({lo, j[k].y(), e[k].y()});
