@@ -45,7 +45,7 @@ function(anyrig_stage name)
 endfunction()
 
 anyrig_stage(core Eigen3::Eigen Threads::Threads)
-anyrig_stage(rig core)
+anyrig_stage(rig core nlohmann_json::nlohmann_json)
 anyrig_stage(compute core)
 # The CPU reference's numbers must not depend on the instruction set: no a*b+c contracted into
 # a fused multiply-add, which GCC does by default wherever the target has FMA (docs/COMPUTE.md).
@@ -83,10 +83,13 @@ if(ANYRIG_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ANYRIG_TESTS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/test_*.cpp)
+  # fixtures shared by the tests (tests/rig_edit: hierarchy edits on a BVH file)
+  add_library(anyrig_test_fixtures STATIC ${PROJECT_SOURCE_DIR}/tests/rig_edit.cpp)
+  target_link_libraries(anyrig_test_fixtures PUBLIC anyrig_lib)
   foreach(src ${ANYRIG_TESTS_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE anyrig_lib GTest::gtest GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE anyrig_lib anyrig_test_fixtures GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE ANYRIG_BINARY="$<TARGET_FILE:anyrig>"
                                                ANYRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${name} anyrig)

@@ -304,7 +304,7 @@ TEST(SolveRotations, CanonicalPriorKeepsTorsoAndLegsOnAForwardFacingPose) {
   bool real = false;
   const std::vector<SolveCase> rigs = rigs_for_solving(&real);
   for (const SolveCase& r : rigs) {
-    const Clip c = prepare_clip(r.bvh, ClipOptions{.reference = ReferenceMode::canonical});
+    const Clip c = prepare_clip(r.bvh, ClipOptions{.reference = ReferenceMode::canonical, .body_map = nullptr});
     const Skeleton& s = c.rig.skeleton;
     const RigLayout L = find_layout(s);
     ASSERT_EQ(L.legs.size(), 2u) << r.name;
@@ -340,7 +340,7 @@ TEST(SolveRotations, CanonicalPriorKeepsReallusionsPelvisTheRightWayUp) {
   // forward-facing pose, as on the other rigs.
   const fs::path p = data_dir() / kReallusionA;
   SKIP_WITHOUT(p);
-  const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
+  const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical, .body_map = nullptr});
   const Skeleton& s = c.rig.skeleton;
   for (int f = 0; f < c.frames; f += 10) {
     const std::vector<Vec3> X = facing_forward(c, f);
@@ -358,7 +358,7 @@ TEST(SolveRotations, CanonicalPriorKeepsFaceAndHandsOnAForwardFacingPose) {
   // and 2.6 rad). Asserted: within 0.35 rad (20 deg).
   const fs::path p = data_dir() / kReallusionA;
   SKIP_WITHOUT(p);
-  const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
+  const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical, .body_map = nullptr});
   const Skeleton& s = c.rig.skeleton;
   const std::vector<std::pair<std::string, std::string>> axes = {{"CC_Base_L_Eye", "CC_Base_R_Eye"},
                                                                  {"CC_Base_L_Index1", "CC_Base_L_Pinky1"}};
@@ -397,7 +397,7 @@ TEST(ParentRelative, RoundTripsARealClipAndZeroesTheHub) {
   for (const char* f : {kLafan, kReallusionA}) {
     const fs::path p = data_dir() / f;
     if (!fs::exists(p)) continue;
-    const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical});
+    const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical, .body_map = nullptr});
     const Skeleton& s = c.rig.skeleton;
     const int n = s.size();
     const int hub = c.rig.layout.hub;
@@ -453,7 +453,7 @@ class GeneratedWalk : public ::testing::Test {
     if (!fs::is_directory(cmu)) return;
     std::vector<std::string> paths;
     for (const fs::path& p : list_bvh_files({cmu.string()})) paths.push_back(p.string());
-    const std::vector<Clip> clips = load_clips(paths, ClipOptions{.reference = ReferenceMode::canonical});
+    const std::vector<Clip> clips = load_clips(paths, ClipOptions{.reference = ReferenceMode::canonical, .body_map = nullptr});
     const TrainOptions o = default_train_options(Method::walk);  // ridge kWalkRidge = 0.1
     auto compute = make_compute("cpu");
     model_ = new Model(train_model(clips, o, *compute));

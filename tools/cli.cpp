@@ -102,6 +102,7 @@ void TrainArgs::add(CLI::App* app, bool data_required) {
   app->add_flag("--turns", turns, "keep walking cycles that turn (default: straight walking only)");
   app->add_flag("--skip-bad", skip_bad,
                 "leave out the files that cannot be read or used, one line each on stderr (default: stop at the first)");
+  app->add_option("--map", map, "a body map (JSON, docs/BODYMAP.md) setting joints' roles by name, for every rig read");
   app->add_option("--gait-cycles", gait_cycles,
                   "frames per time-normalised walking cycle (default 60); with --paper, train the paper's method on cycles")
       ->check(at_least(2, 100000))
@@ -128,8 +129,14 @@ TrainOptions TrainArgs::options() const {
   if (paper && align == "xcorr") o.alignment = Alignment::xcorr;
   if (paper && gait_cycles > 0) o.alignment = Alignment::cycles;
   if (turns) o.gait.max_turn_degrees = 180;
+  o.clip.body_map = read_map(map);
   o.check();
   return o;
+}
+
+std::shared_ptr<const RoleOverrides> read_map(const std::string& path) {
+  if (path.empty()) return nullptr;
+  return std::make_shared<const RoleOverrides>(read_role_overrides(path));
 }
 
 }  // namespace anyrig::cli

@@ -3,6 +3,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -45,6 +46,8 @@ void add_backend(CLI::App* app, Globals& g);
 /// used are left out (one line each on stderr), their count in `skipped`; none left is an error.
 std::vector<Clip> load(const std::vector<std::string>& data, const ClipOptions& options, bool skip_bad = false,
                        int* skipped = nullptr);
+/// The body map overrides of `--map FILE` (none for an empty path); InputError naming the file.
+std::shared_ptr<const RoleOverrides> read_map(const std::string& path);
 /// The files the clips came from, in order.
 std::vector<std::string> sources(const std::vector<Clip>& clips);
 
@@ -67,6 +70,7 @@ struct TrainArgs {
   std::string align = "none";  ///< --paper: "xcorr" aligns each clip's T frames to the first clip's by cross-correlation
   bool turns = false;   ///< cycles may turn (the default keeps straight walking only)
   bool skip_bad = false;  ///< --skip-bad: leave out the files that cannot be used
+  std::string map;        ///< --map: a body map (docs/BODYMAP.md) for every rig read
 
   void add(CLI::App* app, bool data_required = true);
   TrainOptions options() const;  ///< throws std::invalid_argument

@@ -56,9 +56,23 @@ json quality_json(const WalkQuality& q) {
 // ---------------------------------------------------------------------------------------------
 // info, synth
 
-int cmd_info(const std::string& file, const std::string& json_path) {
+// The body map, one line per joint: name, role, side, reason.
+void print_map(const Rig& rig) {
+  std::printf("  body map (%s)\n", body_map_summary(rig).c_str());
+  std::printf("  %-32s %-7s %-6s %s\n", "joint", "role", "side", "reason");
+  const json m = body_map_json(rig);
+  for (int j = 0; j < rig.size(); ++j) {
+    const int d = rig.skeleton.depth(j);
+    std::printf("  %-32s %-7s %-6s %s\n", (std::string(2 * std::min(d, 12), ' ') + rig.skeleton.joints[j].name).c_str(),
+                m[j]["role"].get<std::string>().c_str(), m[j]["side"].get<std::string>().c_str(),
+                m[j]["reason"].get<std::string>().c_str());
+  }
+}
+
+int cmd_info(const std::string& file, const std::string& json_path, bool map) {
   const BvhFile b = read_bvh(file);
-  const Reference ref = make_rig(b.skeleton, &b.motion, b.source).reference;
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  const Reference& ref = rig.reference;
   std::printf("%s\n", file.c_str());
   std::printf("  joints        %d\n", b.skeleton.size());
   std::printf("  channels      %d per frame\n", b.skeleton.channel_count());
@@ -66,6 +80,12 @@ int cmd_info(const std::string& file, const std::string& json_path) {
   std::printf("  frame rate    %.4g fps (frame time %.7g s)\n", b.motion.fps(), b.motion.frame_time);
   std::printf("  rest height   %.6g (reference: %s)\n", ref.height, ref.source.c_str());
   std::printf("  units guess   %s\n", units_guess(ref.height).c_str());
+  if (map) {
+    print_map(rig);
+    write_json(json_path, {{"file", file}, {"joint_count", b.skeleton.size()}, {"rest_height", ref.height},
+                           {"body_map", body_map_json(rig)}, {"missing", rig.layout.missing()}});
+    return 0;
+  }
   std::printf("  %-5s %-32s %-6s %s\n", "depth", "joint", "order", "channels");
   json joints = json::array();
   for (int j = 0; j < b.skeleton.size(); ++j) {
@@ -167,6 +187,7 @@ int cmd_train(const TrainArgs& a, const std::string& out, const Globals& g) {
 
 struct GenerateArgs {
   std::string model, rig, out, plots;
+  std::string map;  ///< --map: a body map (docs/BODYMAP.md)
   int frames = 0;   ///< 0: not given (one cycle, or the paper model's T)
   int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
@@ -266,9 +287,13 @@ int cmd_generate(const GenerateArgs& a, const Globals& g) {
   const Model model = load_model(a.model);
   auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
   const BvhFile file = read_bvh(a.rig);
-  const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model.clip.reference);
-  const json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file, outputs)
-                                              : generate_paper_file(a, model, rig, file, *compute, outputs);
+  const std::shared_ptr<const RoleOverrides> map = read_map(a.map);
+  const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model.clip.reference, map.get());
+  progress(body_map_summary(rig));
+  if (!rig.layout.missing().empty()) throw InputError(a.rig, 0, "no walk for this rig: " + rig.layout.missing());
+  json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file, outputs)
+                                        : generate_paper_file(a, model, rig, file, *compute, outputs);
+  j["body_map"] = body_map_json(rig);
   write_json(g.json_path, j, &outputs);
   outputs.commit();
   return 0;
@@ -320,12 +345,14 @@ void print_walk(const std::string& title, const WalkEvaluation& ev) {
 json evaluate_walk_model_file(const TrainArgs& a, const EvaluateArgs& e, const WalkEvaluateOptions& w) {
   const Model model = load_model(e.model);
   if (model.method != Method::walk) throw InputError(e.model, 0, "a --paper model: evaluate it with --paper");
-  const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, model.clip, a.skip_bad), w);
+  ClipOptions clip = model.clip;
+  clip.body_map = read_map(a.map);
+  const WalkEvaluation ev = evaluate_walk_model(model, load(a.data, clip, a.skip_bad), w);
   print_walk("model " + e.model, ev);
   json j = walk_json(ev);
   json fam = json::object();
   for (const std::string& f : e.families) {
-    const WalkEvaluation fe = evaluate_walk_model(model, load({f}, model.clip, a.skip_bad), w);
+    const WalkEvaluation fe = evaluate_walk_model(model, load({f}, clip, a.skip_bad), w);
     print_walk(f, fe);
     fam[f] = walk_json(fe);
   }
@@ -375,7 +402,9 @@ int cmd_evaluate_walk(const TrainArgs& a, const EvaluateArgs& e, const Globals& 
 // A paper model file scored on every clip given.
 json evaluate_paper_model_file(const TrainArgs& a, const EvaluateArgs& e, Compute& compute) {
   const Model model = load_model(e.model);
-  const std::vector<Clip> clips = load(a.data, model.clip, a.skip_bad);
+  ClipOptions clip = model.clip;
+  clip.body_map = read_map(a.map);
+  const std::vector<Clip> clips = load(a.data, clip, a.skip_bad);
   const Scores s = evaluate_model(model, clips, compute);
   std::printf("model %s on %zu clip(s), T = %d\n", e.model.c_str(), clips.size(), model.frames);
   print_scores("model", s);
@@ -430,6 +459,7 @@ int cmd_evaluate(const TrainArgs& a, const EvaluateArgs& e, const Globals& g) {
 std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   struct State {
     std::string info_file, synth_out, model_out;
+    bool info_map = false;
     SynthParams synth;
     TrainArgs train_args, eval_args;
     GenerateArgs gen;
@@ -441,6 +471,8 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   auto* info = app.add_subcommand("info", "describe a BVH file: joints, channels, frames, rate, height, units");
   info->add_option("file", s->info_file, "BVH file")->required();
   info->add_option("--json", g.json_path, "write the description as JSON");
+  info->add_flag("--map", s->info_map,
+                 "print the body map instead of the joint table: each joint's role, side and why (docs/BODYMAP.md)");
 
   auto* synth = app.add_subcommand("synth", "write procedural walk clips on varied humanoid rigs");
   synth->add_option("--out", s->synth_out, "output folder")->required();
@@ -470,7 +502,8 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
                   "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder "
                   "(walk models)");
   gen->add_flag("--no-plant", s->gen.no_plant, "keep the predicted root path and height, feet unplanted (walk models)");
-  gen->add_option("--json", g.json_path, "write a summary as JSON");
+  gen->add_option("--map", s->gen.map, "a body map (JSON, docs/BODYMAP.md) setting joints' roles by name");
+  gen->add_option("--json", g.json_path, "write a summary as JSON (with the body map used)");
   add_backend(gen, g);
 
   auto* eval = app.add_subcommand("evaluate", "split, train, score held-out clips (and other rig families) against baselines");
@@ -485,7 +518,7 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   eval->add_option("--json", g.json_path, "write the scores as JSON");
   add_backend(eval, g);
 
-  out.push_back({info, [s, &g] { return cmd_info(s->info_file, g.json_path); }});
+  out.push_back({info, [s, &g] { return cmd_info(s->info_file, g.json_path, s->info_map); }});
   out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth); }});
   out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g); }});
   out.push_back({gen, [s, &g] { return cmd_generate(s->gen, g); }});

@@ -2,7 +2,10 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <string>
+
 #include "evaluation/evaluate.hpp"
+#include "rig/rig.hpp"
 
 namespace anyrig::cli {
 
@@ -16,5 +19,13 @@ enum class ScoresKeys { evaluate, reproduce };
 
 /// DTW scores as JSON; a score that is not finite is written as null.
 nlohmann::json scores_json(const Scores& s, ScoresKeys keys = ScoresKeys::evaluate);
+
+/// A rig's body map (docs/BODYMAP.md): one entry per joint, {"name", "role", "side" ("left",
+/// "right" or "centre"), "reason", "end_site_counts"}.
+nlohmann::json body_map_json(const Rig& rig);
+
+/// One line saying what the body map found: the hub, the legs, arms and head, and how many
+/// joints are extras (the first few named).
+std::string body_map_summary(const Rig& rig);
 
 }  // namespace anyrig::cli

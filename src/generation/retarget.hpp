@@ -45,7 +45,8 @@ struct WalkOptions {
 /// from the hub to the legs' and arms' first joints), so the body keeps facing forward, and
 /// lightly (0.05) elsewhere (hands, head: they follow their own bones). Zero-length
 /// bones are looked through to the bones below them; leaves keep the carried relation; joints
-/// above the hub keep their rest relation. `world` receives the world rotations.
+/// above the hub and extras (rig/body.hpp: a tail, a prop, a helper) keep their rest relation,
+/// and an extra is no bone of its parent's fit. `world` receives the world rotations.
 std::vector<Mat3> solve_rotations(const Skeleton& rig, const RigLayout& layout, const std::vector<Vec3>& targets,
                                   const std::vector<Vec3>* canonical = nullptr, std::vector<Mat3>* world = nullptr);
 

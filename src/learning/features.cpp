@@ -68,9 +68,23 @@ RowMatrix rig_features(const Rig& rig, const FeatureSet& set) {
       x(j, c++) = o.x(), x(j, c++) = o.y(), x(j, c++) = o.z();
     }
     if (set.depth) x(j, c++) = std::max(0, s.depth(j) - base);
-    if (set.children) x(j, c++) = static_cast<double>(s.joints[j].children.size());
+    if (set.children) x(j, c++) = static_cast<double>(body_children(s, rig.layout, j));
   }
   return x;
+}
+
+std::vector<int> body_joints(const Rig& rig) {
+  std::vector<int> out;
+  for (int j = 0; j < rig.size(); ++j)
+    if (rig.layout.body(j)) out.push_back(j);
+  return out;
+}
+
+RowMatrix select_rows(const RowMatrix& m, const std::vector<int>& joints) {
+  if (static_cast<Eigen::Index>(joints.size()) == m.rows()) return m;  // every joint, in order
+  RowMatrix out(static_cast<Eigen::Index>(joints.size()), m.cols());
+  for (std::size_t r = 0; r < joints.size(); ++r) out.row(static_cast<Eigen::Index>(r)) = m.row(joints[r]);
+  return out;
 }
 
 RowMatrix clip_targets(const Clip& clip, int T) {
@@ -96,18 +110,22 @@ JointTable build_joint_table(const std::vector<Clip>& clips, const FeatureSet& s
   table.frames = T;
   table.features = set;
   int rows = 0;
-  for (const Clip& c : clips) rows += c.rig.skeleton.size();
+  std::vector<std::vector<int>> body(clips.size());
+  for (std::size_t ci = 0; ci < clips.size(); ++ci) {
+    body[ci] = body_joints(clips[ci].rig);
+    rows += static_cast<int>(body[ci].size());
+  }
   table.rig.resize(rows, set.rig_count());
   table.targets.resize(rows, kChannels * T);
   if (set.curve) table.curve.resize(rows, 3 * T);
   int r = 0;
   for (std::size_t ci = 0; ci < clips.size(); ++ci) {
     const Clip& c = clips[ci];
-    const int n = c.rig.skeleton.size();
-    table.rig.middleRows(r, n) = rig_features(c.rig, set);
-    table.targets.middleRows(r, n) = clip_targets(c, T);
+    const int n = static_cast<int>(body[ci].size());
+    table.rig.middleRows(r, n) = select_rows(rig_features(c.rig, set), body[ci]);
+    table.targets.middleRows(r, n) = select_rows(clip_targets(c, T), body[ci]);
     if (set.curve) table.curve.middleRows(r, n) = table.targets.block(r, 0, n, 3 * T);
-    for (int j = 0; j < n; ++j) {
+    for (int j : body[ci]) {
       table.clip.push_back(static_cast<int>(ci));
       table.joint.push_back(j);
       table.depth.push_back(c.rig.skeleton.depth(j));

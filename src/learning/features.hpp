@@ -45,14 +45,22 @@ struct JointTable {
   int rows() const { return static_cast<int>(clip.size()); }
 };
 
-/// Raw rig features of every joint of a rig from its reference pose.
+/// Raw rig features of every joint of a rig from its reference pose (a joint's children
+/// counted among the body's: an extra below it adds none).
 RowMatrix rig_features(const Rig& rig, const FeatureSet& set);
+
+/// The joints of a rig that are part of the body (not extras, rig/body.hpp), in order: the
+/// rows that training, clustering and regression see. Extras are predicted at their rest
+/// relation to their parent (predict_curves).
+std::vector<int> body_joints(const Rig& rig);
+/// The rows `joints` of `m`, in order.
+RowMatrix select_rows(const RowMatrix& m, const std::vector<int>& joints);
 
 /// The target curves of every joint of a clip over its first `frames` frames (joints x 6T).
 /// Throws InputError naming the clip when it is shorter.
 RowMatrix clip_targets(const Clip& clip, int frames);
 
-/// Every joint of every clip, cut to the first `frames` frames.
+/// Every body joint (body_joints) of every clip, cut to the first `frames` frames.
 JointTable build_joint_table(const std::vector<Clip>& clips, const FeatureSet& set, int frames);
 
 /// Per-column mean and standard deviation (a column of zero spread gets sd 1).

@@ -172,7 +172,16 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
   const int f = static_cast<int>(raw.cols());
   RowMatrix out(rig.size(), kChannels * model.frames);
   if (labels) labels->assign(rig.size(), 0);
+  const int T = model.frames;
   for (int j = 0; j < rig.size(); ++j) {
+    if (!rig.layout.body(j)) {
+      // an extra: no rotation from its rest relation, its bone where the reference pose has it
+      const int parent = rig.skeleton.joints[j].parent;
+      const Vec3 bone = parent >= 0 ? Vec3(rig.reference.joints[j] - rig.reference.joints[parent]) : Vec3::Zero();
+      out.row(j).setZero();
+      for (int a = 0; a < 3; ++a) out.row(j).segment(static_cast<Eigen::Index>(a) * T, T).setConstant(bone[a]);
+      continue;
+    }
     // a new rig has no curve: assign on the rig features alone
     const Eigen::RowVectorXd p = X.row(j).head(f);
     const int c = nearest_centroid(model.centroids, p.data(), f);

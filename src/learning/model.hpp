@@ -59,7 +59,8 @@ struct Model {
 RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
 
 /// Predicted curves (joints x 6T) of every joint of a rig; `labels` receives each joint's
-/// cluster when given.
+/// cluster when given (0 for an extra). An extra (rig/body.hpp) is not predicted: no
+/// rotation from its rest relation and its reference-pose bone from its parent.
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels = nullptr);
 
 /// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files

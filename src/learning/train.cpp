@@ -54,7 +54,8 @@ constexpr int kGramChunk = 32;  ///< clips per pass-2 task (fixed: sums do not d
 /// Pass 1's result: every joint of every clip as a row of standardised clustering features.
 struct RigTable {
   std::vector<std::string> names;
-  std::vector<int> frames, joints;
+  std::vector<int> frames, joints;   ///< joints: clip i's body joints (its rows)
+  std::vector<std::vector<int>> body;  ///< clip i's body joints (body_joints)
   std::vector<long long> first_row;  ///< clip i's rows are [first_row[i], first_row[i + 1])
   RowMatrix points;                  ///< rows x (rig features [+ 3T curve]), standardised
   std::vector<int> clip_of_row;
@@ -69,13 +70,15 @@ RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int wo
   t.names.resize(nclips);
   t.frames.resize(nclips);
   t.joints.resize(nclips);
+  t.body.resize(nclips);
   std::vector<RowMatrix> per_clip(nclips);
   parallel_for(nclips, workers, [&](std::int64_t i, int) {
     const ClipRig r = source.rig(i);
     t.names[i] = r.source;
     t.frames[i] = r.frames;
-    t.joints[i] = r.rig.skeleton.size();
-    per_clip[i] = rig_features(r.rig, options.features);
+    t.body[i] = body_joints(r.rig);
+    t.joints[i] = static_cast<int>(t.body[i].size());
+    per_clip[i] = select_rows(rig_features(r.rig, options.features), t.body[i]);
   });
   model.frames = options.frames > 0 ? options.frames : *std::min_element(t.frames.begin(), t.frames.end());
   const int T = model.frames;
@@ -103,8 +106,14 @@ RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int wo
 // The clip that `source` hands out for clip i, checked against pass 1's rig.
 const Clip& source_clip(const ClipSource& source, const RigTable& t, int i, Clip& storage) {
   const Clip& c = source.clip(i, storage);
-  if (c.rig.skeleton.size() != t.joints[i]) throw std::logic_error("clip source: clip and rig differ");
+  if (body_joints(c.rig) != t.body[i]) throw std::logic_error("clip source: clip and rig differ");
   return c;
+}
+
+// The targets of clip i's body joints (pass 1's rows).
+RowMatrix body_targets(const ClipSource& source, const RigTable& t, int i, int T) {
+  Clip storage;
+  return select_rows(clip_targets(source_clip(source, t, i, storage), T), t.body[i]);
 }
 
 // Curve features: each joint's translation curve (every clip's, held in memory) joins its rig
@@ -113,8 +122,7 @@ void add_curve_features(const ClipSource& source, RigTable& t, int workers, Mode
   const int T = model.frames;
   RowMatrix curve(t.rows(), 3 * T);
   parallel_for(source.count(), workers, [&](std::int64_t i, int) {
-    Clip storage;
-    curve.middleRows(t.first_row[i], t.joints[i]) = clip_targets(source_clip(source, t, i, storage), T).leftCols(3 * T);
+    curve.middleRows(t.first_row[i], t.joints[i]) = body_targets(source, t, static_cast<int>(i), T).leftCols(3 * T);
   });
   model.curve_std = Standardiser::fit(curve);
   RowMatrix both(t.rows(), t.points.cols() + 3 * T);
@@ -162,9 +170,7 @@ std::vector<ClusterGram> stream_grams(const ClipSource& source, const RigTable& 
     rw.Y.resize(m, targets);
     rw.X.leftCols(f) = t.points.middleRows(rw.r0, m).leftCols(f);
     rw.X.col(f).setOnes();
-    Clip storage;
-    for (int i = c0; i < c1; ++i)
-      rw.Y.middleRows(t.first_row[i] - rw.r0, t.joints[i]) = clip_targets(source_clip(source, t, i, storage), T);
+    for (int i = c0; i < c1; ++i) rw.Y.middleRows(t.first_row[i] - rw.r0, t.joints[i]) = body_targets(source, t, i, T);
     std::lock_guard<std::mutex> lock(mu);
     pending.emplace(task, std::move(rw));
     for (auto it = pending.find(next_to_add); it != pending.end(); it = pending.find(next_to_add)) {

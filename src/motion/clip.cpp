@@ -126,7 +126,7 @@ void check_clip_frames(const std::string& source, int frames) {
 
 Clip prepare_clip(const BvhFile& file, const ClipOptions& options) {
   options.check();
-  return prepare_clip(make_rig(file.skeleton, &file.motion, file.source, options.reference), file.motion, file.source,
+  return prepare_clip(make_rig(file.skeleton, &file.motion, file.source, options.reference, options.body_map.get()), file.motion, file.source,
                       options);
 }
 

@@ -3,6 +3,7 @@
 // joint tables; everything after it works in normalised units.
 #pragma once
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,9 @@ struct ClipOptions {
   bool heading = true;        ///< rotate each clip so its walk heads +Z (ours; --no-heading)
   double heading_seconds = 1.2;  ///< window for the walk's average ground direction (~one cycle)
   ReferenceMode reference = ReferenceMode::paper;  ///< the reference pose (features, scale)
+  /// Body roles given by hand (`--map`), by joint name, for every rig loaded (find_layout);
+  /// null: the roles found. Not saved with a model.
+  std::shared_ptr<const RoleOverrides> body_map;
   /// Throws std::invalid_argument when fps <= 0 or heading_seconds <= 0.
   void check() const;
 };

@@ -19,7 +19,7 @@ ClipRig FileClipSource::rig(int i) const {
   const BvhFile f = read_bvh(paths_[i]);
   ClipRig out;
   out.source = f.source;
-  out.rig = make_rig(f.skeleton, &f.motion, f.source, options_.reference);
+  out.rig = make_rig(f.skeleton, &f.motion, f.source, options_.reference, options_.body_map.get());
   check_clip_frames(f.source, f.motion.frames);
   out.frames = resampled_frames(f.motion.frames, f.motion.frame_time, options_.fps);
   return out;

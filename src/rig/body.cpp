@@ -2,7 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <set>
+#include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/fileio.hpp"
 #include "core/limits.hpp"
 
 namespace anyrig {
@@ -36,7 +42,13 @@ bool body_axes(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& j
   // branches (or its top). Neither the feet (toes reach forward) nor a centroid of the upper
   // body (hanging arms with many finger joints pull it down) will do.
   int chest = L.spine;
-  while (s.joints[chest].children.size() == 1) chest = s.joints[chest].children[0];
+  for (;;) {
+    int only = -1, count = 0;
+    for (int c : s.joints[chest].children)
+      if (L.body(c)) only = c, ++count;
+    if (count != 1) break;
+    chest = only;
+  }
   up = joints[chest] - joints[L.hub];
   if (up.norm() < 1e-9) up = subtree_centroid(s, L.spine, joints) - joints[L.hub];
   if (up.norm() < 1e-9) return false;
@@ -63,7 +75,11 @@ bool body_axes(const Skeleton& s, const RigLayout& L, const std::vector<Vec3>& j
 
 // Rotation taking the orthonormal pair (up, forward) to (+Y, +Z).
 
-int name_side(const std::string& raw) {
+namespace {
+
+// The words of a joint name, lower case: split at non-letters and at lower-to-upper case
+// changes ("CC_Base_L_ThighTwist01" -> cc, base, l, thigh, twist).
+std::vector<std::string> name_tokens(const std::string& raw) {
   std::vector<std::string> tokens;
   std::string cur;
   for (std::size_t i = 0; i < raw.size(); ++i) {
@@ -74,6 +90,13 @@ int name_side(const std::string& raw) {
     if (std::isalpha(c)) cur += static_cast<char>(std::tolower(c));
   }
   if (!cur.empty()) tokens.push_back(cur);
+  return tokens;
+}
+
+}  // namespace
+
+int name_side(const std::string& raw) {
+  const std::vector<std::string> tokens = name_tokens(raw);
   for (const std::string& t : tokens) {
     if (t == "left" || t == "l") return 1;
     if (t == "right" || t == "r") return -1;
@@ -89,29 +112,42 @@ int name_side(const std::string& raw) {
 namespace {
 
 // The shape of every subtree, found in one pass from the leaves up (joints are stored
-// depth-first, so the subtree of j is the range [j, j + size[j]) and each parent comes before
-// its children), so that the searches below look each answer up instead of walking.
+// depth-first, so the subtree of j is the range [j, end(j)) and each parent comes before its
+// children), so that the searches below look each answer up instead of walking. Joints marked
+// `out` (extras known before the search) and their subtrees take no part: they add to no
+// size or height and are no joint's child.
 struct Shape {
-  std::vector<int> size;     ///< joints in the subtree, itself included
+  std::vector<int> size;     ///< body joints in the subtree, itself included
   std::vector<int> depth;    ///< root = 0
-  std::vector<int> height;   ///< depth of its deepest joint below it (0 for a leaf)
+  std::vector<int> height;   ///< depth of its deepest body joint below it (0 for a leaf)
   std::vector<int> deepest;  ///< that deepest joint; the first in depth-first order on a tie
+  std::vector<int> last;     ///< one past the subtree's last joint, extras included
+  std::vector<std::vector<int>> kids;  ///< children outside `out`
+  const std::vector<char>& out;
 
-  explicit Shape(const Skeleton& s) : size(subtree_sizes(s)), depth(s.size(), 0), height(s.size(), 0), deepest(s.size()) {
+  Shape(const Skeleton& s, const std::vector<char>& excluded)
+      : size(s.size(), 1), depth(s.size(), 0), height(s.size(), 0), deepest(s.size()), last(s.size()),
+        kids(s.size()), out(excluded) {
     const int n = s.size();
     for (int j = 1; j < n; ++j) depth[j] = depth[s.joints[j].parent] + 1;
-    for (int j = 0; j < n; ++j) deepest[j] = j;
+    for (int j = 0; j < n; ++j) deepest[j] = j, last[j] = j + 1;
+    for (int j = 0; j < n; ++j)
+      for (int c : s.joints[j].children)
+        if (!out[c]) kids[j].push_back(c);
     // From the last joint back, a child's height reaches its parent; of equal heights the
     // child met last (the first in storage order) wins, as a depth-first scan finds it first.
     for (int j = n - 1; j > 0; --j) {
       const int p = s.joints[j].parent;
+      last[p] = std::max(last[p], last[j]);
+      if (out[j]) continue;
+      size[p] += size[j];
       if (height[j] + 1 >= height[p]) {
         height[p] = height[j] + 1;
         deepest[p] = deepest[j];
       }
     }
   }
-  int end(int j) const { return j + size[j]; }
+  int end(int j) const { return last[j]; }
   bool contains(int top, int j) const { return top <= j && j < end(top); }
 };
 
@@ -150,9 +186,9 @@ bool mirror_pair(const Skeleton& s, const Shape& sh, int top, int& parent, int& 
   std::vector<int> cand;
   std::vector<std::vector<double>> lengths;
   for (int p = top; p < sh.end(top); ++p) {
-    if (sh.depth[p] > best_depth) continue;
+    if (sh.depth[p] > best_depth || sh.out[p]) continue;
     cand.clear();
-    for (int c : s.joints[p].children)
+    for (int c : sh.kids[p])
       if (sh.height[c] >= 2 && static_cast<int>(cand.size()) < limits::kMaxMirrorCandidates) cand.push_back(c);
     if (cand.size() < 2) continue;
     lengths.assign(cand.size(), {});
@@ -178,30 +214,28 @@ bool mirror_pair(const Skeleton& s, const Shape& sh, int top, int& parent, int& 
 // on one joint, that joint (the ball of the foot, the hand).
 int limb_tip(const Skeleton& s, const Shape& sh, int top) {
   int tip = sh.deepest[top];
-  while (tip != top && s.joints[s.joints[tip].parent].children.size() >= 3) tip = s.joints[tip].parent;
+  while (tip != top && sh.kids[s.joints[tip].parent].size() >= 3) tip = s.joints[tip].parent;
   return tip;
 }
 
-}  // namespace
-
-RigLayout find_layout(const Skeleton& s) {
+// The topology search of find_layout (hub, legs, spine, arms, head) on the joints outside
+// `sh.out`; `mirrored` tells whether the legs were a mirror pair.
+RigLayout search_layout(const Skeleton& s, const Shape& sh, bool& mirrored) {
   RigLayout L;
-  if (s.size() == 0) return L;
-  const Shape sh(s);
   const std::vector<int>& size = sh.size;
   // The legs: the pair of sibling branches, each a chain of three joints or more, that are
   // most nearly mirror images, at the shallowest joint that has such a pair (arms branch
   // off further up the spine; a tail or a twist bone is no mirror image of a leg).
   int leg_parent = -1, leg_a = -1, leg_b = -1;
-  mirror_pair(s, sh, 0, leg_parent, leg_a, leg_b);
-  if (leg_parent >= 0) {
+  mirrored = mirror_pair(s, sh, 0, leg_parent, leg_a, leg_b);
+  if (mirrored) {
     // The hub: where the legs and the spine meet: the legs' parent if it has another
     // branch (the spine: the largest), else the nearest ancestor with one (a pelvis joint
     // between the hips and the legs, as on Reallusion's CC rig).
     int hub = leg_parent, from = -1;
     for (int j = leg_parent; j >= 0; from = j, j = s.joints[j].parent) {
       int spine = -1;
-      for (int c : s.joints[j].children)
+      for (int c : sh.kids[j])
         if (c != leg_a && c != leg_b && c != from && (spine < 0 || size[c] > size[spine])) spine = c;
       if (spine >= 0 && size[spine] >= 3) {
         hub = j;
@@ -218,19 +252,19 @@ RigLayout find_layout(const Skeleton& s) {
     int hub = 0;
     int most = 0;
     for (int j = 0;;) {
-      const auto& ch = s.joints[j].children;
-      if (ch.size() > s.joints[most].children.size()) most = j;
+      const auto& ch = sh.kids[j];
+      if (ch.size() > sh.kids[most].size()) most = j;
       if (ch.size() >= 3) { hub = j; break; }
       if (ch.empty()) { hub = most; break; }
       j = *std::max_element(ch.begin(), ch.end(), [&](int a, int b) { return size[a] < size[b]; });
     }
     L.hub = hub;
-    std::vector<int> ch = s.joints[hub].children;
+    std::vector<int> ch = sh.kids[hub];
     if (ch.empty()) return L;
     std::stable_sort(ch.begin(), ch.end(), [&](int a, int b) { return size[a] > size[b]; });
     L.spine = ch[0];
     std::vector<int> rest(ch.begin() + 1, ch.end());
-    if (rest.size() == 1 && s.joints[rest[0]].children.size() >= 2) rest = s.joints[rest[0]].children;
+    if (rest.size() == 1 && sh.kids[rest[0]].size() >= 2) rest = sh.kids[rest[0]];
     std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) {
       return sh.depth[sh.deepest[a]] > sh.depth[sh.deepest[b]];
     });
@@ -249,6 +283,7 @@ RigLayout find_layout(const Skeleton& s) {
   if (L.spine >= 0) {
     int best_depth = -1;
     for (int j = L.spine; j < sh.end(L.spine); ++j) {
+      if (sh.out[j]) continue;
       if (!L.arms.empty() && (sh.contains(L.arms[0], j) || sh.contains(L.arms[1], j))) continue;
       if (sh.depth[j] > best_depth) best_depth = sh.depth[j], L.head = j;
     }
@@ -263,6 +298,296 @@ RigLayout find_layout(const Skeleton& s) {
   left_first(L.legs, L.leg_tips);
   left_first(L.arms, L.arm_tips);
   return L;
+}
+
+// Words in a joint's name that say it is no part of the humanoid body.
+const std::set<std::string>& extra_words() {
+  static const std::set<std::string> words = {
+      "tail", "wing", "wings", "feather", "prop", "weapon", "sword", "shield", "gun", "twist", "roll", "ik",
+      "helper", "target", "pole", "camera", "cam", "ctrl", "control", "jaw", "eye", "eyes", "eyelid", "tongue",
+      "teeth", "tooth", "lip", "lips", "brow", "cheek", "face", "facial", "breast", "share", "hair", "cape",
+      "skirt", "attach", "socket", "ribbon", "accessory", "dummy", "weapon", "holster", "bag"};
+  return words;
+}
+
+// The word of a name that marks it an extra ("" if none).
+std::string extra_word(const std::string& name) {
+  for (const std::string& t : name_tokens(name))
+    if (extra_words().count(t)) return t;
+  return "";
+}
+
+// Joints known to be extras before the topology search: whole subtrees whose every joint is
+// named as an extra or has no channels, and what the overrides make extras (with their
+// subtrees); a joint the overrides give a body role (and the joints above it) is never out.
+std::vector<char> known_extras(const Skeleton& s, const RoleOverrides* overrides, std::vector<std::string>& why) {
+  const int n = s.size();
+  std::vector<char> out(n, 0), all_below(n, 1);
+  why.assign(n, "");
+  for (int j = n - 1; j > 0; --j) {
+    const std::string word = extra_word(s.joints[j].name);
+    const bool candidate = !word.empty() || s.joints[j].channels.empty();
+    if (!candidate) all_below[j] = 0;
+    if (!all_below[j]) all_below[s.joints[j].parent] = 0;
+    why[j] = !word.empty() ? "name '" + word + "'" : "no channels";
+  }
+  for (int j = 1; j < n; ++j) {
+    if (out[s.joints[j].parent]) {
+      out[j] = 1;
+      why[j] = "under the extra '" + s.joints[s.joints[j].parent].name + "'";
+    } else if (all_below[j]) {
+      out[j] = 1;
+    }
+  }
+  if (!overrides) return out;
+  for (const auto& [name, role] : overrides->roles) {
+    const int j = s.find(name);
+    if (role == BodyRole::extra) {
+      for (int k = j; k < s.subtree_end(j); ++k)
+        if (!out[k] || k == j) out[k] = 1, why[k] = k == j ? "set by --map" : "under the extra '" + name + "'";
+    } else {
+      for (int k = j; k >= 0; k = s.joints[k].parent) out[k] = 0;
+    }
+  }
+  return out;
+}
+
+// The main chain of a limb, first joint to tip.
+std::vector<int> limb_chain(const Skeleton& s, int first, int tip) {
+  std::vector<int> chain;
+  for (int j = tip; j >= 0; j = s.joints[j].parent) {
+    chain.push_back(j);
+    if (j == first) break;
+  }
+  std::reverse(chain.begin(), chain.end());
+  return chain;
+}
+
+// Index in `chain` of the joint that ends the limb's two longest consecutive bones (thigh and
+// shin, upper arm and forearm): the ankle or the wrist.
+std::size_t limb_end(const Skeleton& s, const std::vector<int>& chain) {
+  std::vector<double> len;
+  for (int j : chain) len.push_back(s.joints[j].offset.norm());
+  len.push_back(s.joints[chain.back()].has_end_site ? s.joints[chain.back()].end_site.norm() : 0.0);
+  std::size_t thigh = 0;
+  double most = -1;
+  for (std::size_t i = 0; i + 1 < len.size(); ++i)
+    if (len[i] + len[i + 1] > most) most = len[i] + len[i + 1], thigh = i;
+  return std::min(thigh + 1, chain.size() - 1);
+}
+
+// The roles of a limb's subtree: its chain to the ankle or wrist `role`, beyond it (toes,
+// fingers) `beyond`; side branches above it are extras (twist or helper bones).
+void limb_roles(const Skeleton& s, const RigLayout& L, std::vector<JointRole>& R, int first, int tip, int side,
+                BodyRole role, BodyRole beyond, const std::string& found) {
+  const std::vector<int> chain = limb_chain(s, first, tip);
+  const std::size_t end = limb_end(s, chain);
+  const char* part = role == BodyRole::leg ? "leg" : "arm";
+  const char* end_name = role == BodyRole::leg ? "foot" : "hand";
+  std::vector<int> index(s.size(), -1);
+  for (std::size_t k = 0; k < chain.size(); ++k) index[chain[k]] = static_cast<int>(k);
+  for (int j = first; j < s.subtree_end(first); ++j) {
+    if (R[j].role == BodyRole::extra && !R[j].reason.empty()) continue;  // known before the search
+    int a = j;
+    while (index[a] < 0) a = s.joints[a].parent;
+    const auto k = static_cast<std::size_t>(index[a]);
+    if (a == j) {
+      R[j] = {k <= end ? role : beyond, side, k <= end ? std::string(part) + " chain: " + found
+                                                       : std::string("on the ") + part + " chain beyond the " + end_name};
+    } else if (k >= end) {
+      R[j] = {beyond, side, std::string("under the ") + end_name};
+    } else {
+      R[j] = {BodyRole::extra, name_side(s.joints[j].name),
+              std::string("side branch off the ") + part + " above the " + end_name + " (twist or helper)"};
+    }
+  }
+}
+
+// Every joint's role from a layout found by search_layout (extras known before it carry their
+// reason in `why`).
+std::vector<JointRole> assign_roles(const Skeleton& s, const RigLayout& L, const std::vector<char>& out,
+                                    const std::vector<std::string>& why, bool mirrored) {
+  const int n = s.size();
+  std::vector<JointRole> R(n);
+  for (int j = 0; j < n; ++j)
+    R[j] = out[j] ? JointRole{BodyRole::extra, name_side(s.joints[j].name), why[j]}
+                  : JointRole{BodyRole::extra, name_side(s.joints[j].name), ""};
+  for (int j = s.joints[L.hub].parent; j >= 0; j = s.joints[j].parent)
+    R[j] = {BodyRole::root, 0, "above the hub (ground or root helper)"};
+  R[L.hub] = {BodyRole::hub, 0, L.legs.size() < 2 ? "no legs found: the first joint with three or more children"
+                                : L.spine >= 0 ? "where the legs and the spine meet" : "where the legs meet"};
+  for (std::size_t l = 0; l < L.legs.size(); ++l) {
+    for (int j = s.joints[L.legs[l]].parent; j != L.hub && j >= 0; j = s.joints[j].parent)
+      R[j] = {BodyRole::hub, 0, "between the hub and the legs (pelvis)"};
+    limb_roles(s, L, R, L.legs[l], L.leg_tips[l], l == 0 ? 1 : -1, BodyRole::leg, BodyRole::leg,
+               mirrored ? "deepest mirrored chain below the hub" : "one of the hub's two deepest branches");
+  }
+  for (std::size_t a = 0; a < L.arms.size(); ++a)
+    limb_roles(s, L, R, L.arms[a], L.arm_tips[a], a == 0 ? 1 : -1, BodyRole::arm, BodyRole::finger,
+               "mirrored chain inside the spine branch");
+  if (L.spine >= 0 && L.head >= 0) {
+    const std::vector<int> path = limb_chain(s, L.spine, L.head);
+    const int chest = L.arms.empty() ? -1 : s.joints[L.arms[0]].parent;
+    const int chest_depth = chest >= 0 ? s.depth(chest) : s.depth(path[path.size() > 3 ? path.size() - 3 : path.size() - 1]);
+    for (int j : path)
+      R[j] = s.depth(j) <= chest_depth ? JointRole{BodyRole::spine, 0, "from the hub up to the chest"}
+                                       : JointRole{BodyRole::head, 0, "above the chest, outside the arms"};
+  }
+  for (int j = 0; j < n; ++j) {
+    if (!R[j].reason.empty()) continue;
+    const int p = s.joints[j].parent;
+    if (!s.in_subtree(L.hub, j)) R[j].reason = "beside the body, outside the hub's subtree (helper)";
+    else if (p == L.hub || R[p].role == BodyRole::hub) R[j].reason = "a branch of the hub that is no leg and no spine (tail or helper)";
+    else if (R[p].role == BodyRole::extra) R[j].reason = "under the extra '" + s.joints[p].name + "'";
+    else R[j].reason = "side branch off the spine or head (face or helper)";
+  }
+  for (int j = 0; j < n; ++j) {
+    if (R[j].role == BodyRole::extra) {
+      R[j].end_site_counts = false;
+    } else if (s.joints[j].has_end_site) {
+      const std::vector<std::string> t = name_tokens(s.joints[j].name);
+      if (!t.empty() && (t.back() == "end" || t.back() == "nub")) {
+        R[j].end_site_counts = false;
+        R[j].reason += "; its End Site does not count (the joint marks the end)";
+      }
+    }
+  }
+  return R;
+}
+
+// The deepest joint with role `role` below `top` (on a tie the first), stepping up from one of
+// three or more toes or fingers to the joint that carries them, as limb_tip.
+int role_tip(const Skeleton& s, const std::vector<JointRole>& R, int top, BodyRole role, BodyRole beyond) {
+  int tip = top;
+  for (int j = top; j < s.subtree_end(top); ++j)
+    if ((R[j].role == role || R[j].role == beyond) && s.depth(j) > s.depth(tip)) tip = j;
+  auto count = [&](int j) {
+    int c = 0;
+    for (int k : s.joints[j].children) c += R[k].role == role || R[k].role == beyond;
+    return c;
+  };
+  while (tip != top && count(s.joints[tip].parent) >= 3) tip = s.joints[tip].parent;
+  return tip;
+}
+
+// The layout of a body map given by hand: the hub the shallowest hub joint, the spine the
+// shallowest spine joint, each limb a leg (or arm) joint whose parent is none, left first.
+RigLayout layout_from_roles(const Skeleton& s, std::vector<JointRole> R) {
+  RigLayout L;
+  const int n = s.size();
+  auto shallowest = [&](BodyRole role) {
+    int best = -1;
+    for (int j = 0; j < n; ++j)
+      if (R[j].role == role && (best < 0 || s.depth(j) < s.depth(best))) best = j;
+    return best;
+  };
+  L.hub = std::max(shallowest(BodyRole::hub), 0);
+  L.spine = shallowest(BodyRole::spine);
+  auto limbs = [&](BodyRole role, BodyRole beyond, std::vector<int>& first, std::vector<int>& tips) {
+    for (int j = 0; j < n; ++j)
+      if (R[j].role == role && (j == 0 || R[s.joints[j].parent].role != role)) first.push_back(j);
+    first.resize(std::min<std::size_t>(first.size(), 2));
+    if (first.size() == 2 && R[first[0]].side < R[first[1]].side) std::swap(first[0], first[1]);
+    for (int f : first) tips.push_back(role_tip(s, R, f, role, beyond));
+    for (std::size_t k = 0; k < first.size(); ++k)
+      for (int j = first[k]; j < s.subtree_end(first[k]); ++j)
+        if (R[j].role == role || R[j].role == beyond) R[j].side = k == 0 ? 1 : -1;
+  };
+  limbs(BodyRole::leg, BodyRole::leg, L.legs, L.leg_tips);
+  limbs(BodyRole::arm, BodyRole::finger, L.arms, L.arm_tips);
+  int best = -1;
+  for (int j = 0; j < n; ++j)
+    if ((R[j].role == BodyRole::head || R[j].role == BodyRole::spine) && (best < 0 || s.depth(j) > s.depth(best) ||
+                                                                         (R[j].role == BodyRole::head && R[best].role != BodyRole::head)))
+      best = j;
+  L.head = best;
+  L.roles = std::move(R);
+  return L;
+}
+
+}  // namespace
+
+const char* role_name(BodyRole role) {
+  switch (role) {
+    case BodyRole::root: return "root";
+    case BodyRole::hub: return "hub";
+    case BodyRole::leg: return "leg";
+    case BodyRole::spine: return "spine";
+    case BodyRole::head: return "head";
+    case BodyRole::arm: return "arm";
+    case BodyRole::finger: return "finger";
+    case BodyRole::extra: break;
+  }
+  return "extra";
+}
+
+BodyRole parse_role(const std::string& word) {
+  for (BodyRole r : {BodyRole::root, BodyRole::hub, BodyRole::leg, BodyRole::spine, BodyRole::head, BodyRole::arm,
+                     BodyRole::finger, BodyRole::extra})
+    if (word == role_name(r)) return r;
+  throw std::invalid_argument("unknown body role '" + word + "' (root, hub, leg, spine, head, arm, finger or extra)");
+}
+
+std::string RigLayout::missing() const {
+  if (legs.size() < 2)
+    return "no pair of legs (two mirror-image chains of three joints or more below one joint); "
+           "name them with --map (docs/BODYMAP.md)";
+  return "";
+}
+
+int body_children(const Skeleton& s, const RigLayout& L, int j) {
+  int c = 0;
+  for (int k : s.joints[j].children) c += L.body(k);
+  return c;
+}
+
+RigLayout find_layout(const Skeleton& s, const RoleOverrides* overrides) {
+  if (s.size() == 0) return {};
+  if (overrides)
+    for (const auto& [name, role] : overrides->roles)
+      if (s.find(name) < 0)
+        throw std::invalid_argument("the body map " + overrides->source + " names joint '" + name +
+                                    "', which the rig does not have");
+  std::vector<std::string> why;
+  const std::vector<char> out = known_extras(s, overrides, why);
+  const Shape sh(s, out);
+  bool mirrored = false;
+  RigLayout L = search_layout(s, sh, mirrored);
+  L.roles = assign_roles(s, L, out, why, mirrored);
+  if (!overrides) return L;
+  bool changed = false;
+  for (const auto& [name, role] : overrides->roles) {
+    JointRole& r = L.roles[s.find(name)];
+    if (r.role == role) continue;
+    changed = true;
+    r.role = role;
+    r.reason = "set by --map";
+    r.end_site_counts = role != BodyRole::extra;
+  }
+  return changed ? layout_from_roles(s, L.roles) : L;
+}
+
+RoleOverrides read_role_overrides(const std::string& path) {
+  const std::string text = read_file(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, 0, std::string("not a body map (JSON error: ") + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("roles") || !j["roles"].is_object())
+    throw InputError(path, 0, "not a body map: expected {\"roles\": {\"JointName\": \"role\", ...}}");
+  RoleOverrides out;
+  out.source = path;
+  for (const auto& [name, role] : j["roles"].items()) {
+    if (!role.is_string()) throw InputError(path, 0, "the role of joint '" + name + "' is not a string");
+    try {
+      out.roles[name] = parse_role(role.get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(path, 0, std::string(e.what()) + " for joint '" + name + "'");
+    }
+  }
+  return out;
 }
 
 }  // namespace anyrig

@@ -1,7 +1,10 @@
 // The body of a rig: which joints are the hub (pelvis), the legs, the spine, the arms and the
 // head, found from the hierarchy's topology and bone lengths (mirror-image limbs), with the
-// joint names helping to tell left from right. rig/rig.hpp builds it once per rig.
+// joint names helping to tell left from right; and the body map, every joint's role in it
+// (docs/BODYMAP.md). rig/rig.hpp builds it once per rig.
 #pragma once
+#include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -9,8 +12,42 @@
 
 namespace anyrig {
 
+/// A joint's part of the body. Extras (tails, props, wings, helpers, twist and face bones) are
+/// not part of it: they count in no feature, target, height or scale, and keep their rest
+/// relation to their parent in a generated walk.
+enum class BodyRole : std::uint8_t {
+  root,    ///< above the hub: a ground or root helper, a scene node
+  hub,     ///< the pelvis: where the legs and the spine meet (and a pelvis joint below it)
+  leg,     ///< hip to toe
+  spine,   ///< from the hub up to the chest
+  head,    ///< neck and head
+  arm,     ///< clavicle to hand
+  finger,  ///< under the hand
+  extra,   ///< not part of the body
+};
+const char* role_name(BodyRole role);
+/// "root", "hub", ..., "extra"; throws std::invalid_argument naming the word otherwise.
+BodyRole parse_role(const std::string& word);
+
+/// One joint's entry in the body map.
+struct JointRole {
+  BodyRole role = BodyRole::extra;
+  int side = 0;          ///< +1 left, -1 right, 0 centre or unknown
+  std::string reason;    ///< why the role was chosen, for `anyrig info --map`
+  /// Whether the joint's End Site counts as a point of the body (its height and the bone it
+  /// ends); false for extras and for an End Site beyond a joint that itself marks the end.
+  bool end_site_counts = true;
+};
+
+/// Roles given by hand (`--map FILE.json`), by joint name; they win over the ones found.
+struct RoleOverrides {
+  std::string source;                     ///< the file they came from, for error messages
+  std::map<std::string, BodyRole> roles;  ///< joint name -> role
+};
+
 /// The structure of a humanoid rig found from its topology: the hub (the first joint from the
-/// root with three or more children), its legs and its spine branch.
+/// root with three or more children), its legs and its spine branch; and the role of every
+/// joint (the body map).
 struct RigLayout {
   int hub = 0;
   int spine = -1;              ///< first joint of the spine branch (the largest subtree)
@@ -19,6 +56,15 @@ struct RigLayout {
   std::vector<int> arms;       ///< first joint of each arm branch (two, when found)
   std::vector<int> arm_tips;   ///< deepest joint of each arm branch, or the joint carrying its fingers
   int head = -1;               ///< deepest joint of the spine branch outside the arms
+  std::vector<JointRole> roles;  ///< one per joint (empty on a layout built by hand: all body)
+
+  /// Whether joint j is part of the body (not an extra).
+  bool body(int j) const { return roles.empty() || roles[j].role != BodyRole::extra; }
+  /// Whether joint j's End Site counts as a point of the body (JointRole::end_site_counts).
+  bool end_site_counts(int j) const { return roles.empty() || roles[j].end_site_counts; }
+  /// What the body lacks for a walk ("no pair of legs: ..."), or "" when it has legs, a hub
+  /// and a spine.
+  std::string missing() const;
 };
 /// Legs: the pair of sibling branches (chains of three joints or more) nearest to mirror
 /// images (subtree size, chain length, bone lengths), at the shallowest joint that has one;
@@ -26,7 +72,20 @@ struct RigLayout {
 /// pelvis joint that carries only the legs. Arms: the same search inside the spine branch.
 /// Left first where the joint names tell ("Left", "L_", "_L", "LHip"), else sibling order.
 /// Rigs with no mirror pair fall back to the first joint with three or more children.
-RigLayout find_layout(const Skeleton& skeleton);
+/// Joints whose names say they are no body part (tail, wing, prop, twist, IK helper, face,
+/// docs/BODYMAP.md) and subtrees without channels take no part in the search. Then every joint
+/// gets its role (RigLayout::roles). `overrides` (joint name to role) win over what is found;
+/// where they give a body role the search did not, the layout is rebuilt from the roles.
+/// Throws std::invalid_argument for an override naming a joint the rig does not have.
+RigLayout find_layout(const Skeleton& skeleton, const RoleOverrides* overrides = nullptr);
+
+/// Body map overrides from a JSON file (docs/BODYMAP.md): {"roles": {"JointName": "extra",
+/// ...}}. Throws InputError naming the file for a file that cannot be read or parsed, or an
+/// unknown role.
+RoleOverrides read_role_overrides(const std::string& path);
+
+/// Children of joint j that are part of the body.
+int body_children(const Skeleton& skeleton, const RigLayout& layout, int j);
 
 /// Side of a joint from its name: +1 left, -1 right, 0 unknown. Tokens split at non-letters
 /// and lower-to-upper case changes ("LeftUpLeg", "l_thigh", "CC_Base_L_Thigh", "UpperLeg_L"),

@@ -36,6 +36,13 @@ Mat3 yaw_to_forward(const Vec3& forward, bool snap) {
   return axis_rotation(1, -deg);
 }
 
+// Widens [lo, hi] to the height of joint j and its End Site where they are points of the body
+// (extras and an End Site beyond an end joint count in no height).
+void body_extent(const RigLayout& L, int j, const Vec3& joint, const Vec3& end, double& lo, double& hi) {
+  if (L.body(j)) lo = std::min(lo, joint.y()), hi = std::max(hi, joint.y());
+  if (L.end_site_counts(j)) lo = std::min(lo, end.y()), hi = std::max(hi, end.y());
+}
+
 // +1 where the leg (or arm) `first` of the layout is on the body's left in `pose` (left =
 // up x forward for a body facing forward), -1 where on the right, 0 if the pose cannot tell.
 int pose_side(const Skeleton& s, const RigLayout& L, const Pose& pose, int a, int b) {
@@ -55,7 +62,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   std::vector<Vec3> dir(n, Vec3::UnitY());   // direction of the bone from the parent to j
   std::vector<Vec3> out(n, Vec3::UnitY());   // direction of the main bone leaving j
   std::vector<Vec3> end_dir(n, Vec3::UnitY());  // direction of j's End Site
-  std::vector<char> main(n, 0);
+  std::vector<char> main(n, 0), placed(n, 0);
   auto rest_dir = [&](const Vec3& from, const Vec3& to, Vec3& d) {
     d = to - from;
     if (d.norm() < 1e-12) return false;
@@ -111,6 +118,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
       Vec3 r;
       dir[j] = rest_dir(rest.position[s.joints[j].parent], rest.position[j], r) ? Vec3(R * r) : out[a];
       out[j] = end_dir[j] = rest_dir(rest.position[j], rest.end_site[j], r) ? Vec3(R * r) : dir[j];
+      placed[j] = 1;
     }
   };
   // the spine and head: straight up, following from the spine's first joint the largest branch
@@ -125,6 +133,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
       int next = -1;
       for (int c : s.joints[tip].children) {
         if (!L.arms.empty() && (c == L.arms[0] || c == L.arms[1])) continue;
+        if (!L.body(c)) continue;
         if (next < 0 || size[c] > size[next]) next = c;
       }
       if (next < 0) break;
@@ -154,10 +163,19 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
     const double side = (a == 0 ? 1.0 : -1.0) * arm_left;
     limb(L.arms[a], L.arm_tips[a], [&](std::size_t, const std::vector<double>&) { return Vec3(side, 0, 0); });
   }
-  joints.assign(n, Vec3::Zero());
-  ends.assign(n, Vec3::Zero());
+  // joints of the hub's subtree in no chain (a tail, a helper beside the legs): their rest
+  // shape, turned with the body
   const int hub = L.hub;
   const int base = s.depth(hub);
+  for (int j = hub + 1; j < n && s.depth(j) > base; ++j) {
+    if (main[j] || placed[j]) continue;
+    Vec3 r;
+    const int p = s.joints[j].parent;
+    dir[j] = rest_dir(rest.position[p], rest.position[j], r) ? Vec3(G * r) : out[p];
+    out[j] = end_dir[j] = rest_dir(rest.position[j], rest.end_site[j], r) ? Vec3(G * r) : dir[j];
+  }
+  joints.assign(n, Vec3::Zero());
+  ends.assign(n, Vec3::Zero());
   for (int j = hub + 1; j < n && s.depth(j) > base; ++j)
     joints[j] = joints[s.joints[j].parent] + s.joints[j].offset.norm() * dir[j];
   for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j)
@@ -165,7 +183,10 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   // joints above the hub (a ground-projected root, a scene node): under the hub, on the
   // ground; found once the ground is known
   double lo = 1e300;
-  for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j) lo = std::min({lo, joints[j].y(), ends[j].y()});
+  for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j) {
+    if (L.body(j)) lo = std::min(lo, joints[j].y());
+    if (L.end_site_counts(j)) lo = std::min(lo, ends[j].y());
+  }
   for (int j = 0; j < n; ++j)
     if (!s.in_subtree(hub, j)) joints[j] = ends[j] = Vec3(0, lo, 0);
 }
@@ -220,7 +241,8 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     // of motion: a rest pose built from joint-orient frames (Reallusion's legs point up,
     // Bandai Namco's and LaFAN1's bones all run along X) puts them anywhere.
     double lo_rest = 1e300, hi_rest = -1e300;
-    for (const Vec3& p : rest.position) lo_rest = std::min(lo_rest, p.y()), hi_rest = std::max(hi_rest, p.y());
+    for (int k = 0; k < skeleton.size(); ++k)
+      if (L.body(k)) lo_rest = std::min(lo_rest, rest.position[k].y()), hi_rest = std::max(hi_rest, rest.position[k].y());
     const double drop = 0.25 * (hi_rest - lo_rest);
     const bool rest_stands = found && up.dot(Vec3::UnitY()) >= kUprightCos &&
                              rest.position[L.leg_tips[0]].y() < rest.position[L.hub].y() - drop &&
@@ -231,10 +253,7 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     std::vector<Vec3> j, e;
     canonical_pose(skeleton, L, shape, side(L.legs), side(L.arms), j, e);
     double lo = 1e300, hi = -1e300;
-    for (int k = 0; k < skeleton.size(); ++k) {
-      lo = std::min({lo, j[k].y(), e[k].y()});
-      hi = std::max({hi, j[k].y(), e[k].y()});
-    }
+    for (int k = 0; k < skeleton.size(); ++k) body_extent(L, k, j[k], e[k], lo, hi);
     ref.height = hi - lo;
     if (!(ref.height > 1e-9) || !std::isfinite(ref.height))
       throw InputError(source, 0, "the rig's reference pose has zero height");
@@ -282,8 +301,7 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
   for (int j = 0; j < n; ++j) {
     ref.joints[j] = ref.orient * chosen.position[j];
     ref.end_sites[j] = ref.orient * chosen.end_site[j];
-    lo = std::min({lo, ref.joints[j].y(), ref.end_sites[j].y()});
-    hi = std::max({hi, ref.joints[j].y(), ref.end_sites[j].y()});
+    body_extent(L, j, ref.joints[j], ref.end_sites[j], lo, hi);
   }
   ref.height = hi - lo;
   if (!(ref.height > 1e-9) || !std::isfinite(ref.height))

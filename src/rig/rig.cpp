@@ -1,14 +1,22 @@
 #include "rig/rig.hpp"
 
+#include <stdexcept>
 #include <utility>
+
+#include "core/error.hpp"
 
 namespace anyrig {
 
-Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source, ReferenceMode mode) {
+Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source, ReferenceMode mode,
+             const RoleOverrides* overrides) {
   Rig rig;
   rig.skeleton = std::move(skeleton);
   rig.skeleton.index_topology();
-  rig.layout = find_layout(rig.skeleton);
+  try {
+    rig.layout = find_layout(rig.skeleton, overrides);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(source, 0, e.what());
+  }
   rig.reference = reference_pose(rig.skeleton, rig.layout, motion, source, mode);
   return rig;
 }

@@ -13,7 +13,7 @@ namespace anyrig {
 
 struct Rig {
   Skeleton skeleton;
-  RigLayout layout;     ///< the body's parts (find_layout)
+  RigLayout layout;     ///< the body's parts and every joint's role in it (find_layout)
   Reference reference;  ///< the upright reference pose and the map to normalised units
 
   int size() const { return skeleton.size(); }
@@ -21,8 +21,9 @@ struct Rig {
 
 /// The rig of `skeleton`: its layout, then its reference pose in `mode` (the first frame of
 /// `motion`, which may be null or empty, helps where the rest pose does not stand). Throws
-/// InputError naming `source` for a rig reference_pose() refuses.
+/// InputError naming `source` for a rig reference_pose() refuses, or for `overrides` (the body
+/// map given by hand, by joint name) naming a joint the rig does not have.
 Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source,
-             ReferenceMode mode = ReferenceMode::paper);
+             ReferenceMode mode = ReferenceMode::paper, const RoleOverrides* overrides = nullptr);
 
 }  // namespace anyrig
