@@ -190,7 +190,7 @@ TEST(SolveRotations, EveryBoneDecidedByOneBonePointsAtItsTargetExactly) {
         for (int j = 0; j < s.size(); ++j) {
           if (!s.in_subtree(L.hub, j)) continue;
           const int t = deciding_bone(s, j);
-          if (t < 0) continue;
+          if (t < 0 || !L.body(j) || !L.body(t)) continue;  // extras keep their rest relation
           // the bone from j to t: a joint with one bone turns by the smallest rotation onto it
           const double a = angle_between(b.position[t] - b.position[j], X[t] - X[j]);
           if (a > worst) worst = a, where = s.joints[j].name + "->" + s.joints[t].name;
@@ -245,7 +245,7 @@ TEST(SolveRotations, BranchingJointsWithoutThePriorStayNearTheirTargets) {
       int n = 0;
       std::string where;
       for (int j = 0; j < s.size(); ++j) {
-        if (!s.in_subtree(L.hub, j)) continue;
+        if (!s.in_subtree(L.hub, j) || !L.body(j)) continue;  // extras keep their rest relation
         const double e = (b.position[j] - X[j]).norm() / h;
         if (e > worst) worst = e, where = s.joints[j].name;
         sum += e, ++n;
@@ -351,18 +351,18 @@ TEST(SolveRotations, CanonicalPriorKeepsReallusionsPelvisTheRightWayUp) {
 }
 
 TEST(SolveRotations, CanonicalPriorKeepsFaceAndHandsOnAForwardFacingPose) {
-  // A head or hand is pulled lightly (0.05 of its bones' weight, as on the rest relation)
-  // towards its canonical local rotation, which faces the T-pose. At 0.15 this failed: on a
-  // real forward-facing Reallusion 002_01 pose the eyes' left-right axis came out up to 0.38
-  // rad off and the index-pinky axis up to 0.49 rad (before the canonical carried frame: 1.8
-  // and 2.6 rad). Asserted: within 0.35 rad (20 deg).
+  // A hand is pulled lightly (0.05 of its bones' weight, as on the rest relation) towards its
+  // canonical local rotation, which faces the T-pose. At 0.15 this failed: on a real
+  // forward-facing Reallusion 002_01 pose the index-pinky axis came out up to 0.49 rad off
+  // (before the canonical carried frame: 2.6 rad). Asserted: within 0.35 rad (20 deg).
   const fs::path p = data_dir() / kReallusionA;
   SKIP_WITHOUT(p);
   const Clip c = prepare_clip(read_bvh(p), ClipOptions{.reference = ReferenceMode::canonical, .body_map = nullptr});
   const Skeleton& s = c.rig.skeleton;
-  const std::vector<std::pair<std::string, std::string>> axes = {{"CC_Base_L_Eye", "CC_Base_R_Eye"},
-                                                                 {"CC_Base_L_Index1", "CC_Base_L_Pinky1"}};
-  double worst[2] = {0, 0};
+  // (the eyes, face bones, are extras since the body map: they keep their rest relation to the
+  // head and point none of its bones, so only the hand's axis is asserted)
+  const std::vector<std::pair<std::string, std::string>> axes = {{"CC_Base_L_Index1", "CC_Base_L_Pinky1"}};
+  double worst[1] = {0};
   for (int f = 0; f < c.frames; f += 10) {
     const std::vector<Vec3> X = facing_forward(c, f);
     const Rebuilt b = solve_and_rebuild(s, X, &c.rig.reference.joints);
@@ -376,8 +376,7 @@ TEST(SolveRotations, CanonicalPriorKeepsFaceAndHandsOnAForwardFacingPose) {
       EXPECT_LT(angle, 0.35) << a << "-" << z << " frame " << f;
     }
   }
-  std::printf("[solve] reallusion 002_01: eye axis within %.3f rad, index-pinky axis within %.3f rad\n", worst[0],
-              worst[1]);
+  std::printf("[solve] reallusion 002_01: index-pinky axis within %.3f rad\n", worst[0]);
 }
 
 TEST(SolveRotations, RejectsATargetCountThatIsNotTheJointCount) {

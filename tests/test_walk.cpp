@@ -185,10 +185,12 @@ void expect_upright(const Skeleton& s, const Reference& r, const std::string& wh
   EXPECT_LT(ra.x(), -0.3) << what << ": " << name_of(s, L.arm_tips[1]);
   // the head at the top
   EXPECT_GT(r.joints[L.head].y(), 0.85) << what << ": " << name_of(s, L.head);
-  // and the whole pose spans y = 0 to 1
+  // and the body (extras left out, rig/body.hpp) spans y = 0 to 1
   double lo = 1e300, hi = -1e300;
-  for (int j = 0; j < s.size(); ++j)
-    lo = std::min({lo, r.joints[j].y(), r.end_sites[j].y()}), hi = std::max({hi, r.joints[j].y(), r.end_sites[j].y()});
+  for (int j = 0; j < s.size(); ++j) {
+    if (L.height_counts(j)) lo = std::min(lo, r.joints[j].y()), hi = std::max(hi, r.joints[j].y());
+    if (L.end_site_counts(j)) lo = std::min(lo, r.end_sites[j].y()), hi = std::max(hi, r.end_sites[j].y());
+  }
   EXPECT_NEAR(lo, 0, 1e-12) << what;
   EXPECT_NEAR(hi, 1, 1e-12) << what;
   std::printf("[reference] %-48s hub y %.3f, feet y %.4f %.4f x %+.3f %+.3f, hands x %+.3f %+.3f, head y %.3f\n",

@@ -318,15 +318,20 @@ std::string extra_word(const std::string& name) {
 }
 
 // Joints known to be extras before the topology search: whole subtrees whose every joint is
-// named as an extra or has no channels, and what the overrides make extras (with their
+// named as an extra or has no channels (in a rig whose joints mostly have them), and what the overrides make extras (with their
 // subtrees); a joint the overrides give a body role (and the joints above it) is never out.
 std::vector<char> known_extras(const Skeleton& s, const RoleOverrides* overrides, std::vector<std::string>& why) {
   const int n = s.size();
   std::vector<char> out(n, 0), all_below(n, 1);
   why.assign(n, "");
+  // a joint without channels in a rig whose joints mostly have them (a skeleton built in
+  // memory without any, or a file animating only its root, has no such helpers)
+  int still = 0;
+  for (const Joint& j : s.joints) still += j.channels.empty();
+  const bool animated = 2 * still < n;
   for (int j = n - 1; j > 0; --j) {
     const std::string word = extra_word(s.joints[j].name);
-    const bool candidate = !word.empty() || s.joints[j].channels.empty();
+    const bool candidate = !word.empty() || (animated && s.joints[j].channels.empty());
     if (!candidate) all_below[j] = 0;
     if (!all_below[j]) all_below[s.joints[j].parent] = 0;
     why[j] = !word.empty() ? "name '" + word + "'" : "no channels";
@@ -439,11 +444,20 @@ std::vector<JointRole> assign_roles(const Skeleton& s, const RigLayout& L, const
     if (!s.in_subtree(L.hub, j)) R[j].reason = "beside the body, outside the hub's subtree (helper)";
     else if (p == L.hub || R[p].role == BodyRole::hub) R[j].reason = "a branch of the hub that is no leg and no spine (tail or helper)";
     else if (R[p].role == BodyRole::extra) R[j].reason = "under the extra '" + s.joints[p].name + "'";
-    else R[j].reason = "side branch off the spine or head (face or helper)";
+    else R[j] = {BodyRole::spine, name_side(s.joints[j].name), "a branch of the spine outside the arms and the head"};
+  }
+  // a head with no End Site and no body joint below it shows its extent by its face bones
+  int head_top = -1;
+  if (L.head >= 0 && R[L.head].role == BodyRole::head && !s.joints[L.head].has_end_site) {
+    head_top = L.head;
+    for (int c : s.joints[L.head].children)
+      if (R[c].role != BodyRole::extra) head_top = -1;
   }
   for (int j = 0; j < n; ++j) {
     if (R[j].role == BodyRole::extra) {
       R[j].end_site_counts = false;
+      R[j].height_counts = head_top >= 0 && j != head_top && s.in_subtree(head_top, j);
+      if (R[j].height_counts) R[j].reason += "; counts in the height (the head's extent)";
     } else if (s.joints[j].has_end_site) {
       const std::vector<std::string> t = name_tokens(s.joints[j].name);
       if (!t.empty() && (t.back() == "end" || t.back() == "nub")) {

@@ -37,6 +37,10 @@ struct JointRole {
   /// Whether the joint's End Site counts as a point of the body (its height and the bone it
   /// ends); false for extras and for an End Site beyond a joint that itself marks the end.
   bool end_site_counts = true;
+  /// Whether the joint's position counts in the body's height: a body joint's does, an
+  /// extra's does not, except a face bone under a head that has nothing else to show its
+  /// extent (no End Site, no body joint below it: Reallusion's head, whose top is its face).
+  bool height_counts = true;
 };
 
 /// Roles given by hand (`--map FILE.json`), by joint name; they win over the ones found.
@@ -62,6 +66,8 @@ struct RigLayout {
   bool body(int j) const { return roles.empty() || roles[j].role != BodyRole::extra; }
   /// Whether joint j's End Site counts as a point of the body (JointRole::end_site_counts).
   bool end_site_counts(int j) const { return roles.empty() || roles[j].end_site_counts; }
+  /// Whether joint j's position counts in the body's height (JointRole::height_counts).
+  bool height_counts(int j) const { return roles.empty() || roles[j].height_counts; }
   /// What the body lacks for a walk ("no pair of legs: ..."), or "" when it has legs, a hub
   /// and a spine.
   std::string missing() const;

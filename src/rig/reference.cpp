@@ -37,9 +37,9 @@ Mat3 yaw_to_forward(const Vec3& forward, bool snap) {
 }
 
 // Widens [lo, hi] to the height of joint j and its End Site where they are points of the body
-// (extras and an End Site beyond an end joint count in no height).
+// (extras and an End Site beyond an end joint count in no height; RigLayout::height_counts).
 void body_extent(const RigLayout& L, int j, const Vec3& joint, const Vec3& end, double& lo, double& hi) {
-  if (L.body(j)) lo = std::min(lo, joint.y()), hi = std::max(hi, joint.y());
+  if (L.height_counts(j)) lo = std::min(lo, joint.y()), hi = std::max(hi, joint.y());
   if (L.end_site_counts(j)) lo = std::min(lo, end.y()), hi = std::max(hi, end.y());
 }
 
@@ -184,7 +184,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, int
   // ground; found once the ground is known
   double lo = 1e300;
   for (int j = hub; j < n && (j == hub || s.depth(j) > base); ++j) {
-    if (L.body(j)) lo = std::min(lo, joints[j].y());
+    if (L.height_counts(j)) lo = std::min(lo, joints[j].y());
     if (L.end_site_counts(j)) lo = std::min(lo, ends[j].y());
   }
   for (int j = 0; j < n; ++j)
@@ -242,7 +242,7 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     // Bandai Namco's and LaFAN1's bones all run along X) puts them anywhere.
     double lo_rest = 1e300, hi_rest = -1e300;
     for (int k = 0; k < skeleton.size(); ++k)
-      if (L.body(k)) lo_rest = std::min(lo_rest, rest.position[k].y()), hi_rest = std::max(hi_rest, rest.position[k].y());
+      if (L.height_counts(k)) lo_rest = std::min(lo_rest, rest.position[k].y()), hi_rest = std::max(hi_rest, rest.position[k].y());
     const double drop = 0.25 * (hi_rest - lo_rest);
     const bool rest_stands = found && up.dot(Vec3::UnitY()) >= kUprightCos &&
                              rest.position[L.leg_tips[0]].y() < rest.position[L.hub].y() - drop &&

@@ -1,0 +1,461 @@
+// The body map (rig/body.hpp, docs/BODYMAP.md): every joint's role and why, the overrides of
+// `--map FILE.json`, and extras that change nothing: a walk generated for a CMU rig with a
+// tail, a prop, wings, helpers or twist bones added moves the body joints by under 0.5 cm
+// from the same rig's walk without them. The walks come from a model trained on the CMU walks
+// of every subject but 07, generated for 07_01's rig (held out); those tests are skipped
+// where the real data is absent.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "compute/compute.hpp"
+#include "core/error.hpp"
+#include "core/fileio.hpp"
+#include "generation/generate.hpp"
+#include "learning/train.hpp"
+#include "motion/clip.hpp"
+#include "rig/bvh.hpp"
+#include "rig/kinematics.hpp"
+#include "rig/rig.hpp"
+#include "rig_edit.hpp"
+#include "test_support.hpp"
+
+using namespace anyrig;
+using anyrig::testing::data_dir;
+namespace fs = std::filesystem;
+namespace edit = anyrig::testing;
+
+namespace {
+
+// A small humanoid: hips, two 3-bone legs, a spine of two, a neck and head, two 3-bone arms.
+const char* kHumanoid = R"(HIERARCHY
+ROOT Hips
+{
+ OFFSET 0 100 0
+ CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+ JOINT LeftUpLeg
+ {
+  OFFSET 10 0 0
+  CHANNELS 3 Zrotation Xrotation Yrotation
+  JOINT LeftLeg
+  {
+   OFFSET 0 -45 0
+   CHANNELS 3 Zrotation Xrotation Yrotation
+   JOINT LeftFoot
+   {
+    OFFSET 0 -45 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+     OFFSET 0 -5 12
+    }
+   }
+  }
+ }
+ JOINT RightUpLeg
+ {
+  OFFSET -10 0 0
+  CHANNELS 3 Zrotation Xrotation Yrotation
+  JOINT RightLeg
+  {
+   OFFSET 0 -45 0
+   CHANNELS 3 Zrotation Xrotation Yrotation
+   JOINT RightFoot
+   {
+    OFFSET 0 -45 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+     OFFSET 0 -5 12
+    }
+   }
+  }
+ }
+ JOINT Spine
+ {
+  OFFSET 0 10 0
+  CHANNELS 3 Zrotation Xrotation Yrotation
+  JOINT Chest
+  {
+   OFFSET 0 25 0
+   CHANNELS 3 Zrotation Xrotation Yrotation
+   JOINT Neck
+   {
+    OFFSET 0 20 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    JOINT Head
+    {
+     OFFSET 0 10 0
+     CHANNELS 3 Zrotation Xrotation Yrotation
+     End Site
+     {
+      OFFSET 0 15 0
+     }
+    }
+   }
+   JOINT LeftArm
+   {
+    OFFSET 15 15 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    JOINT LeftForeArm
+    {
+     OFFSET 28 0 0
+     CHANNELS 3 Zrotation Xrotation Yrotation
+     JOINT LeftHand
+     {
+      OFFSET 25 0 0
+      CHANNELS 3 Zrotation Xrotation Yrotation
+      End Site
+      {
+       OFFSET 8 0 0
+      }
+     }
+    }
+   }
+   JOINT RightArm
+   {
+    OFFSET -15 15 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    JOINT RightForeArm
+    {
+     OFFSET -28 0 0
+     CHANNELS 3 Zrotation Xrotation Yrotation
+     JOINT RightHand
+     {
+      OFFSET -25 0 0
+      CHANNELS 3 Zrotation Xrotation Yrotation
+      End Site
+      {
+       OFFSET -8 0 0
+      }
+     }
+    }
+   }
+  }
+ }
+}
+MOTION
+Frames: 2
+Frame Time: 0.0333333
+)";
+
+BvhFile humanoid() {
+  std::string text = kHumanoid;
+  for (int f = 0; f < 2; ++f) {
+    for (int c = 0; c < 6 + 3 * 16; ++c) text += (c == 1 ? "100" : "0") + std::string(" ");
+    text += "\n";
+  }
+  return parse_bvh(text, "humanoid.bvh");
+}
+
+BodyRole role_of(const Rig& rig, const std::string& name) { return rig.layout.roles.at(rig.skeleton.find(name)).role; }
+
+}  // namespace
+
+TEST(BodyMap, EveryJointOfAHumanoidHasItsRoleSideAndReason) {
+  const BvhFile b = humanoid();
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  ASSERT_EQ(rig.layout.roles.size(), static_cast<std::size_t>(rig.size()));
+  EXPECT_EQ(role_of(rig, "Hips"), BodyRole::hub);
+  EXPECT_EQ(role_of(rig, "LeftFoot"), BodyRole::leg);
+  EXPECT_EQ(role_of(rig, "Chest"), BodyRole::spine);
+  EXPECT_EQ(role_of(rig, "Head"), BodyRole::head);
+  EXPECT_EQ(role_of(rig, "RightHand"), BodyRole::arm);
+  EXPECT_EQ(rig.layout.roles[rig.skeleton.find("LeftLeg")].side, 1);
+  EXPECT_EQ(rig.layout.roles[rig.skeleton.find("RightForeArm")].side, -1);
+  for (const JointRole& r : rig.layout.roles) EXPECT_FALSE(r.reason.empty());
+  EXPECT_EQ(rig.layout.missing(), "");
+}
+
+TEST(BodyMap, ExtrasFoundByTopologyAndNameAndTheirSubtreesTakeNoPart) {
+  BvhFile b = humanoid();
+  edit::add_chain(b, "Hips", "Tail", 6, Vec3(0, -2, -8));
+  edit::add_chain(b, "Hips", "Locator", 1, Vec3(0, -50, 0), 0);         // no channels
+  edit::add_chain(b, "Hips", "Marker", 1, Vec3(5, -90, 5), 6);          // a branch of the hub: no leg, no spine
+  edit::add_chain(b, "LeftArm", "Bone", 1, Vec3(14, 0, 0));             // side branch above the hand
+  edit::add_chain(b, "RightHand", "Sword", 3, Vec3(0, -30, 0));         // a prop deeper than the fingers
+  edit::add_chain(b, "Chest", "LeftWing", 4, Vec3(10, 5, -5));
+  edit::add_chain(b, "Chest", "RightWing", 4, Vec3(-10, 5, -5));
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  const Rig plain = make_rig(humanoid().skeleton, nullptr, "plain.bvh");
+  for (const char* name : {"Tail1", "Tail6", "Locator1", "Marker1", "Bone1", "Sword3", "LeftWing1", "RightWing4"})
+    EXPECT_EQ(role_of(rig, name), BodyRole::extra) << name << ": " << rig.layout.roles[rig.skeleton.find(name)].reason;
+  // the body found is the one without them
+  auto name = [](const Rig& r, int j) { return r.skeleton.joints[j].name; };
+  EXPECT_EQ(name(rig, rig.layout.head), "Head");
+  EXPECT_EQ(name(rig, rig.layout.arm_tips[1]), "RightHand");
+  EXPECT_EQ(name(rig, rig.layout.leg_tips[0]), "LeftFoot");
+  EXPECT_DOUBLE_EQ(rig.reference.height, plain.reference.height);
+  EXPECT_EQ(rig.layout.roles[rig.skeleton.find("Tail1")].reason, "name 'tail'");
+  EXPECT_EQ(rig.layout.roles[rig.skeleton.find("Locator1")].reason, "no channels");
+  EXPECT_NE(rig.layout.roles[rig.skeleton.find("Marker1")].reason.find("hub"), std::string::npos);
+}
+
+TEST(BodyMap, AnEndSiteBeyondAnEndJointCountsInNoHeight) {
+  const double plain = make_rig(humanoid().skeleton, nullptr, "plain.bvh").reference.height;
+  BvhFile b = humanoid();
+  edit::add_chain(b, "Head", "HeadTop_End", 1, Vec3(0, 15, 0));  // where the head's End Site was
+  b.skeleton.joints[b.skeleton.find("HeadTop_End1")].name = "HeadTop_End";
+  b.skeleton.joints[b.skeleton.find("HeadTop_End")].end_site = Vec3(0, 23, 0);  // Blender's bone tail
+  const Rig rig = make_rig(b.skeleton, nullptr, "b.bvh");
+  EXPECT_DOUBLE_EQ(rig.reference.height, plain);  // the head top, not its End Site
+  EXPECT_FALSE(rig.layout.roles[rig.skeleton.find("HeadTop_End")].end_site_counts);
+}
+
+TEST(BodyMap, OverridesSetRolesByNameAndRebuildTheLayout) {
+  BvhFile b = humanoid();
+  edit::add_chain(b, "Chest", "Antenna", 3, Vec3(0, 20, 0));
+  RoleOverrides o;
+  o.source = "map.json";
+  o.roles["Antenna1"] = BodyRole::extra;
+  const Rig rig = make_rig(b.skeleton, nullptr, "a.bvh", ReferenceMode::canonical, &o);
+  EXPECT_EQ(role_of(rig, "Antenna3"), BodyRole::extra);
+  EXPECT_EQ(rig.skeleton.joints[rig.layout.head].name, "Head");
+  // a leg whose names read as an IK helper's: no legs, until the map says they are one
+  BvhFile c = humanoid();
+  for (const char* j : {"LeftUpLeg", "LeftLeg", "LeftFoot"}) c.skeleton.joints[c.skeleton.find(j)].name += "_IK";
+  EXPECT_EQ(make_rig(c.skeleton, nullptr, "c.bvh").layout.roles[c.skeleton.find("LeftLeg_IK")].role, BodyRole::extra);
+  RoleOverrides f;
+  f.source = "map.json";
+  for (const char* j : {"LeftUpLeg_IK", "LeftLeg_IK", "LeftFoot_IK"}) f.roles[j] = BodyRole::leg;
+  const Rig r2 = make_rig(c.skeleton, nullptr, "c.bvh", ReferenceMode::canonical, &f);
+  EXPECT_EQ(r2.layout.missing(), "");
+  EXPECT_EQ(r2.skeleton.joints[r2.layout.leg_tips[0]].name, "LeftFoot_IK");
+  // a role the search did not give: the layout is rebuilt from the roles
+  f.roles["Neck"] = BodyRole::spine;
+  const Rig r3 = make_rig(c.skeleton, nullptr, "c.bvh", ReferenceMode::canonical, &f);
+  EXPECT_EQ(r3.layout.roles[r3.skeleton.find("Neck")].reason, "set by --map");
+  EXPECT_EQ(r3.skeleton.joints[r3.layout.legs[0]].name, "LeftUpLeg_IK");
+  EXPECT_EQ(r3.skeleton.joints[r3.layout.leg_tips[1]].name, "RightFoot");
+  EXPECT_EQ(r3.skeleton.joints[r3.layout.arm_tips[0]].name, "LeftHand");
+  EXPECT_EQ(r3.skeleton.joints[r3.layout.head].name, "Head");
+  EXPECT_EQ(r3.layout.hub, r2.layout.hub);
+  EXPECT_EQ(r3.layout.spine, r2.layout.spine);
+  RoleOverrides bad;
+  bad.source = "bad.json";
+  bad.roles["Nope"] = BodyRole::leg;
+  try {
+    make_rig(c.skeleton, nullptr, "c.bvh", ReferenceMode::canonical, &bad);
+    FAIL() << "a joint the rig does not have";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Nope"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BodyMap, ReadsAMapFileAndRefusesABadOneNamingIt) {
+  const fs::path d = anyrig::testing::temp_dir("bodymap");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(d / name) << text;
+    return (d / name).string();
+  };
+  const RoleOverrides o = read_role_overrides(write("ok.json", R"({"roles": {"Tail1": "extra", "LeftUpLeg": "leg"}})"));
+  EXPECT_EQ(o.roles.at("Tail1"), BodyRole::extra);
+  EXPECT_EQ(o.roles.at("LeftUpLeg"), BodyRole::leg);
+  for (const std::string& text : {std::string("{\"roles\": {\"Tail1\": \"wing\"}}"), std::string("[1, 2]"),
+                                  std::string("{\"roles\": "), std::string("{\"roles\": {\"A\": 3}}")}) {
+    const std::string p = write("bad.json", text);
+    try {
+      read_role_overrides(p);
+      FAIL() << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(p, 0), 0u) << e.what();
+    }
+  }
+  EXPECT_THROW(read_role_overrides((d / "absent.json").string()), InputError);
+}
+
+TEST(BodyMap, AChainWithoutLegsSaysWhatIsMissing) {
+  BvhFile b = humanoid();
+  for (const char* j : {"LeftUpLeg", "RightUpLeg", "LeftArm", "RightArm"}) edit::remove_subtree(b, j);
+  const Rig rig = make_rig(b.skeleton, nullptr, "a.bvh");  // Hips, Spine, Chest, Neck, Head
+  EXPECT_NE(rig.layout.missing().find("no pair of legs"), std::string::npos);
+}
+
+TEST(RigEdit, EditsKeepTheBodyMovingAsBefore) {
+  BvhFile b = humanoid();
+  b.motion.frame(1)[6] = 30;  // LeftUpLeg swings on frame 1
+  BvhFile e = b;
+  edit::add_chain(e, "Hips", "Tail", 3, Vec3(0, 0, -5), 6);
+  edit::add_chain(e, "LeftHand", "Prop", 2, Vec3(3, 0, 0), 0);
+  edit::rename_with_prefix(e, "mixamorig:");
+  edit::set_channels(e, 6);
+  edit::remove_subtree(e, "mixamorig:RightArm");
+  EXPECT_EQ(e.skeleton.joints[e.skeleton.find("mixamorig:LeftUpLeg")].channels.size(), 6u);
+  EXPECT_EQ(e.motion.channels, e.skeleton.channel_count());
+  const BvhFile again = parse_bvh(format_bvh(e.skeleton, e.motion), "again.bvh");  // a BVH file still
+  ASSERT_EQ(again.skeleton.size(), e.skeleton.size());
+  for (int f = 0; f < 2; ++f) {
+    const Pose p0 = forward_kinematics(b.skeleton, b.motion.frame(f));
+    const Pose p1 = forward_kinematics(again.skeleton, again.motion.frame(f));
+    for (int j = 0; j < b.skeleton.size(); ++j) {
+      const int k = again.skeleton.find("mixamorig:" + b.skeleton.joints[j].name);
+      if (k < 0) continue;
+      EXPECT_LT((p0.position[j] - p1.position[k]).norm(), 1e-9) << b.skeleton.joints[j].name;
+    }
+  }
+  EXPECT_LT(again.skeleton.find("mixamorig:RightHand"), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Extras change nothing, on the real CMU walks
+
+namespace {
+
+class CmuExtras : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const fs::path dir = data_dir() / "cmu-walk";
+    if (!fs::is_directory(dir) || !fs::exists(dir / "07_01.bvh")) return;
+    std::vector<std::string> paths;
+    for (const fs::path& p : list_bvh_files({dir.string()}))
+      if (subject_of(p.string()) != "07") paths.push_back(p.string());
+    TrainOptions o = default_train_options(Method::walk);
+    const std::vector<Clip> clips = load_clips(paths, o.clip);
+    auto compute = make_compute("cpu");
+    model_ = new Model(train_model(clips, o, *compute));
+    rig_ = new BvhFile(read_bvh(dir / "07_01.bvh"));
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete rig_;
+    model_ = nullptr;
+    rig_ = nullptr;
+  }
+  void SetUp() override {
+    if (!model_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
+  }
+
+  // The world positions of every joint over one generated cycle (frames x joints, rig units).
+  struct Walk {
+    Skeleton skeleton;
+    std::vector<Pose> poses;
+    double height = 0;
+  };
+  static Walk walk(const BvhFile& file) {
+    Walk w;
+    const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model_->clip.reference);
+    const Motion m = generate_walk(*model_, rig, walk_options_for(*model_, WalkOptions{}));
+    w.skeleton = rig.skeleton;
+    w.height = rig.reference.height;
+    for (int f = 0; f < m.frames; ++f) w.poses.push_back(forward_kinematics(rig.skeleton, m.frame(f)));
+    return w;
+  }
+  // Mean distance (cm, on a 170 cm body) of the joints of `base` named in `names` (all when
+  // empty) between the walk of `base` and that of `other`, matched by name (with `prefix`).
+  static double distance_cm(const Walk& base, const Walk& other, const std::vector<std::string>& names = {},
+                            const std::string& prefix = "") {
+    EXPECT_EQ(base.poses.size(), other.poses.size());
+    double sum = 0;
+    int n = 0;
+    for (int j = 0; j < base.skeleton.size(); ++j) {
+      const std::string& name = base.skeleton.joints[j].name;
+      if (!names.empty() && std::find(names.begin(), names.end(), name) == names.end()) continue;
+      const int k = other.skeleton.find(prefix + name);
+      EXPECT_GE(k, 0) << name;
+      if (k < 0) continue;
+      for (std::size_t f = 0; f < std::min(base.poses.size(), other.poses.size()); ++f) {
+        sum += (base.poses[f].position[j] - other.poses[f].position[k]).norm();
+        ++n;
+      }
+    }
+    return n > 0 ? 170.0 * sum / n / base.height : 1e9;
+  }
+
+  static Model* model_;
+  static BvhFile* rig_;
+};
+
+Model* CmuExtras::model_ = nullptr;
+BvhFile* CmuExtras::rig_ = nullptr;
+
+}  // namespace
+
+TEST_F(CmuExtras, BodyJointsMoveUnderHalfACentimetreWithExtrasAdded) {
+  const Walk plain = walk(*rig_);
+  // the walk walks: the feet move far more than the limit over the cycle
+  ASSERT_GT(plain.poses.size(), 10u);
+  const int foot = plain.skeleton.find("LeftFoot");
+  const Vec3 a = plain.poses[0].position[foot] - plain.poses[0].position[0];
+  const Vec3 b = plain.poses[plain.poses.size() / 2].position[foot] - plain.poses[plain.poses.size() / 2].position[0];
+  EXPECT_GT(170.0 * (a - b).norm() / plain.height, 10.0);
+  struct Case {
+    const char* what;
+    std::function<void(BvhFile&)> edit;
+  };
+  const double u = rig_->skeleton.joints[rig_->skeleton.find("LeftUpLeg")].offset.norm() / 6;  // ~1/40 of the body
+  const std::vector<Case> cases = {
+      {"6-joint tail under the hips", [&](BvhFile& b) { edit::add_chain(b, "Hips", "Tail", 6, Vec3(0, -0.3, -1) * u); }},
+      {"10-joint tail under the hips", [&](BvhFile& b) { edit::add_chain(b, "Hips", "Tail", 10, Vec3(0, -0.3, -1) * u); }},
+      {"sword under the right hand", [&](BvhFile& b) { edit::add_chain(b, "RightHand", "Sword", 3, Vec3(0, -2, 0) * u); }},
+      {"two 4-joint wings on the chest", [&](BvhFile& b) {
+         edit::add_chain(b, "Spine1", "LeftWing", 4, Vec3(1.5, 0.5, -1) * u);
+         edit::add_chain(b, "Spine1", "RightWing", 4, Vec3(-1.5, 0.5, -1) * u);
+       }},
+      {"helpers with 0, 3 and 6 channels under the root", [&](BvhFile& b) {
+         edit::add_chain(b, "Hips", "Locator", 1, Vec3(0, -8, 2) * u, 0);
+         edit::add_chain(b, "Hips", "Marker", 1, Vec3(1, -4, 1) * u, 3);
+         edit::add_chain(b, "Hips", "Pivot", 1, Vec3(-1, -6, 0) * u, 6);
+       }},
+      {"twist bones on the arms and thighs", [&](BvhFile& b) {
+         for (const char* j : {"LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg"}) {
+           const int c = b.skeleton.joints[b.skeleton.find(j)].children[0];
+           edit::add_chain(b, j, std::string(j) + "Twist", 1, 0.5 * b.skeleton.joints[c].offset);
+         }
+       }},
+      {"a 10-joint tail, wings and a prop at once", [&](BvhFile& b) {
+         edit::add_chain(b, "Hips", "Tail", 10, Vec3(0, -0.3, -1) * u);
+         edit::add_chain(b, "Spine1", "LeftWing", 4, Vec3(1.5, 0.5, -1) * u);
+         edit::add_chain(b, "Spine1", "RightWing", 4, Vec3(-1.5, 0.5, -1) * u);
+         edit::add_chain(b, "LeftHand", "Prop", 2, Vec3(0, -2, 0) * u, 6);
+       }},
+  };
+  for (const Case& c : cases) {
+    BvhFile b = *rig_;
+    c.edit(b);
+    const double d = distance_cm(plain, walk(b));
+    std::printf("[bodymap] %-48s body joints %.4f cm (mean, 170 cm body)\n", c.what, d);
+    EXPECT_LT(d, 0.5) << c.what;
+  }
+}
+
+TEST_F(CmuExtras, ExtrasKeepTheirRestRelationToTheirParent) {
+  BvhFile b = *rig_;
+  edit::add_chain(b, "Hips", "Tail", 6, Vec3(0, -0.3, -1));
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source, model_->clip.reference);
+  const Motion m = generate_walk(*model_, rig, walk_options_for(*model_, WalkOptions{}));
+  for (int j = rig.skeleton.find("Tail1"); j <= rig.skeleton.find("Tail6"); ++j) {
+    const Joint& t = rig.skeleton.joints[j];
+    for (int f = 0; f < m.frames; ++f)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m.frame(f)[t.first_channel + c], 0.0, 1e-9) << t.name;
+  }
+}
+
+TEST_F(CmuExtras, AMixamoHeadTopEndSiteDoesNotMoveTheBody) {
+  // Blender's exporter: mixamorig: names, 6 channels on every joint, HeadTop_End's End Site at
+  // its bone tail far above the head
+  BvhFile a = *rig_;
+  edit::rename_with_prefix(a, "mixamorig:");
+  edit::set_channels(a, 6);
+  BvhFile b = a;
+  const Vec3 top = b.skeleton.joints[b.skeleton.find("mixamorig:Head")].end_site;
+  edit::add_chain(a, "mixamorig:Head", "mixamorig:HeadTop_End", 1, top, 6);
+  edit::add_chain(b, "mixamorig:Head", "mixamorig:HeadTop_End", 1, top, 6);
+  b.skeleton.joints[b.skeleton.find("mixamorig:HeadTop_End1")].end_site = 2.5 * top;
+  for (BvhFile* f : {&a, &b}) f->skeleton.joints[f->skeleton.find("mixamorig:HeadTop_End1")].name = "mixamorig:HeadTop_End";
+  const Walk wa = walk(a), wb = walk(b);
+  EXPECT_NEAR(wa.height, wb.height, 1e-9);
+  const double d = distance_cm(wa, wb);
+  std::printf("[bodymap] Mixamo-style head top End Site 2.5x: body joints %.4f cm\n", d);
+  EXPECT_LT(d, 0.5);
+}
