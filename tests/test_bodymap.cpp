@@ -459,3 +459,24 @@ TEST_F(CmuExtras, AMixamoHeadTopEndSiteDoesNotMoveTheBody) {
   std::printf("[bodymap] Mixamo-style head top End Site 2.5x: body joints %.4f cm\n", d);
   EXPECT_LT(d, 0.5);
 }
+
+TEST_F(CmuExtras, PartialBodiesWalkTheirPartsAsTheFullRig) {
+  const Walk full = walk(*rig_);
+  const std::vector<std::string> legs = {"LHipJoint", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase",
+                                         "RHipJoint", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"};
+  struct Case {
+    const char* what;
+    std::vector<const char*> removed;
+  };
+  // (one arm is not asserted: without a pair of arms the search takes the arm for the head)
+  for (const Case& c : std::vector<Case>{{"legs only", {"LowerBack"}},
+                                         {"no arms", {"LeftShoulder", "RightShoulder"}},
+                                         {"no head", {"Neck"}}}) {
+    BvhFile b = *rig_;
+    for (const char* j : c.removed) edit::remove_subtree(b, j);
+    const Walk part = walk(b);
+    const double d = distance_cm(full, part, legs);
+    std::printf("[bodymap] %-10s legs %.3f cm from the full rig's (mean, 170 cm body)\n", c.what, d);
+    EXPECT_LT(d, 1.0) << c.what;
+  }
+}

@@ -254,6 +254,12 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     canonical_pose(skeleton, L, shape, side(L.legs), side(L.arms), j, e);
     double lo = 1e300, hi = -1e300;
     for (int k = 0; k < skeleton.size(); ++k) body_extent(L, k, j[k], e[k], lo, hi);
+    // a body without a head (legs alone, a torso cut at the neck): the height a standing body
+    // on these legs would have
+    const bool headless = !L.roles.empty() && std::none_of(L.roles.begin(), L.roles.end(), [](const JointRole& r) {
+      return r.role == BodyRole::head;
+    });
+    if (headless) hi = lo + (j[L.hub].y() - lo) / kHubShare;
     ref.height = hi - lo;
     if (!(ref.height > 1e-9) || !std::isfinite(ref.height))
       throw InputError(source, 0, "the rig's reference pose has zero height");

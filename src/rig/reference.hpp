@@ -13,6 +13,10 @@ namespace anyrig {
 
 /// A pose whose body's up is within 30 degrees of +Y counts as upright.
 constexpr double kUprightCos = 0.866;
+/// The hub's height as a share of the body's in the canonical pose (CMU's and Bandai Namco's
+/// rigs: 0.64): a rig without a head (legs alone, no neck) is scaled as the body those legs
+/// would carry.
+constexpr double kHubShare = 0.64;
 
 /// The upright reference pose of a rig and the map from rig units to normalised units.
 struct Reference {
