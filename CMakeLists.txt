@@ -8,10 +8,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(ANYRIG_NATIVE "Compile for this machine's processor (-march=native)" ON)
+option(ANYRIG_NATIVE "Compile for this machine's processor (-march=native); the binaries then run only on like processors" OFF)
 option(ANYRIG_VULKAN "Build the Vulkan compute backend (needs libvulkan-dev and glslang-tools)" ON)
 option(ANYRIG_TESTS "Build the tests" ON)
 option(ANYRIG_BENCH "Build the benchmarks" ON)
+option(ANYRIG_WERROR "Treat the project's warnings as errors (CI turns it on)" OFF)
+option(ANYRIG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer, stopping at the first error" OFF)
+option(ANYRIG_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 # Where the real data lives: ../shared/data beside the project, or ANYRIG_DATA at run time.
 set(ANYRIG_DEFAULT_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real mocap data folder")
@@ -23,9 +26,34 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # the figures of anyrig reproduce --plots
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Warnings for the project's own code: the third-party headers (Eigen, nlohmann-json, CLI11,
+# GoogleTest, Google Benchmark, Vulkan-Hpp) come in through imported targets or /usr/include,
+# both system include directories, so their warnings are not reported. -Wno-psabi: GCC's note
+# that a function passing a vector type by value has another ABI under other -march settings;
+# every such function is internal to one file, compiled with one setting.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-psabi)
+if(ANYRIG_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(ANYRIG_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(ANYRIG_SANITIZE)
+  # Line tables only (-g1): enough for the reports' file:line, cheaper to build than -g.
+  set(ANYRIG_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+                             -fno-omit-frame-pointer -g1)
+  # GCC's flow warnings see the instrumentation and report false positives (std::regex's
+  # std::function "may be used uninitialized"); the other configurations keep the warning.
+  add_compile_options(${ANYRIG_SANITIZER_FLAGS} -Wno-maybe-uninitialized)
+  add_link_options(${ANYRIG_SANITIZER_FLAGS})
+endif()
+if(ANYRIG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ANYRIG_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The library is instrumented for coverage; each fuzz target links libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g1)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # The library: a folder per stage of the data flow, each its own static library whose
@@ -45,7 +73,12 @@ function(anyrig_stage name)
 endfunction()
 
 anyrig_stage(core Eigen3::Eigen Threads::Threads)
-anyrig_stage(rig core nlohmann_json::nlohmann_json)
+anyrig_stage(rig core)
+# glTF rigs (src/rig/gltf_*): tinygltf's header from Debian (libtinygltf-dev), compiled in
+# src/rig/tinygltf.cpp, with nlohmann-json under it.
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+target_include_directories(anyrig_rig SYSTEM PUBLIC ${TINYGLTF_INCLUDE_DIR})
+target_link_libraries(anyrig_rig PUBLIC nlohmann_json::nlohmann_json)
 anyrig_stage(compute core)
 # The CPU reference's numbers must not depend on the instruction set: no a*b+c contracted into
 # a fused multiply-add, which GCC does by default wherever the target has FMA (docs/COMPUTE.md).
@@ -56,6 +89,9 @@ anyrig_stage(learning motion compute nlohmann_json::nlohmann_json)
 anyrig_stage(generation learning)
 anyrig_stage(evaluation generation PkgConfig::CAIRO)
 target_compile_definitions(anyrig_core PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
+if(ANYRIG_SANITIZE)  # every program keeps the libraries it opens (tests/sanitizer/keep_libraries.cpp)
+  target_sources(anyrig_core INTERFACE ${PROJECT_SOURCE_DIR}/tests/sanitizer/keep_libraries.cpp)
+endif()
 
 # Everything the programs link: every stage, and the Vulkan backend where it is built.
 add_library(anyrig_lib INTERFACE)
@@ -77,6 +113,14 @@ endif()
 file(GLOB ANYRIG_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anyrig ${ANYRIG_TOOL_SOURCES})
 target_link_libraries(anyrig PRIVATE anyrig_lib CLI11::CLI11)
+# The preview page's template, embedded in the binary; three.js is inlined from Debian's
+# libjs-three when a page is written (tools/preview.cpp).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/preview/page.html)
+file(READ ${PROJECT_SOURCE_DIR}/tools/preview/page.html ANYRIG_PREVIEW_HTML)
+configure_file(${PROJECT_SOURCE_DIR}/tools/preview/page.hpp.in ${PROJECT_BINARY_DIR}/generated/preview_page.hpp @ONLY)
+target_include_directories(anyrig PRIVATE ${PROJECT_BINARY_DIR}/generated)
+set(ANYRIG_THREE_JS_DIR /usr/share/javascript/three CACHE PATH "three.js (Debian's libjs-three), inlined in preview pages")
+target_compile_definitions(anyrig PRIVATE ANYRIG_THREE_JS_DIR="${ANYRIG_THREE_JS_DIR}")
 
 if(ANYRIG_TESTS)
   enable_testing()
@@ -86,6 +130,10 @@ if(ANYRIG_TESTS)
   # fixtures shared by the tests (tests/rig_edit: hierarchy edits on a BVH file)
   add_library(anyrig_test_fixtures STATIC ${PROJECT_SOURCE_DIR}/tests/rig_edit.cpp)
   target_link_libraries(anyrig_test_fixtures PUBLIC anyrig_lib)
+  if(NOT TARGET anyrig_vulkan)  # these two test the Vulkan backend itself
+    list(REMOVE_ITEM ANYRIG_TESTS_SOURCES ${PROJECT_SOURCE_DIR}/tests/test_parity.cpp
+                                          ${PROJECT_SOURCE_DIR}/tests/test_vulkan.cpp)
+  endif()
   foreach(src ${ANYRIG_TESTS_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
@@ -106,6 +154,48 @@ if(ANYRIG_TESTS)
   else()
     message(WARNING "blender not found: the Blender import test is left out (tools/setup.sh installs it)")
   endif()
+  # glTF walks in Blender, three.js (Node) and headless Chromium (tests/gltf_clients.sh).
+  find_program(NODE_EXECUTABLE NAMES node nodejs)
+  find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser)
+  if(BLENDER_EXECUTABLE AND NODE_EXECUTABLE AND CHROMIUM_EXECUTABLE AND EXISTS ${ANYRIG_THREE_JS_DIR}/build/three.min.js)
+    add_test(NAME GltfClients
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/gltf_clients.sh $<TARGET_FILE:anyrig> ${BLENDER_EXECUTABLE}
+                     ${NODE_EXECUTABLE} ${CHROMIUM_EXECUTABLE} ${ANYRIG_THREE_JS_DIR})
+    set_tests_properties(GltfClients PROPERTIES TIMEOUT 600)
+  else()
+    message(WARNING "blender, node, chromium or libjs-three not found: the glTF clients test is left out (tools/setup.sh installs them)")
+  endif()
+endif()
+
+# Fuzz targets of the readers (tests/fuzz, docs/CI.md): with ANYRIG_FUZZ, libFuzzer programs
+# fuzz_bvh, fuzz_gltf and fuzz_model; in every test build, the same targets driven by replay.cpp over the
+# seed corpus that fuzz_corpus writes and over the saved crash inputs of tests/fuzz/regressions.
+set(ANYRIG_FUZZ_TARGETS bvh:anyrig_rig gltf:anyrig_rig model:anyrig_learning)
+if(ANYRIG_FUZZ OR ANYRIG_TESTS)
+  add_executable(fuzz_corpus ${PROJECT_SOURCE_DIR}/tests/fuzz/make_corpus.cpp)
+  target_link_libraries(fuzz_corpus PRIVATE anyrig_synthesis anyrig_learning)
+endif()
+foreach(entry ${ANYRIG_FUZZ_TARGETS})
+  string(REPLACE ":" ";" entry ${entry})
+  list(GET entry 0 reader)
+  list(GET entry 1 stage)
+  if(ANYRIG_FUZZ)
+    add_executable(fuzz_${reader} ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp)
+    target_link_libraries(fuzz_${reader} PRIVATE ${stage})
+    target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)
+  elseif(ANYRIG_TESTS)
+    add_executable(fuzz_${reader}_replay ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_${reader}.cpp
+                                         ${PROJECT_SOURCE_DIR}/tests/fuzz/replay.cpp)
+    target_link_libraries(fuzz_${reader}_replay PRIVATE ${stage})
+    file(GLOB regressions ${PROJECT_SOURCE_DIR}/tests/fuzz/regressions/${reader}/*)
+    add_test(NAME FuzzReplay.${reader}
+             COMMAND fuzz_${reader}_replay ${CMAKE_BINARY_DIR}/fuzz-corpus/${reader} ${regressions})
+    set_tests_properties(FuzzReplay.${reader} PROPERTIES FIXTURES_REQUIRED FuzzCorpus)
+  endif()
+endforeach()
+if(ANYRIG_TESTS AND NOT ANYRIG_FUZZ)
+  add_test(NAME FuzzCorpus COMMAND fuzz_corpus ${CMAKE_BINARY_DIR}/fuzz-corpus)
+  set_tests_properties(FuzzCorpus PROPERTIES FIXTURES_SETUP FuzzCorpus)
 endif()
 
 if(ANYRIG_BENCH)

@@ -226,7 +226,7 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json g = json::parse(slurp(d / "gen.json"));
   EXPECT_EQ(g["frames"], 3 * static_cast<int>(std::lround(cycle * 30)));
-  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm"})
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio"})
     EXPECT_TRUE(g.contains(key)) << key;
   EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_strip.png"));
   EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_feet.png"));
@@ -243,16 +243,29 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(last_line(r.err).find("--cycles"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "w0.bvh"));
+  // a walk at a speed inside the training walks' range goes at that speed; one outside is
+  // refused, naming the range, and nothing is written
+  const json pace = json::parse(slurp(d / "walk.json"))["config"]["pace"];
+  const double speed = 1.7 * pace["speed_mean"].get<double>();
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "ws.bvh").string() +
+          " --speed " + std::to_string(speed) + " --backend cpu --json " + (d / "gens.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(json::parse(slurp(d / "gens.json"))["speed_m_per_s"].get<double>(), speed, 1e-3 * speed);
+  r = run("generate --model " + (d / "walk.json").string() + " --rig " + rig + " -o " + (d / "wf.bvh").string() +
+          " --speed " + std::to_string(3 * 1.7 * pace["speed_max"].get<double>()) + " --backend cpu");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(last_line(r.err).find("outside the training walks'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "wf.bvh"));
 
   r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json e = json::parse(slurp(d / "eval.json"));
-  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "dtw_translation"})
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio", "dtw_translation"})
     EXPECT_TRUE(e.contains(key)) << key;
   // (no "real_walk" row here: procedural rigs differ in joint count, and a real walk is only
   // compared on the same skeleton; test_walk checks it on CMU)
   for (const char* base : {"paper", "all_points", "nearest_joint"})
-    for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm"})
+    for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio"})
       EXPECT_TRUE(e["baselines"][base].contains(key)) << base << " " << key;
   EXPECT_EQ(e["split"], "subject");
   EXPECT_EQ(e["train_clips"].get<int>() + e["test_clips"].get<int>(), 8);

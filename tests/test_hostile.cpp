@@ -152,7 +152,7 @@ TEST(HostileRig, IndexedTopologyAnswersAsTheParentWalkDoes) {
   std::vector<int> path;
   for (int j = 0; j < 400; ++j) {
     Joint jt;
-    jt.name = "j" + std::to_string(j);
+    jt.name = std::to_string(j).insert(0, 1, 'j');  // not "j" + ...: GCC 12 -Wrestrict misjudges it
     if (j > 0) {
       path.resize(1 + std::uniform_int_distribution<std::size_t>(0, path.size() - 1)(rng));
       jt.parent = path.back();

@@ -20,6 +20,7 @@
 #include "motion/clip.hpp"
 #include "compute/compute.hpp"
 #include "evaluation/evaluate_walk.hpp"
+#include "core/error.hpp"
 #include "core/fileio.hpp"
 #include "motion/gait.hpp"
 #include "learning/model.hpp"
@@ -27,6 +28,8 @@
 #include "synthesis/synth.hpp"
 #include "test_support.hpp"
 #include "learning/train.hpp"
+#include "learning/walk_targets.hpp"
+#include "generation/generate.hpp"
 
 using namespace anyrig;
 using anyrig::testing::data_dir;
@@ -399,6 +402,120 @@ TEST_F(CmuWalks, StanceScheduleHasTheLeftFootDownFirstAndTheRightHalfACycleLater
       "crosses 0.5 at %d\n",
       T, left(0), left(T / 4), left(T / 2), left(3 * T / 4), right(0), right(T / 4), right(T / 2), right(3 * T / 4),
       rise);
+}
+
+TEST_F(CmuWalks, PhaseAlignedCyclesPutEveryContactAtTheSamePhase) {
+  const int T = kWalkFrames;
+  std::vector<double> phases;
+  const std::vector<Clip> cycles = phase_aligned_cycles(*canonical_, T, GaitOptions{}, &phases);
+  ASSERT_EQ(phases.size(), static_cast<std::size_t>(kCycleEvents));
+  EXPECT_LT(phases[0], phases[1]);
+  EXPECT_LT(phases[1], phases[2]);
+  EXPECT_NEAR(phases[1], 0.5, 0.1);  // the right foot strikes about half a cycle in
+  // the stance schedule on the warped phases: the share of cycles with the right foot down
+  // goes from below a tenth to above nine tenths within a few frames of its common strike
+  // (unwarped, the strike spreads over a tenth of a cycle or more)
+  auto spread = [&](const std::vector<double>& s) {
+    int first = -1, last = -1;
+    for (int t = T / 4; t < 3 * T / 4; ++t) {
+      if (first < 0 && s[T + t] > 0.1) first = t;
+      if (last < 0 && s[T + t] > 0.9) last = t;
+    }
+    return last - first;
+  };
+  const std::vector<double> warped = stance_schedule(*canonical_, T, GaitOptions{}, &phases);
+  const std::vector<double> plain = stance_schedule(*canonical_, T, GaitOptions{});
+  EXPECT_LE(spread(warped), 3);
+  EXPECT_LT(spread(warped), spread(plain));
+  std::printf("[phases] right off %.3f, right strike %.3f, left off %.3f; right strike spread %d frames warped, %d not\n",
+              phases[0], phases[1], phases[2], spread(warped), spread(plain));
+  EXPECT_EQ(cycles.size(), walking_cycles(*canonical_, T, GaitOptions{}).size());
+}
+
+TEST_F(CmuWalks, PeakGainsGiveTheAveragedSwingBackAndOldModelsLoadWithout) {
+  const Model m = train_model(*canonical_, walk_options(), *compute_);
+  ASSERT_EQ(m.peak_gain.size(), 3u * m.k());
+  double most = 0;
+  for (double g : m.peak_gain) {
+    EXPECT_GE(g, 1.0);
+    EXPECT_LE(g, kMaxPeakGain);
+    most = std::max(most, g);
+  }
+  EXPECT_GT(most, 1.05);  // some cluster's average swings noticeably less than its cycles
+  // the gained prediction swings more: foot lift and arm swing of the generated walk
+  Model plain = m;
+  plain.peak_gain.clear();
+  const Clip& c = canonical_->front();
+  const Clip with = motion_as_clip(c.rig, generate_walk(m, c.rig, WalkOptions{}), c.source);
+  const Clip without = motion_as_clip(c.rig, generate_walk(plain, c.rig, WalkOptions{}), c.source);
+  EXPECT_GT(arm_swing_ratio(with, without), 1.0);
+  // a model file without peak_gain (written before it) loads and predicts without it
+  const fs::path file = fs::temp_directory_path() / "anyrig_peak_gain_model.json";
+  save_model(file, plain);
+  EXPECT_TRUE(load_model(file).peak_gain.empty());
+  save_model(file, m);
+  EXPECT_EQ(load_model(file).peak_gain, m.peak_gain);
+  fs::remove(file);
+}
+
+// Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at
+// either end of the range), the model trained on the others: generated at each held-out walk's
+// speed, the stride is the held-out walk's within 10% on the mean and for two in three walks
+// (some subjects take longer strides than others at the same speed: CMU 07 and 08 by a fifth
+// and more), and nearer than the mean walk's.
+TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStride) {
+  struct Walk {
+    double speed = 0, stride = 0;  // heights per second, heights
+    std::size_t clip = 0;
+  };
+  std::vector<Walk> walks;
+  for (std::size_t i = 0; i < canonical_->size(); ++i) {
+    const std::vector<GaitCycle> cycles = find_cycles((*canonical_)[i], GaitOptions{});
+    if (cycles.empty()) continue;
+    Walk w;
+    w.clip = i;
+    for (const GaitCycle& g : cycles)
+      w.speed += g.stride / g.seconds / cycles.size(), w.stride += g.stride / cycles.size();
+    walks.push_back(w);
+  }
+  std::sort(walks.begin(), walks.end(), [](const Walk& a, const Walk& b) { return a.speed < b.speed; });
+  ASSERT_GE(walks.size(), 20u);
+  std::vector<Clip> train;
+  std::vector<Walk> held;
+  for (std::size_t r = 0; r < walks.size(); ++r)
+    if (r % 5 == 2 && r + 2 < walks.size())
+      held.push_back(walks[r]);
+    else
+      train.push_back((*canonical_)[walks[r].clip]);
+  const Model m = train_model(train, walk_options(), *compute_);
+  ASSERT_TRUE(m.pace.known());
+  double worst = 0, sum = 0, mean_walk = 0;
+  std::size_t within = 0;
+  for (const Walk& w : held) {
+    const Clip& c = (*canonical_)[w.clip];
+    Pace pace;
+    pace.speed = w.speed * kBodyMetres;
+    PaceResult got, plain;
+    generate_walk(m, c.rig, WalkOptions{}, pace, &got);
+    generate_walk(m, c.rig, WalkOptions{}, Pace{}, &plain);
+    const double err = std::abs(got.stride / w.stride - 1), plain_err = std::abs(plain.stride / w.stride - 1);
+    std::printf("[pace] %-12s %.2f m/s: stride %.3f (true %.3f, %+.1f%%), mean walk %.3f (%+.1f%%), cadence %.1f\n",
+                c.source.substr(c.source.find_last_of('/') + 1).c_str(), pace.speed, got.stride, w.stride,
+                100 * (got.stride / w.stride - 1), plain.stride, 100 * (plain.stride / w.stride - 1), got.cadence);
+    EXPECT_NEAR(got.speed, pace.speed, 1e-9 * pace.speed) << c.source;  // the walk goes at the speed asked
+    worst = std::max(worst, err), sum += err, mean_walk += plain_err;
+    within += err < 0.10;
+  }
+  sum /= held.size(), mean_walk /= held.size();
+  std::printf("[pace] %zu walks held out by speed: stride error mean %.1f%%, worst %.1f%%; mean walk %.1f%%\n",
+              held.size(), 100 * sum, 100 * worst, 100 * mean_walk);
+  EXPECT_LT(sum, 0.10);
+  EXPECT_GE(3 * within, 2 * held.size());
+  EXPECT_LT(sum, mean_walk);
+  // a speed outside the training walks' is refused with their range
+  Pace fast;
+  fast.speed = 2 * m.pace.max * kBodyMetres;
+  EXPECT_THROW(generate_walk(m, (*canonical_)[0].rig, WalkOptions{}, fast), InputError);
 }
 
 // ---------------------------------------------------------------------------------------------

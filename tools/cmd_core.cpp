@@ -20,6 +20,8 @@
 #include "report_json.hpp"
 #include "rig/bvh.hpp"
 #include "synthesis/synth.hpp"
+#include "preview.hpp"
+#include "walk_files.hpp"
 
 namespace anyrig::cli {
 
@@ -43,14 +45,18 @@ void print_scores(const char* label, const Scores& s) {
 }
 
 void print_quality(const char* label, const WalkQuality& q) {
-  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm\n", label,
-              q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm);
+  std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm   "
+              "foot lift ratio %5.2f   arm swing ratio %5.2f\n",
+              label, q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm, q.foot_lift_ratio,
+              q.arm_swing_ratio);
 }
 
 json quality_json(const WalkQuality& q) {
   return {{"pose_error_cm", finite_or_null(q.pose_error_cm)}, {"stride_ratio", finite_or_null(q.stride_ratio)},
           {"foot_skate_cm_per_s", finite_or_null(q.foot_skate_cm_per_s)},
-          {"penetration_cm", finite_or_null(q.penetration_cm)}};
+          {"penetration_cm", finite_or_null(q.penetration_cm)},
+          {"foot_lift_ratio", finite_or_null(q.foot_lift_ratio)},
+          {"arm_swing_ratio", finite_or_null(q.arm_swing_ratio)}};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -70,7 +76,7 @@ void print_map(const Rig& rig) {
 }
 
 int cmd_info(const std::string& file, const std::string& json_path, bool map) {
-  const BvhFile b = read_bvh(file);
+  const BvhFile b = read_rig_file(file);
   const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
   const Reference& ref = rig.reference;
   std::printf("%s\n", file.c_str());
@@ -191,6 +197,9 @@ struct GenerateArgs {
   int frames = 0;   ///< 0: not given (one cycle, or the paper model's T)
   int cycles = 0;   ///< 0: not given (one)
   bool in_place = false, no_plant = false;
+  int fps = 0;                  ///< the written walk's rate; 0: the model's
+  std::string preview, out_dir;  ///< a preview page of the walk; the folder of walks for --rig DIR
+  Pace pace;                    ///< --speed, --cadence (walk models); 0: not given
 };
 
 /// The rig's own motion, prepared as the model prepares its clips, with its straight walking
@@ -216,7 +225,7 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   w.cycles = 1;
   w.frames = 0;
   w.in_place = false;
-  const Clip one = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
+  const Clip one = motion_as_clip(rig, generate_walk(model, rig, w, a.pace), file.source);
   const QualityOptions quality;
   const WalkQuality q = mean_quality(one, own.cycles, quality);
   std::printf("against the rig's own %zu walking cycle(s):\n", own.cycles.size());
@@ -224,7 +233,7 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   j.update(quality_json(q));
   if (a.plots.empty()) return;
   w.cycles = 2;
-  const Clip two = motion_as_clip(rig, generate_walk(model, rig, w), file.source);
+  const Clip two = motion_as_clip(rig, generate_walk(model, rig, w, a.pace), file.source);
   char sub[160];
   std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
                 std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
@@ -234,38 +243,55 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   progress("wrote " + paths[0] + " and " + paths[1]);
 }
 
-json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
+json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const RigInput& input,
                         OutputSet& outputs) {
+  const BvhFile& file = input.file;
   WalkOptions w;
   w.cycles = a.cycles > 0 ? a.cycles : 1;
   w.frames = a.frames;
+  w.fps = a.fps;  // 0: the model's
   w.in_place = a.in_place;
   w.plant_feet = !a.no_plant;
   w = walk_options_for(model, w);
   w.check();
   limits::check_motion_size(a.frames, 0, "--frames");
-  const Motion motion = generate_walk(model, rig, w);
-  write_bvh(outputs, a.out, file.skeleton, motion);
+  PaceResult pace;
+  if (a.pace.asked()) {  // the pace sets the cycle's duration: know it before counting frames
+    generate_walk(model, rig, w, a.pace, &pace);
+    w.cycle_seconds = 120.0 / pace.cadence;
+  }
+  WalkOptions written = w;
+  // A glTF walk has one frame more, its closing key (the first pose again), so players loop it.
+  if (writes_gltf(a.out)) written.frames = w.total_frames() + 1;
+  const Motion motion = generate_walk(model, rig, written, a.pace, &pace);
+  write_walk(outputs, a.out, input, rig, motion);
   const int per = w.cycle_frames();
   const int cycles = a.frames > 0 ? (a.frames + per - 1) / per : w.cycles;
   std::printf("wrote %s: %d joints, %d frames at %.4g fps (%d cycle(s) of %.3f s%s)\n", a.out.c_str(), rig.size(),
               motion.frames, w.fps, cycles, w.cycle_seconds, a.in_place ? ", in place" : "");
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", w.fps},
-            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}};
+            {"method", "walk"}, {"cycles", cycles}, {"in_place", a.in_place}, {"speed_m_per_s", pace.speed},
+            {"cadence_steps_per_min", pace.cadence}, {"stride_heights", pace.stride}};
+  std::printf("pace: %.2f m/s (1.70 m body), %.1f steps/min, stride %.3f body heights\n", pace.speed, pace.cadence,
+              pace.stride);
+  if (a.pace.speed > 0 && std::abs(pace.speed / a.pace.speed - 1) > 0.05)
+    progress("warning: the walk goes at " + fixed(pace.speed, 2) + " m/s, not the " + fixed(a.pace.speed, 2) +
+             " asked: at " + fixed(a.pace.cadence, 1) + " steps/min that needs a stride the model's poses do not reach");
   if (file.motion.frames >= 2) score_walk(a, model, rig, file, w, j);
   return j;
 }
 
-json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const BvhFile& file,
+json generate_paper_file(const GenerateArgs& a, const Model& model, const Rig& rig, const RigInput& input,
                          Compute& compute, OutputSet& outputs) {
-  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty())
-    throw UsageError("--cycles, --in-place, --no-plant and --plots are for walk models; " + a.model +
-                     " is a --paper model");
+  const BvhFile& file = input.file;
+  if (a.cycles > 0 || a.in_place || a.no_plant || !a.plots.empty() || a.fps > 0 || a.pace.asked())
+    throw UsageError("--cycles, --in-place, --no-plant, --plots, --fps, --speed and --cadence are for walk models; " +
+                     a.model + " is a --paper model (it writes at the rate it was trained at)");
   GenerateOptions g;
   g.frames = a.frames;
   const RowMatrix curves = predict_curves(model, rig);
   const Motion motion = curves_to_motion(rig, curves, model.frames, model.clip.fps, g);
-  write_bvh(outputs, a.out, file.skeleton, motion);
+  write_walk(outputs, a.out, input, rig, motion);
   std::printf("wrote %s: %d joints, %d frames at %.4g fps\n", a.out.c_str(), rig.size(), motion.frames,
               model.clip.fps);
   json j = {{"output", a.out}, {"joints", rig.size()}, {"frames", motion.frames}, {"fps", model.clip.fps},
@@ -286,17 +312,40 @@ int cmd_generate(const GenerateArgs& a, const Globals& g) {
   OutputSet outputs({a.out, g.json_path});  // all or none: checked now, committed at the end
   const Model model = load_model(a.model);
   auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
-  const BvhFile file = read_bvh(a.rig);
+  const RigInput input = read_rig_input(a.rig);
   const std::shared_ptr<const RoleOverrides> map = read_map(a.map);
-  const Rig rig = make_rig(file.skeleton, &file.motion, file.source, model.clip.reference, map.get());
+  const Rig rig = make_rig(input.file.skeleton, &input.file.motion, input.file.source, model.clip.reference, map.get());
   progress(body_map_summary(rig));
   if (!rig.layout.missing().empty()) throw InputError(a.rig, 0, "no walk for this rig: " + rig.layout.missing());
-  json j = model.method == Method::walk ? generate_walk_file(a, model, rig, file, outputs)
-                                        : generate_paper_file(a, model, rig, file, *compute, outputs);
+  json j = model.method == Method::walk ? generate_walk_file(a, model, rig, input, outputs)
+                                        : generate_paper_file(a, model, rig, input, *compute, outputs);
   j["body_map"] = body_map_json(rig);
   write_json(g.json_path, j, &outputs);
   outputs.commit();
+  if (!a.preview.empty()) write_preview(a.preview, a.out, "");
   return 0;
+}
+
+// generate with --rig FILE -o OUT, or --rig FOLDER --out-dir DIR: one walk per rig there.
+int cmd_generate_rigs(const GenerateArgs& a, const Globals& g) {
+  if (!std::filesystem::is_directory(a.rig)) {
+    if (a.out.empty() || !a.out_dir.empty())
+      throw UsageError("generate: give -o FILE for one rig (--out-dir is for a folder of rigs)");
+    return cmd_generate(a, g);
+  }
+  if (a.out_dir.empty() || !a.out.empty() || !a.preview.empty())
+    throw UsageError("generate: --rig FOLDER writes one walk per rig into --out-dir (no -o or --preview)");
+  Globals quiet = g;
+  quiet.json_path.clear();  // one summary for the folder, below
+  json summary;
+  const int rc = generate_folder(a.rig, a.out_dir, [&](const std::string& rig, const std::string& out) {
+    GenerateArgs one = a;
+    one.rig = rig;
+    one.out = out;
+    return cmd_generate(one, quiet);
+  }, summary);
+  write_json(g.json_path, {{"rigs", summary}});
+  return rc;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -468,8 +517,8 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   auto s = std::make_shared<State>();
   std::vector<Command> out;
 
-  auto* info = app.add_subcommand("info", "describe a BVH file: joints, channels, frames, rate, height, units");
-  info->add_option("file", s->info_file, "BVH file")->required();
+  auto* info = app.add_subcommand("info", "describe a rig (BVH, glTF or GLB): joints, channels, frames, rate, height, units");
+  info->add_option("file", s->info_file, "BVH, glTF or GLB file")->required();
   info->add_option("--json", g.json_path, "write the description as JSON");
   info->add_flag("--map", s->info_map,
                  "print the body map instead of the joint table: each joint's role, side and why (docs/BODYMAP.md)");
@@ -488,8 +537,15 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
 
   auto* gen = app.add_subcommand("generate", "generate a walk for a rig");
   gen->add_option("--model", s->gen.model, "model file")->required();
-  gen->add_option("--rig", s->gen.rig, "BVH file of the rig (its motion, if any, is used only to score)")->required();
-  gen->add_option("-o,--out", s->gen.out, "BVH file to write")->required();
+  gen->add_option("--rig", s->gen.rig,
+                  "the rig: a BVH, glTF or GLB file (its motion, if any, is used only to score), or a folder of them "
+                  "with --out-dir")->required();
+  gen->add_option("-o,--out", s->gen.out, "the walk to write: .bvh, or .glb/.gltf (a glTF rig's whole asset with the walk added)");
+  gen->add_option("--out-dir", s->gen.out_dir, "with --rig FOLDER: write one walk per rig here (RIG_walk.EXT)");
+  gen->add_option("--fps", s->gen.fps, "frame rate of the written walk (walk models; default: the model's)")
+      ->check(CLI::IsMember({24, 30, 60, 120}))
+      ->default_str("");
+  gen->add_option("--preview", s->gen.preview, "also write a preview page of the walk (HTML, opens in any browser)");
   auto* frames = gen->add_option("--frames", s->gen.frames, "frames to write (default: one cycle, or the paper model's T)")
                      ->check(at_least(1, 10000000))
                      ->default_str("");
@@ -502,6 +558,15 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
                   "with a rig that has its own walk: write a side-view strip and foot heights (PNG) into this folder "
                   "(walk models)");
   gen->add_flag("--no-plant", s->gen.no_plant, "keep the predicted root path and height, feet unplanted (walk models)");
+  gen->add_option("--speed", s->gen.pace.speed,
+                  "walking speed in m/s for a 1.70 m body, within the training walks' range (walk models; the pose is "
+                  "the one learned for that speed)")
+      ->check(CLI::PositiveNumber)
+      ->default_str("");
+  gen->add_option("--cadence", s->gen.pace.cadence,
+                  "steps per minute, within the training walks' range (walk models; with --speed: both)")
+      ->check(CLI::PositiveNumber)
+      ->default_str("");
   gen->add_option("--map", s->gen.map, "a body map (JSON, docs/BODYMAP.md) setting joints' roles by name");
   gen->add_option("--json", g.json_path, "write a summary as JSON (with the body map used)");
   add_backend(gen, g);
@@ -521,7 +586,7 @@ std::vector<Command> add_core_commands(CLI::App& app, Globals& g) {
   out.push_back({info, [s, &g] { return cmd_info(s->info_file, g.json_path, s->info_map); }});
   out.push_back({synth, [s] { return cmd_synth(s->synth_out, s->synth); }});
   out.push_back({train, [s, &g] { return cmd_train(s->train_args, s->model_out, g); }});
-  out.push_back({gen, [s, &g] { return cmd_generate(s->gen, g); }});
+  out.push_back({gen, [s, &g] { return cmd_generate_rigs(s->gen, g); }});
   out.push_back({eval, [s, &g] { return cmd_evaluate(s->eval_args, s->eval, g); }});
   return out;
 }

@@ -28,6 +28,18 @@ enum class Method {
 const char* method_name(Method m);
 Method parse_method(const std::string& name);  ///< throws std::invalid_argument
 
+/// How the training walks' pace varies (walk models; speeds in body heights per second).
+struct WalkPace {
+  double mean = 0, min = 0, max = 0;  ///< speed of the training cycles (hub travel over duration)
+  /// Least-squares line of the cycles' cadence (steps per minute) on their speed: a + b * speed.
+  double cadence_a = 0, cadence_b = 0;
+  double cadence_min = 0, cadence_max = 0;  ///< cadence of the training cycles
+  /// Per cluster (k x 3T, x y z blocks of T frames): how the predicted position curves change
+  /// per unit of speed above the mean (least squares over the training cycles).
+  std::vector<double> slope;
+  bool known() const { return max > 0 && !slope.empty(); }
+};
+
 struct Model {
   static constexpr int kFormatVersion = 1;
   static constexpr const char* kFormatName = "anyrig-model";
@@ -43,6 +55,11 @@ struct Model {
   int train_cycles = 0;            ///< walk: cycles trained on
   std::vector<double> stance;      ///< walk: stance_schedule() of the training cycles (2 x frames)
   std::vector<Vec3> hub_path;      ///< walk: mean hub position over the training cycles, per frame
+  /// walk: per cluster and axis (k x 3, x y z), how much the predicted position curves'
+  /// swing about their mean over the cycle is scaled (peak_gains() in walk_targets.hpp); empty:
+  /// none (a model written before them)
+  std::vector<double> peak_gain;
+  WalkPace pace;                   ///< walk: speed and cadence of the training walks (fit_pace())
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve
@@ -58,9 +75,10 @@ struct Model {
 /// X matrix of the regression: standardised rig features and a bias column of ones.
 RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
 
-/// Predicted curves (joints x 6T) of every joint of a rig; `labels` receives each joint's
-/// cluster when given (0 for an extra). An extra (rig/body.hpp) is not predicted: no
-/// rotation from its rest relation and its reference-pose bone from its parent.
+/// Predicted curves (joints x 6T) of every joint of a rig, position curves scaled about their
+/// mean by the model's peak_gain where it has one; `labels` receives each joint's cluster when
+/// given (0 for an extra). An extra (rig/body.hpp) is not predicted: no rotation from its rest
+/// relation and its reference-pose bone from its parent.
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels = nullptr);
 
 /// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files
