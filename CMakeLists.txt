@@ -127,6 +127,9 @@ if(ANYRIG_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ANYRIG_TESTS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/test_*.cpp)
+  # fixtures shared by the tests (tests/rig_edit: hierarchy edits on a BVH file)
+  add_library(anyrig_test_fixtures STATIC ${PROJECT_SOURCE_DIR}/tests/rig_edit.cpp)
+  target_link_libraries(anyrig_test_fixtures PUBLIC anyrig_lib)
   if(NOT TARGET anyrig_vulkan)  # these two test the Vulkan backend itself
     list(REMOVE_ITEM ANYRIG_TESTS_SOURCES ${PROJECT_SOURCE_DIR}/tests/test_parity.cpp
                                           ${PROJECT_SOURCE_DIR}/tests/test_vulkan.cpp)
@@ -137,7 +140,7 @@ if(ANYRIG_TESTS)
     if(name STREQUAL "test_rigs")  # the rig classes it builds
       target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_classes.cpp)
     endif()
-    target_link_libraries(${name} PRIVATE anyrig_lib GTest::gtest GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE anyrig_lib anyrig_test_fixtures GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE ANYRIG_BINARY="$<TARGET_FILE:anyrig>"
                                                ANYRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${name} anyrig)
