@@ -186,10 +186,9 @@ TEST_F(RigWalks, ThePlainCmuRigHangsItsArmsAndPlantsItsFeet) {
   EXPECT_LT(m.pose_error, 10.0);
 }
 
-// Blocked by the body map: the End Site Blender writes at HeadTop_End's bone tail counts in the
-// body's height and scale, which moves the body and lifts the left arm's swing below 5 degrees
-// mean; the body map's rule that extras never count in the height (branch bodymap) is the fix.
-TEST_F(RigWalks, DISABLED_MixamoAsBlenderExportsItWithTheHeadTopTail) {
+// The End Site Blender writes at HeadTop_End's bone tail (23 cm above the head) counts in no
+// height: the body map leaves an End Site past a ..._End joint out of the body's height and scale.
+TEST_F(RigWalks, MixamoAsBlenderExportsItWithTheHeadTopTail) {
   walks_like_the_cmu_rig(RigClass::mixamo, {.head_tail = 0.125, .scale = 5.64});
 }
 
@@ -197,10 +196,10 @@ TEST_F(RigWalks, Mixamo) { walks_like_the_cmu_rig(RigClass::mixamo, {.scale = 5.
 
 TEST_F(RigWalks, UnrealWithTwistAndIkHelperBones) { walks_like_the_cmu_rig(RigClass::unreal, {.scale = 5.64}); }
 
-// Blocked by the body map: Rigify's .001 segment bones inside the arm and leg chains are taken
-// for body joints, their predicted places (mid-bone, a joint no CMU rig has) bend the limbs and
-// raise the arms; the body map's twist and segment role, looked through by the solve like a
-// zero-length bone, is the fix (branch bodymap). The canonical pose already merges the segments.
+// Not yet walking: Rigify's .001 segment bones inside the arm and leg chains are taken for body
+// joints, their predicted places (mid-bone, a joint no CMU rig has) bend the limbs and raise the
+// arms (66 degrees from hanging). The fix still to build is a segment role in the body map that
+// the solve looks through like a zero-length bone; the canonical pose already merges the segments.
 TEST_F(RigWalks, DISABLED_RigifyDeformBonesZUp) {
   walks_like_the_cmu_rig(RigClass::rigify, {.z_up = true, .scale = 0.0564});
 }
