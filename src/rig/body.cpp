@@ -394,7 +394,8 @@ void limb_roles(const Skeleton& s, const RigLayout& L, std::vector<JointRole>& R
   for (int j = first; j < s.subtree_end(first); ++j) {
     if (R[j].role == BodyRole::extra && !R[j].reason.empty()) continue;  // known before the search
     int a = j;
-    while (index[a] < 0) a = s.joints[a].parent;
+    while (a >= 0 && index[a] < 0) a = s.joints[a].parent;
+    if (a < 0) continue;  // not below the chain (a skeleton not stored depth-first)
     const auto k = static_cast<std::size_t>(index[a]);
     if (a == j) {
       R[j] = {k <= end ? role : beyond, side, k <= end ? std::string(part) + " chain: " + found
