@@ -52,7 +52,9 @@ if(ANYRIG_FUZZ)
     message(FATAL_ERROR "ANYRIG_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
   # The library is instrumented for coverage; each fuzz target links libFuzzer's main.
+  # FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION cuts src/core/limits.hpp's sizes (docs/LIMITS.md).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g1)
+  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

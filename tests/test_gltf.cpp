@@ -281,6 +281,16 @@ TEST(GltfRead, BadFilesAreRefusedInOneLineNamingTheFile) {
     c.doc["animations"][0]["samplers"][0]["interpolation"] = "BOUNCY";
     EXPECT_REFUSED(c.glb(), "interpolation");
   }
+  for (const float last : {1e7f, 3e38f}) {  // a sampler's last key moved a season (or 1e31 years) on
+    Character c = good;
+    const json& acc = c.doc["accessors"][c.doc["animations"][0]["samplers"][0]["input"].get<int>()];
+    const json& view = c.doc["bufferViews"][acc["bufferView"].get<int>()];
+    const std::size_t at = view.value("byteOffset", std::size_t{0}) + acc.value("byteOffset", std::size_t{0}) +
+                           (acc["count"].get<std::size_t>() - 1) * sizeof(float);
+    std::memcpy(c.bin.data() + at, &last, sizeof(float));
+    c.doc["accessors"][c.doc["animations"][0]["samplers"][0]["input"].get<int>()]["max"] = {last};
+    EXPECT_REFUSED(c.glb(), "frames or");
+  }
 }
 
 TEST(GltfRead, ReadRigFileAndListFilesTakeBothFormats) {

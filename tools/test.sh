@@ -8,8 +8,10 @@
 #   sanitize  build-asan/  AddressSanitizer + UndefinedBehaviorSanitizer, halting at the first
 #                          error, leaks of the Vulkan layer/loader and fontconfig suppressed by
 #                          name (tests/sanitizer/lsan.supp): the whole suite
-#   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target (BVH, glTF, model) for FUZZ_SECONDS (60)
-#                          from the seed corpus that fuzz_corpus writes
+#   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target (BVH, glTF, model) from the seed
+#                          corpus that fuzz_corpus writes, a fixed seed and a fixed number of runs, so a
+#                          clean clone explores the same inputs each time (FUZZ_RUNS=-1 FUZZ_SECONDS=600
+#                          explores afresh for ten minutes a reader: docs/CI.md)
 # Arguments name legs to run (default: main cpu fuzz), e.g. `bash tools/test.sh sanitize`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +21,9 @@ legs=("$@")
 # The sanitize leg is run by hand (`bash tools/test.sh sanitize`) until the whole suite has been
 # seen passing under it: docs/CI.md.
 ((${#legs[@]})) || legs=(main cpu fuzz)
-fuzz_seconds=${FUZZ_SECONDS:-60}
+fuzz_seconds=${FUZZ_SECONDS:-300}  # a cap; the runs below end each reader first on this machine
+declare -A fuzz_runs=([bvh]=300000 [gltf]=30000 [model]=30000)  # about a minute each, side by side
+[ -n "${FUZZ_RUNS:-}" ] && fuzz_runs=([bvh]=$FUZZ_RUNS [gltf]=$FUZZ_RUNS [model]=$FUZZ_RUNS)
 
 leg() { echo; echo "=== test.sh: $1 ($(date +%T))"; }
 run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900; }
@@ -50,7 +54,7 @@ for l in "${legs[@]}"; do
       unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
       ;;
     fuzz)
-      leg "fuzz: libFuzzer, ${fuzz_seconds} s a reader (build-fuzz/)"
+      leg "fuzz: libFuzzer, runs bvh ${fuzz_runs[bvh]} gltf ${fuzz_runs[gltf]} model ${fuzz_runs[model]}, at most ${fuzz_seconds} s a reader (build-fuzz/)"
       cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DANYRIG_FUZZ=ON \
             -DANYRIG_TESTS=OFF -DANYRIG_BENCH=OFF -DANYRIG_VULKAN=OFF >/dev/null
       cmake --build build-fuzz -j"$jobs" --target fuzz_corpus fuzz_bvh fuzz_gltf fuzz_model
@@ -58,10 +62,12 @@ for l in "${legs[@]}"; do
       pids=()
       readers=(bvh gltf model)
       for r in "${readers[@]}"; do  # the readers run side by side
+        # a fixed run starts from the seeds alone, as on a clean clone; an open one keeps what it found
+        [ "${fuzz_runs[$r]}" != -1 ] && rm -rf "build-fuzz/corpus/$r"
         mkdir -p "build-fuzz/corpus/$r" "build-fuzz/crashes/$r"
         dirs=("build-fuzz/corpus/$r" "build-fuzz/seed/$r")
         [ -d "tests/fuzz/regressions/$r" ] && dirs+=("tests/fuzz/regressions/$r")
-        build-fuzz/fuzz_$r -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 \
+        build-fuzz/fuzz_$r -seed=1 -runs="${fuzz_runs[$r]}" -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 \
           $([ -f "tests/fuzz/$r.dict" ] && echo "-dict=tests/fuzz/$r.dict") -artifact_prefix="build-fuzz/crashes/$r/" -print_final_stats=1 \
           "${dirs[@]}" >"build-fuzz/fuzz_$r.log" 2>&1 &
         pids+=($!)

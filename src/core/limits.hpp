@@ -21,15 +21,26 @@ constexpr int kMaxJoints = 100000;
 /// clusters, whose cost grows with the square of the joint count).
 constexpr int kMaxClipJoints = 1000;
 
-/// Frames of one motion after resampling, of a model's T and of a written motion.
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+// The fuzz build (ANYRIG_FUZZ) defines this, as OSS-Fuzz does: the sizes below are cut so that
+// an input within them is answered in well under libFuzzer's timeout under ASan and coverage,
+// and the fuzzer spends its time on the readers' logic rather than on large allowed work.
+// docs/LIMITS.md lists both sets.
+constexpr int kMaxFrames = 20000;
+constexpr std::int64_t kMaxMotionValues = 2000000;
+constexpr std::int64_t kMaxPoses = 100000;
+#else
+/// Frames of one motion after resampling, of a model's T and of a written motion, and of a
+/// glTF animation sampled at its key rate.
 constexpr int kMaxFrames = 1000000;
-/// Frames of one gait cycle time-normalised for training (the walk method's T, --gait-cycles).
-constexpr int kMaxCycleFrames = 10000;
 /// Channel values (frames x channels) of a resampled or written motion.
 constexpr std::int64_t kMaxMotionValues = 100000000;
-/// Poses (frames x joints) of one prepared clip or one generated cycle: each holds a
-/// position, a rotation and more per joint and frame.
+/// Poses (frames x joints) of one prepared clip, one generated cycle or one sampled glTF
+/// animation: each holds a position, a rotation and more per joint and frame.
 constexpr std::int64_t kMaxPoses = 10000000;
+#endif
+/// Frames of one gait cycle time-normalised for training (the walk method's T, --gait-cycles).
+constexpr int kMaxCycleFrames = 10000;
 
 /// Frame rate of the common rate (--fps) and of a model, in frames per second.
 constexpr double kMaxFps = 1000.0;

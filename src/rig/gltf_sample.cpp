@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "rig/gltf_model.hpp"
 
 namespace anyrig {
@@ -216,9 +217,18 @@ Motion gltf_sample_animation(const tinygltf::Model& m, int animation, const std:
     t0 = used.front()->times.front(), t1 = used.front()->times.back();
     for (const Track* t : used) t0 = std::min(t0, t->times.front()), t1 = std::max(t1, t->times.back());
   }
-  motion.frames = static_cast<int>(std::floor((t1 - t0) * fps + 1e-6)) + 1;
-  if (motion.frames > (1 << 22)) fail(source, label + ": " + std::to_string(motion.frames) + " frames at " +
-                                                  std::to_string(static_cast<int>(fps)) + " fps is too long");
+  // Bounded before the cast and before the loop: a file of two keys a day apart would ask
+  // for millions of frames of work from a few bytes (docs/LIMITS.md).
+  const double frames = std::floor((t1 - t0) * fps + 1e-6) + 1;
+  const double poses = frames * static_cast<double>(chain.size());
+  if (frames > limits::kMaxFrames || poses > static_cast<double>(limits::kMaxPoses)) {
+    const std::string count = frames < 1e15 ? std::to_string(static_cast<long long>(frames)) : "over 1e15";
+    fail(source, label + ": " + std::to_string(t1 - t0) + " s at " + std::to_string(static_cast<int>(fps)) +
+                     " fps is " + count + " frames of " + std::to_string(chain.size()) + " nodes, more than the " +
+                     std::to_string(limits::kMaxFrames) + " frames or " + std::to_string(limits::kMaxPoses) +
+                     " poses anyrig samples (docs/LIMITS.md)");
+  }
+  motion.frames = static_cast<int>(frames);
   motion.values.assign(static_cast<std::size_t>(motion.frames) * motion.channels, 0.0);
   std::vector<Mat4> rest(chain.size());
   for (std::size_t i = 0; i < chain.size(); ++i) rest[i] = gltf_rest_local(m, chain[i], source);
