@@ -129,8 +129,10 @@ if(ANYRIG_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ANYRIG_TESTS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/test_*.cpp)
-  # fixtures shared by the tests (tests/rig_edit: hierarchy edits on a BVH file)
-  add_library(anyrig_test_fixtures STATIC ${PROJECT_SOURCE_DIR}/tests/rig_edit.cpp)
+  # fixtures shared by the tests (tests/rig_edit: hierarchy edits on a BVH file; tests/held_out:
+  # the CMU model without subject 07)
+  add_library(anyrig_test_fixtures STATIC ${PROJECT_SOURCE_DIR}/tests/rig_edit.cpp
+                                          ${PROJECT_SOURCE_DIR}/tests/held_out.cpp)
   target_link_libraries(anyrig_test_fixtures PUBLIC anyrig_lib)
   if(NOT TARGET anyrig_vulkan)  # these two test the Vulkan backend itself
     list(REMOVE_ITEM ANYRIG_TESTS_SOURCES ${PROJECT_SOURCE_DIR}/tests/test_parity.cpp

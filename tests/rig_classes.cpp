@@ -47,6 +47,14 @@ class Builder {
   void body(const std::string& name, const std::string& parent, const std::string& src, bool six = false) {
     add({name, parent, Kind::body, src, "", 0.5, Vec3::Zero(), six});
   }
+  // Five fingers of `joints` joints each under `hand` (extras at their rest places beside the
+  // source hand `src_hand`), joint k of finger f named `name(f, k)` with k from 0.
+  void fingers(const std::string& hand, const std::string& src_hand, int side, int joints,
+               const std::function<std::string(int, int)>& name, bool six = false) {
+    for (int f = 0; f < 5; ++f)
+      for (int k = 0; k < joints; ++k)
+        add({name(f, k), k == 0 ? hand : name(f, k - 1), Kind::extra, src_hand, "", 0.5, finger_place(f, k, side), six});
+  }
   std::vector<Spec> specs_;
 };
 
@@ -73,12 +81,8 @@ std::vector<Spec> mixamo_specs() {
     b.body(p + s + "Arm", p + s + "Shoulder", s + "Arm", true);
     b.body(p + s + "ForeArm", p + s + "Arm", s + "ForeArm", true);
     b.body(p + s + "Hand", p + s + "ForeArm", s + "Hand", true);
-    for (int f = 0; f < 5; ++f)
-      for (int k = 0; k < 4; ++k) {
-        const std::string name = p + s + "Hand" + kFingers[f] + std::to_string(k + 1);
-        const std::string parent = k == 0 ? p + s + "Hand" : p + s + "Hand" + kFingers[f] + std::to_string(k);
-        b.add({name, parent, Kind::extra, s + "Hand", "", 0.5, finger_place(f, k, side), true});
-      }
+    b.fingers(p + s + "Hand", s + "Hand", side, 4,
+              [&](int f, int k) { return p + s + "Hand" + kFingers[f] + std::to_string(k + 1); }, true);
   });
   both_sides([&](int, const std::string& s, const std::string&) {
     b.body(p + s + "UpLeg", p + "Hips", s + "UpLeg", true);
@@ -104,12 +108,8 @@ std::vector<Spec> unreal_specs() {
     b.body("lowerarm" + l, "upperarm" + l, s + "ForeArm");
     b.body("hand" + l, "lowerarm" + l, s + "Hand");
     const char* fingers[] = {"thumb", "index", "middle", "ring", "pinky"};
-    for (int f = 0; f < 5; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const std::string name = std::string(fingers[f]) + "_0" + std::to_string(k + 1) + l;
-        const std::string parent = k == 0 ? "hand" + l : std::string(fingers[f]) + "_0" + std::to_string(k) + l;
-        b.add({name, parent, Kind::extra, s + "Hand", "", 0.5, finger_place(f, k, side)});
-      }
+    b.fingers("hand" + l, s + "Hand", side, 3,
+              [&](int f, int k) { return std::string(fingers[f]) + "_0" + std::to_string(k + 1) + l; });
     b.add({"lowerarm_twist_01" + l, "lowerarm" + l, Kind::segment, s + "ForeArm", s + "Hand", 0.5});
     b.add({"upperarm_twist_01" + l, "upperarm" + l, Kind::segment, s + "Arm", s + "ForeArm", 0.5});
   });
@@ -181,12 +181,7 @@ std::vector<Spec> vroid_specs() {
     b.body(l + "UpperArm", l + "Shoulder", s + "Arm");
     b.body(l + "LowerArm", l + "UpperArm", s + "ForeArm");
     b.body(l + "Hand", l + "LowerArm", s + "Hand");
-    for (int f = 0; f < 5; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const std::string name = l + fingers[f] + std::to_string(k + 1);
-        const std::string parent = k == 0 ? l + "Hand" : l + fingers[f] + std::to_string(k);
-        b.add({name, parent, Kind::extra, s + "Hand", "", 0.5, finger_place(f, k, side)});
-      }
+    b.fingers(l + "Hand", s + "Hand", side, 3, [&](int f, int k) { return l + fingers[f] + std::to_string(k + 1); });
   });
   both_sides([&](int, const std::string& s, const std::string& c) {
     const std::string l = "J_Bip_" + c + "_";

@@ -27,6 +27,7 @@
 #include "rig/bvh.hpp"
 #include "rig/kinematics.hpp"
 #include "rig/rig.hpp"
+#include "held_out.hpp"
 #include "rig_edit.hpp"
 #include "test_support.hpp"
 
@@ -315,22 +316,7 @@ namespace {
 class CmuExtras : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const fs::path dir = data_dir() / "cmu-walk";
-    if (!fs::is_directory(dir) || !fs::exists(dir / "07_01.bvh")) return;
-    std::vector<std::string> paths;
-    for (const fs::path& p : list_bvh_files({dir.string()}))
-      if (subject_of(p.string()) != "07") paths.push_back(p.string());
-    TrainOptions o = default_train_options(Method::walk);
-    const std::vector<Clip> clips = load_clips(paths, o.clip);
-    auto compute = make_compute("cpu");
-    model_ = new Model(train_model(clips, o, *compute));
-    rig_ = new BvhFile(read_bvh(dir / "07_01.bvh"));
-  }
-  static void TearDownTestSuite() {
-    delete model_;
-    delete rig_;
-    model_ = nullptr;
-    rig_ = nullptr;
+    if (const edit::HeldOutCmu* held = edit::cmu_without_07()) model_ = &held->model, rig_ = &held->clip;
   }
   void SetUp() override {
     if (!model_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
@@ -372,12 +358,12 @@ class CmuExtras : public ::testing::Test {
     return n > 0 ? 170.0 * sum / n / base.height : 1e9;
   }
 
-  static Model* model_;
-  static BvhFile* rig_;
+  static const Model* model_;
+  static const BvhFile* rig_;
 };
 
-Model* CmuExtras::model_ = nullptr;
-BvhFile* CmuExtras::rig_ = nullptr;
+const Model* CmuExtras::model_ = nullptr;
+const BvhFile* CmuExtras::rig_ = nullptr;
 
 }  // namespace
 

@@ -26,6 +26,7 @@
 #include "learning/train.hpp"
 #include "rig/bvh.hpp"
 #include "rig/kinematics.hpp"
+#include "held_out.hpp"
 #include "rig_classes.hpp"
 #include "test_support.hpp"
 
@@ -52,22 +53,8 @@ struct Measured {
 class RigWalks : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const fs::path cmu = data_dir() / "cmu-walk";
-    if (!fs::exists(cmu / "07_01.bvh")) return;
-    std::vector<std::string> paths;
-    for (const fs::path& p : list_bvh_files({cmu.string()}))
-      if (p.filename().string().rfind("07_", 0) != 0) paths.push_back(p.string());  // 07_01 held out
-    const TrainOptions o = default_train_options(Method::walk);
-    const std::vector<Clip> clips = load_clips(paths, o.clip);
-    auto compute = make_compute("cpu");
-    model_ = new Model(train_model(clips, o, *compute));
-    source_ = new BvhFile(read_bvh(cmu / "07_01.bvh"));
-  }
-  static void TearDownTestSuite() {
-    delete model_;
-    delete source_;
-    model_ = nullptr;
-    source_ = nullptr;
+    if (const anyrig::testing::HeldOutCmu* held = anyrig::testing::cmu_without_07())
+      model_ = &held->model, source_ = &held->clip;
   }
   void SetUp() override {
     if (!model_) GTEST_SKIP() << "no real data at " << (data_dir() / "cmu-walk") << " (set ANYRIG_DATA)";
@@ -166,12 +153,12 @@ class RigWalks : public ::testing::Test {
     EXPECT_LT(body, 2.0) << name;      // the same walk as the plain rig's
   }
 
-  static Model* model_;
-  static BvhFile* source_;
+  static const Model* model_;
+  static const BvhFile* source_;
 };
 
-Model* RigWalks::model_ = nullptr;
-BvhFile* RigWalks::source_ = nullptr;
+const Model* RigWalks::model_ = nullptr;
+const BvhFile* RigWalks::source_ = nullptr;
 
 }  // namespace
 
