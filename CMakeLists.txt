@@ -44,7 +44,10 @@ if(ANYRIG_SANITIZE)
                              -fno-omit-frame-pointer -g1)
   # GCC's flow warnings see the instrumentation and report false positives (std::regex's
   # std::function "may be used uninitialized"); the other configurations keep the warning.
-  add_compile_options(${ANYRIG_SANITIZER_FLAGS} -Wno-maybe-uninitialized)
+  add_compile_options(${ANYRIG_SANITIZER_FLAGS})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(${ANYRIG_SANITIZER_FLAGS})
 endif()
 if(ANYRIG_FUZZ)
@@ -90,7 +93,9 @@ anyrig_stage(synthesis motion)
 anyrig_stage(learning motion compute nlohmann_json::nlohmann_json)
 anyrig_stage(generation learning)
 anyrig_stage(evaluation generation PkgConfig::CAIRO)
-target_compile_definitions(anyrig_core PUBLIC ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
+# PRIVATE: only environment.cpp reads it, and a path on every command line would keep ccache
+# from sharing objects between clones
+target_compile_definitions(anyrig_core PRIVATE ANYRIG_DEFAULT_DATA="${ANYRIG_DEFAULT_DATA}")
 if(ANYRIG_SANITIZE)  # every program keeps the libraries it opens (tests/sanitizer/keep_libraries.cpp)
   target_sources(anyrig_core INTERFACE ${PROJECT_SOURCE_DIR}/tests/sanitizer/keep_libraries.cpp)
 endif()

@@ -13,6 +13,7 @@
 #include <functional>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <map>
 #include <memory>
 #include <string>
@@ -465,4 +466,138 @@ TEST_F(CmuExtras, PartialBodiesWalkTheirPartsAsTheFullRig) {
     std::printf("[bodymap] %-10s legs %.3f cm from the full rig's (mean, 170 cm body)\n", c.what, d);
     EXPECT_LT(d, 1.0) << c.what;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command line: info --map, a bad --map file, a rig without legs
+
+namespace {
+
+using anyrig::testing::run_anyrig;
+
+// A folder with procedural walks, a walk model trained on them (CPU) and one of the rigs.
+const fs::path& cli_dir() {
+  static const fs::path d = [] {
+    const fs::path p = anyrig::testing::temp_dir("bodymap-cli");
+    const auto s = run_anyrig("synth --out " + (p / "walks").string() + " --rigs 6 --seed 3", p);
+    const auto t = run_anyrig("train --backend cpu --data " + (p / "walks").string() + " -o " + (p / "model.json").string(), p);
+    EXPECT_EQ(s.code, 0) << s.err;
+    EXPECT_EQ(t.code, 0) << t.err;
+    return p;
+  }();
+  return d;
+}
+
+fs::path cli_rig() { return cli_dir() / "walks" / "synth_s3_000.bvh"; }
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
+}  // namespace
+
+TEST(BodyMapCli, InfoMapPrintsEveryJointsRoleSideAndReason) {
+  const fs::path dir = cli_dir();
+  const BvhFile b = read_bvh(cli_rig());
+  const RigLayout layout = find_layout(b.skeleton);
+  const auto r = run_anyrig("info " + cli_rig().string() + " --map --json " + (dir / "map.json").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  // the table: one row per joint, its name, role, side and reason
+  for (int j = 0; j < b.skeleton.size(); ++j) {
+    const std::string& name = b.skeleton.joints[j].name;
+    const std::size_t at = r.out.find(" " + name + " ");
+    ASSERT_NE(at, std::string::npos) << name << "\n" << r.out;
+    const std::string row = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(row.find(std::string(" ") + role_name(layout.roles[j].role) + " "), std::string::npos) << row;
+    EXPECT_NE(row.find(layout.roles[j].reason), std::string::npos) << row;
+  }
+  // the JSON: the same map, joint by joint, and nothing missing
+  std::ifstream f(dir / "map.json");
+  const nlohmann::json doc = nlohmann::json::parse(f);
+  ASSERT_EQ(doc["body_map"].size(), static_cast<std::size_t>(b.skeleton.size()));
+  for (int j = 0; j < b.skeleton.size(); ++j) {
+    const nlohmann::json& e = doc["body_map"][j];
+    EXPECT_EQ(e["name"], b.skeleton.joints[j].name);
+    EXPECT_EQ(e["role"], role_name(layout.roles[j].role));
+    EXPECT_EQ(e["reason"], layout.roles[j].reason);
+    EXPECT_EQ(e["side"], layout.roles[j].side > 0 ? "left" : layout.roles[j].side < 0 ? "right" : "centre");
+  }
+  EXPECT_EQ(doc["missing"], "");
+  EXPECT_EQ(doc["body_map"][b.skeleton.find("LeftUpLeg")]["role"], "leg");
+  EXPECT_EQ(doc["body_map"][b.skeleton.find("LeftUpLeg")]["side"], "left");
+}
+
+TEST(BodyMapCli, GenerateReportsItsMapAndAMapFileChangesIt) {
+  const fs::path dir = cli_dir();
+  const std::string common = "generate --backend cpu --model " + (dir / "model.json").string() + " --rig " +
+                             cli_rig().string() + " -o ";
+  auto r = run_anyrig(common + (dir / "plain.bvh").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("body map: hub Hips; legs LeftUpLeg..LeftToeBase, RightUpLeg..RightToeBase"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("0 extra(s)"), std::string::npos) << r.err;
+  // the head made an extra by hand: reported, and it keeps its rest relation to the neck
+  write_text(dir / "head.json", R"({"roles": {"Head": "extra"}})");
+  r = run_anyrig(common + (dir / "mapped.bvh").string() + " --map " + (dir / "head.json").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 extra(s)"), std::string::npos) << r.err;
+  const BvhFile mapped = read_bvh(dir / "mapped.bvh");
+  const int head = mapped.skeleton.find("Head");
+  ASSERT_GE(head, 0);
+  const Joint& hj = mapped.skeleton.joints[head];
+  for (int c = hj.first_channel; c < hj.first_channel + static_cast<int>(hj.channels.size()); ++c) {
+    double low = 1e300, high = -1e300;
+    for (int f = 0; f < mapped.motion.frames; ++f) {
+      low = std::min(low, mapped.motion.frame(f)[c]);
+      high = std::max(high, mapped.motion.frame(f)[c]);
+    }
+    EXPECT_NEAR(high - low, 0.0, 1e-6) << "the head's channel " << c << " moves";
+  }
+}
+
+TEST(BodyMapCli, BadMapFilesAreOneLineNamingTheFileWithExitOneAndNoOutput) {
+  const fs::path dir = cli_dir();
+  struct Case {
+    const char* file;
+    const char* text;
+    const char* says;
+  };
+  for (const Case& c : {Case{"role.json", R"({"roles": {"Spine": "wing"}})", "unknown body role 'wing'"},
+                        Case{"cut.json", R"({"roles": )", "not a body map"},
+                        Case{"joint.json", R"({"roles": {"Nope": "extra"}})", "names joint 'Nope'"}}) {
+    write_text(dir / c.file, c.text);
+    const fs::path out = dir / (std::string("out-") + c.file + ".bvh");
+    const auto r = run_anyrig("generate --backend cpu --model " + (dir / "model.json").string() + " --rig " +
+                                  cli_rig().string() + " -o " + out.string() + " --map " + (dir / c.file).string(),
+                              dir);
+    EXPECT_EQ(r.code, 1) << c.file << ": " << r.err;
+    const std::string line = anyrig::testing::last_line(r.err);
+    EXPECT_NE(line.find(c.file), std::string::npos) << line;
+    EXPECT_NE(line.find(c.says), std::string::npos) << line;
+    EXPECT_FALSE(fs::exists(out)) << c.file;
+  }
+}
+
+TEST(BodyMapCli, ARigWithoutLegsSaysWhatIsMissingAndExitsOne) {
+  const fs::path dir = cli_dir();
+  // hips, a spine and a head: no pair of legs anywhere
+  write_text(dir / "nolegs.bvh",
+             "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+             "Yrotation\n JOINT Spine\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  JOINT Head\n"
+             "  {\n   OFFSET 0 10 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 8 0\n"
+             "   }\n  }\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 90 0 0 0 0 0 0 0 0 0 0\n");
+  const fs::path out = dir / "nolegs-walk.bvh";
+  const auto r = run_anyrig("generate --backend cpu --model " + (dir / "model.json").string() + " --rig " +
+                                (dir / "nolegs.bvh").string() + " -o " + out.string(),
+                            dir);
+  EXPECT_EQ(r.code, 1) << r.err;
+  const std::string line = anyrig::testing::last_line(r.err);
+  EXPECT_EQ(line.rfind("anyrig: " + (dir / "nolegs.bvh").string() + ": ", 0), 0u) << line;
+  EXPECT_NE(line.find("no pair of legs"), std::string::npos) << line;
+  EXPECT_NE(line.find("--map"), std::string::npos) << line;
+  EXPECT_FALSE(fs::exists(out));
+  const auto info = run_anyrig("info " + (dir / "nolegs.bvh").string() + " --map", dir);
+  EXPECT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("legs none"), std::string::npos) << info.out;
 }

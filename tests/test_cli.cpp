@@ -11,15 +11,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "test_support.hpp"
+
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = anyrig::testing::CliRun;
+using anyrig::testing::last_line;
 
 fs::path scratch() {
   static const fs::path d = [] {
@@ -38,30 +38,11 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-Result run(const std::string& args) {
-  const fs::path err = scratch() / "stderr.txt";
-  const std::string cmd = std::string(ANYRIG_BINARY) + " " + args + " 2>" + err.string();
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  return r;
-}
+Result run(const std::string& args) { return anyrig::testing::run_anyrig(args, scratch()); }
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
   f << text;
-}
-
-// stderr holds exactly one line (the progress lines start with "anyrig: " too; errors are last)
-std::string last_line(const std::string& s) {
-  std::string t = s;
-  while (!t.empty() && t.back() == '\n') t.pop_back();
-  const auto nl = t.rfind('\n');
-  return nl == std::string::npos ? t : t.substr(nl + 1);
 }
 
 const char* kTinyRig =

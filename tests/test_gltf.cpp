@@ -310,17 +310,8 @@ TEST(GltfRead, ReadRigFileAndListFilesTakeBothFormats) {
 
 namespace {
 
-struct Ran {
-  int code = -1;
-  std::string out, err;
-};
-
-// The anyrig binary with `args`, its stdout and stderr kept.
-Ran anyrig_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const int status = std::system((std::string(ANYRIG_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string()).c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(out), read_file(err)};
-}
+using Ran = anyrig::testing::CliRun;
+Ran anyrig_cli(const std::string& args, const fs::path& dir) { return anyrig::testing::run_anyrig(args, dir); }
 
 // A walk model trained on a few procedural walks, and a folder to work in, made once.
 const fs::path& cli_dir() {

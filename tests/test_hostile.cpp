@@ -475,26 +475,10 @@ TEST(HostileGenerate, FramesAndCyclesBeyondTheLimitsAreUsageErrors) {
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string err;
-};
+using Result = anyrig::testing::CliRun;
+using anyrig::testing::last_line;
 
-Result run(const std::string& args) {
-  const fs::path err = scratch() / "stderr.txt";
-  const std::string cmd = std::string(ANYRIG_BINARY) + " " + args + " >/dev/null 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  return r;
-}
-
-std::string last_line(std::string s) {
-  while (!s.empty() && s.back() == '\n') s.pop_back();
-  const auto nl = s.rfind('\n');
-  return nl == std::string::npos ? s : s.substr(nl + 1);
-}
+Result run(const std::string& args) { return anyrig::testing::run_anyrig(args, scratch()); }
 
 class HostileCli : public ::testing::Test {
  protected:

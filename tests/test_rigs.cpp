@@ -372,22 +372,8 @@ TEST_F(RigWalks, BlenderRoundTripWalksAsItsSource) {
 
 namespace {
 
-struct Ran {
-  int code = -1;
-  std::string out, err;
-};
-Ran run_anyrig(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  Ran r;
-  FILE* p = popen((std::string(ANYRIG_BINARY) + " " + args + " 2>" + err.string()).c_str(), "r");
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err);
-  r.err.assign(std::istreambuf_iterator<char>(f), {});
-  return r;
-}
+using Ran = anyrig::testing::CliRun;
+using anyrig::testing::run_anyrig;
 
 }  // namespace
 

@@ -1,9 +1,13 @@
 // Small helpers shared by the test files (not part of the library).
 #pragma once
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -46,6 +50,38 @@ inline DtwBatch random_dtw_batch(int pairs, int la, int lb, int ch, unsigned see
   for (auto& v : b.a) v = u(rng);
   for (auto& v : b.b) v = u(rng);
   return b;
+}
+
+/// What one run of the anyrig command gave.
+struct CliRun {
+  int code = -1;    ///< exit status (-1: killed by a signal)
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+#ifdef ANYRIG_BINARY
+/// The anyrig binary with `args` (shell words), stdout and stderr kept; stderr passes through
+/// dir / "stderr.txt".
+inline CliRun run_anyrig(const std::string& args, const std::filesystem::path& dir) {
+  const std::filesystem::path err = dir / "stderr.txt";
+  CliRun r;
+  FILE* p = ::popen((std::string(ANYRIG_BINARY) + " " + args + " 2>" + err.string()).c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream f(err, std::ios::binary);
+  r.err.assign(std::istreambuf_iterator<char>(f), {});
+  return r;
+}
+#endif
+
+/// The last line of `s` (stderr's error comes after any progress lines).
+inline std::string last_line(std::string s) {
+  while (!s.empty() && s.back() == '\n') s.pop_back();
+  const auto nl = s.rfind('\n');
+  return nl == std::string::npos ? s : s.substr(nl + 1);
 }
 
 }  // namespace anyrig::testing

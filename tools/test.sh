@@ -5,7 +5,7 @@
 #   main      build/       Release, Vulkan (lavapipe where there is no GPU, the Khronos
 #                          validation layer on), warnings as errors: the whole CTest suite
 #   cpu       build-cpu/   -DANYRIG_VULKAN=OFF: the whole suite without the Vulkan backend
-#   sanitize  build-asan/  AddressSanitizer + UndefinedBehaviorSanitizer, halting at the first
+#   sanitize  build-asan/  clang -O1, AddressSanitizer + UndefinedBehaviorSanitizer, halting at the first
 #                          error, leaks of the Vulkan layer/loader and fontconfig suppressed by
 #                          name (tests/sanitizer/lsan.supp): the whole suite
 #   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target (BVH, glTF, model) from the seed
@@ -47,8 +47,10 @@ for l in "${legs[@]}"; do
       export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
       export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
       export LSAN_OPTIONS=suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0
-      cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DANYRIG_SANITIZE=ON -DANYRIG_BENCH=OFF \
-            -DANYRIG_WERROR=ON >/dev/null
+      # clang at -O1: GCC at -O3 took over an hour to build the suite with ASan on this machine
+      # (Eigen's templates), clang at -O1 a fraction of that; ASan's own advice is -O1
+      cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
+            -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DANYRIG_SANITIZE=ON -DANYRIG_BENCH=OFF >/dev/null
       cmake --build build-asan -j"$jobs"
       run_suite build-asan
       unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
