@@ -143,7 +143,7 @@ std::vector<Spec> rigify_specs() {
   b.body("DEF-spine.004", "DEF-spine.003", "Neck", true);
   b.body("DEF-spine.005", "DEF-spine.004", "Neck1", true);
   b.body("DEF-spine.006", "DEF-spine.005", "Head", true);
-  both_sides([&](int, const std::string& s, const std::string& c) {
+  both_sides([&](int side, const std::string& s, const std::string& c) {
     const std::string l = "." + c;
     b.body("DEF-shoulder" + l, "DEF-spine.003", s + "Shoulder", true);
     b.body("DEF-upper_arm" + l, "DEF-shoulder" + l, s + "Arm", true);
@@ -151,6 +151,9 @@ std::vector<Spec> rigify_specs() {
     b.body("DEF-forearm" + l, "DEF-upper_arm" + l + ".001", s + "ForeArm", true);
     b.add({"DEF-forearm" + l + ".001", "DEF-forearm" + l, Kind::segment, s + "ForeArm", s + "Hand", 0.5, Vec3::Zero(), true});
     b.body("DEF-hand" + l, "DEF-forearm" + l + ".001", s + "Hand", true);
+    const char* fingers[] = {"DEF-thumb", "DEF-f_index", "DEF-f_middle", "DEF-f_ring", "DEF-f_pinky"};
+    b.fingers("DEF-hand" + l, s + "Hand", side, 3,
+              [&](int f, int k) { return std::string(fingers[f]) + ".0" + std::to_string(k + 1) + l; }, true);
   });
   both_sides([&](int side, const std::string& s, const std::string& c) {
     const std::string l = "." + c;

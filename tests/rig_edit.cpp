@@ -115,6 +115,31 @@ void add_chain(BvhFile& file, const std::string& parent, const std::string& name
   t.write(file);
 }
 
+void cut_bone(BvhFile& file, const std::string& joint, const std::string& name, double t) {
+  Tree tree(file);
+  const int j = tree.find(joint);
+  if (j == 0) throw std::invalid_argument("rig_edit: the root's bone cannot be cut");
+  if (!(t > 0 && t < 1)) throw std::invalid_argument("rig_edit: a cut between 0 and 1");
+  int parent = -1;
+  for (std::size_t p = 0; p < tree.nodes.size(); ++p)
+    for (int& k : tree.nodes[p].kids)
+      if (k == j) parent = static_cast<int>(p);
+  Node n;
+  n.joint.name = name;
+  n.joint.offset = t * tree.nodes[j].joint.offset;
+  n.joint.channels = channel_list(3);
+  for (ChannelType c : n.joint.channels) n.values.push_back(tree.rest_values(n.joint, c));
+  n.kids = {j};
+  tree.nodes[j].joint.offset *= 1 - t;
+  for (std::size_t c = 0; c < tree.nodes[j].joint.channels.size(); ++c)  // a position channel keeps the new OFFSET
+    if (is_position(tree.nodes[j].joint.channels[c]))
+      for (double& v : tree.nodes[j].values[c]) v *= 1 - t;
+  tree.nodes.push_back(std::move(n));
+  for (int& k : tree.nodes[parent].kids)
+    if (k == j) k = static_cast<int>(tree.nodes.size()) - 1;
+  tree.write(file);
+}
+
 void remove_subtree(BvhFile& file, const std::string& joint) {
   Tree t(file);
   const int j = t.find(joint);

@@ -18,6 +18,12 @@ namespace anyrig::testing {
 void add_chain(BvhFile& file, const std::string& parent, const std::string& name, int joints, const Vec3& bone,
                int channels = 3);
 
+/// Cuts the bone ending at `joint` in two at `t` (0 to 1) of its length: a new joint `name`
+/// (3 rotation channels at rest) between its parent and it, in line with the bone (Rigify's
+/// .001 bones). The body moves as before. Throws std::invalid_argument for an unknown joint or
+/// the root.
+void cut_bone(BvhFile& file, const std::string& joint, const std::string& name, double t = 0.5);
+
 /// Removes the joint named `joint` and everything below it (with their channels). The parent
 /// that is left without children gets an End Site at the removed joint's OFFSET. Throws
 /// std::invalid_argument for an unknown joint or the root.

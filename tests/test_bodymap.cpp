@@ -23,6 +23,7 @@
 #include "core/error.hpp"
 #include "core/fileio.hpp"
 #include "generation/generate.hpp"
+#include "learning/features.hpp"
 #include "learning/train.hpp"
 #include "motion/clip.hpp"
 #include "rig/bvh.hpp"
@@ -177,6 +178,63 @@ TEST(BodyMap, EveryJointOfAHumanoidHasItsRoleSideAndReason) {
   EXPECT_EQ(rig.layout.roles[rig.skeleton.find("RightForeArm")].side, -1);
   for (const JointRole& r : rig.layout.roles) EXPECT_FALSE(r.reason.empty());
   EXPECT_EQ(rig.layout.missing(), "");
+}
+
+TEST(BodyMap, InLineCutsNamedAfterTheirBoneAreSegmentsLookedThrough) {
+  const BvhFile plain_file = humanoid();
+  BvhFile b = plain_file;
+  for (const std::string side : {"Left", "Right"}) {  // both sides: the limbs stay mirror images
+    edit::cut_bone(b, side + "ForeArm", side + "Arm.001");         // Rigify: named after the bone it continues
+    edit::cut_bone(b, side + "Leg", side + "UpLeg02", 0.3);        // MakeHuman-style numbering
+    edit::cut_bone(b, side + "Hand", side + "ForeArmTwist");       // Daz-style: a twist word, in line
+  }
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  const Rig plain = make_rig(plain_file.skeleton, &plain_file.motion, plain_file.source);
+  const Skeleton& s = rig.skeleton;
+  for (const char* name : {"LeftArm.001", "RightUpLeg02", "LeftForeArmTwist"}) {
+    const int j = s.find(name);
+    EXPECT_EQ(role_of(rig, name), BodyRole::segment) << name << ": " << rig.layout.roles[j].reason;
+    EXPECT_FALSE(rig.layout.body(j));
+    EXPECT_TRUE(rig.layout.posed(j));
+  }
+  EXPECT_NE(rig.layout.roles[s.find("LeftArm.001")].reason.find("a cut in the arm bone from 'LeftArm'"),
+            std::string::npos);
+  EXPECT_EQ(rig.layout.body_parent(s, s.find("LeftForeArm")), s.find("LeftArm"));
+  EXPECT_EQ(rig.layout.body_parent(s, s.find("LeftHand")), s.find("LeftForeArm"));
+  EXPECT_EQ(rig.layout.segments_above(s, s.find("LeftHand")), 2);
+  EXPECT_EQ(body_children(s, rig.layout, s.find("LeftArm")), 1);
+  // the body is the plain rig's: the same limbs, height and features, joint by joint
+  auto name = [](const Rig& r, int j) { return r.skeleton.joints[j].name; };
+  for (int l = 0; l < 2; ++l) {
+    EXPECT_EQ(name(rig, rig.layout.arm_tips[l]), name(plain, plain.layout.arm_tips[l]));
+    EXPECT_EQ(name(rig, rig.layout.leg_tips[l]), name(plain, plain.layout.leg_tips[l]));
+  }
+  EXPECT_NEAR(rig.reference.height, plain.reference.height, 1e-9);
+  const FeatureSet all = FeatureSet::parse("all");
+  const RowMatrix f = rig_features(rig, all), g = rig_features(plain, all);
+  for (int j = 0; j < plain.size(); ++j) {
+    const int k = s.find(plain.skeleton.joints[j].name);
+    EXPECT_LT((f.row(k) - g.row(j)).norm(), 1e-9) << plain.skeleton.joints[j].name;
+    EXPECT_EQ(role_of(rig, plain.skeleton.joints[j].name), plain.layout.roles[j].role) << plain.skeleton.joints[j].name;
+  }
+}
+
+TEST(BodyMap, OneNameEverywhereOrABentCutMakesNoSegment) {
+  // Blender's default names: every bone "Bone", "Bone.001", ...; the T-pose arm is straight, but a
+  // limb left with fewer than three joints of its own is no limb of segments
+  BvhFile b = humanoid();
+  for (std::size_t j = 1; j < b.skeleton.joints.size(); ++j) {
+    const std::string n = std::to_string(j);
+    b.skeleton.joints[j].name = "Bone." + std::string(3 - std::min<std::size_t>(3, n.size()), '0') + n;
+  }
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  for (const JointRole& r : rig.layout.roles) EXPECT_NE(r.role, BodyRole::segment) << r.reason;
+  // a joint named after its parent but where the limb bends is a joint of its own
+  BvhFile k = humanoid();
+  edit::cut_bone(k, "LeftLeg", "LeftUpLeg.001");
+  k.skeleton.joints[k.skeleton.find("LeftLeg")].offset = Vec3(0, -15, 15);  // 45 degrees off the line
+  const Rig bent = make_rig(k.skeleton, &k.motion, k.source);
+  EXPECT_NE(role_of(bent, "LeftUpLeg.001"), BodyRole::segment);
 }
 
 TEST(BodyMap, ExtrasFoundByTopologyAndNameAndTheirSubtreesTakeNoPart) {
@@ -445,6 +503,36 @@ TEST_F(CmuExtras, AMixamoHeadTopEndSiteDoesNotMoveTheBody) {
   const double d = distance_cm(wa, wb);
   std::printf("[bodymap] Mixamo-style head top End Site 2.5x: body joints %.4f cm\n", d);
   EXPECT_LT(d, 0.5);
+}
+
+TEST_F(CmuExtras, SegmentsCuttingTheLimbBonesChangeNothing) {
+  // Rigify's deform bones: thigh, shin, upper arm and forearm each cut in two in line
+  BvhFile b = *rig_;
+  for (const char* side : {"Left", "Right"}) {
+    const std::string s = side;
+    edit::cut_bone(b, s + "Leg", s + "UpLeg.001");
+    edit::cut_bone(b, s + "Foot", s + "Leg.001");
+    edit::cut_bone(b, s + "ForeArm", s + "Arm.001", 0.4);
+    edit::cut_bone(b, s + "Hand", s + "ForeArm.001");
+  }
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source, model_->clip.reference);
+  for (const char* name : {"LeftUpLeg.001", "RightLeg.001", "LeftArm.001", "RightForeArm.001"})
+    EXPECT_EQ(rig.layout.roles[b.skeleton.find(name)].role, BodyRole::segment) << name;
+  const Walk plain = walk(*rig_), cut = walk(b);
+  EXPECT_NEAR(plain.height, cut.height, 1e-9);
+  const double d = distance_cm(plain, cut);
+  std::printf("[bodymap] limb bones cut by segments: body joints %.4f cm from the plain rig's walk\n", d);
+  EXPECT_LT(d, 0.5);
+  // and the segments lie on the bones they cut, frame by frame
+  double off_line = 0;
+  for (const Pose& p : cut.poses)
+    for (const char* side : {"Left", "Right"}) {
+      const std::string s = side;
+      const Vec3 a = p.position[cut.skeleton.find(s + "Arm")], e = p.position[cut.skeleton.find(s + "ForeArm")];
+      const Vec3 m = p.position[cut.skeleton.find(s + "Arm.001")];
+      off_line = std::max(off_line, ((m - a).cross(e - a)).norm() / (e - a).squaredNorm());
+    }
+  EXPECT_LT(off_line, 1e-6);
 }
 
 TEST_F(CmuExtras, PartialBodiesWalkTheirPartsAsTheFullRig) {

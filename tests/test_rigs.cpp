@@ -183,11 +183,9 @@ TEST_F(RigWalks, Mixamo) { walks_like_the_cmu_rig(RigClass::mixamo, {.scale = 5.
 
 TEST_F(RigWalks, UnrealWithTwistAndIkHelperBones) { walks_like_the_cmu_rig(RigClass::unreal, {.scale = 5.64}); }
 
-// Not yet walking: Rigify's .001 segment bones inside the arm and leg chains are taken for body
-// joints, their predicted places (mid-bone, a joint no CMU rig has) bend the limbs and raise the
-// arms (66 degrees from hanging). The fix still to build is a segment role in the body map that
-// the solve looks through like a zero-length bone; the canonical pose already merges the segments.
-TEST_F(RigWalks, DISABLED_RigifyDeformBonesZUp) {
+// Rigify's .001 bones cut the thigh, shin, upper arm and forearm in two: the body map makes them
+// segments (named after the bone above, in line with it), posed along the bone they cut.
+TEST_F(RigWalks, RigifyDeformBonesZUp) {
   walks_like_the_cmu_rig(RigClass::rigify, {.z_up = true, .scale = 0.0564});
 }
 

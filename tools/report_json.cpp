@@ -66,6 +66,7 @@ std::string body_map_summary(const Rig& rig) {
                      limbs(L.arms, L.arm_tips) + "; head " + (L.head >= 0 ? s.joints[L.head].name : "none") + "; " +
                      std::to_string(count[BodyRole::extra]) + " extra(s)";
   if (!extras.empty()) line += " (" + extras + ")";
+  if (count[BodyRole::segment] > 0) line += "; " + std::to_string(count[BodyRole::segment]) + " segment(s)";
   return line;
 }
 

@@ -1,32 +1,36 @@
 #!/usr/bin/env bash
-# Installs, builds and runs every test; CI runs exactly this (.ci/run). Four legs, in order
-# (the default: main, cpu, fuzz; sanitize when named),
+# Installs, builds and runs every test; CI runs exactly this (.ci/run). Four legs, in order,
 # each in its own build folder, stopping at the first failure (docs/CI.md):
 #   main      build/       Release, Vulkan (lavapipe where there is no GPU, the Khronos
 #                          validation layer on), warnings as errors: the whole CTest suite
-#   cpu       build-cpu/   -DANYRIG_VULKAN=OFF: the whole suite without the Vulkan backend
-#   sanitize  build-asan/  clang -O1, AddressSanitizer + UndefinedBehaviorSanitizer, halting at the first
-#                          error, leaks of the Vulkan layer/loader and fontconfig suppressed by
-#                          name (tests/sanitizer/lsan.supp): the whole suite
+#   cpu       build-cpu/   -DANYRIG_VULKAN=OFF: the suite without the Vulkan backend, less the
+#                          four tests run once (once_only below)
+#   sanitize  build-asan/  clang -O1, AddressSanitizer + UndefinedBehaviorSanitizer, halting at
+#                          the first error, leaks of the Vulkan layer/loader and fontconfig
+#                          suppressed by name (tests/sanitizer/lsan.supp): the suite less once_only
 #   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target (BVH, glTF, model) from the seed
 #                          corpus that fuzz_corpus writes, a fixed seed and a fixed number of runs, so a
 #                          clean clone explores the same inputs each time (FUZZ_RUNS=-1 FUZZ_SECONDS=600
 #                          explores afresh for ten minutes a reader: docs/CI.md)
-# Arguments name legs to run (default: main cpu fuzz), e.g. `bash tools/test.sh sanitize`.
+# Arguments name legs to run (default: main cpu sanitize fuzz), e.g. `bash tools/test.sh sanitize`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 jobs=$(nproc)
 legs=("$@")
-# The sanitize leg is run by hand (`bash tools/test.sh sanitize`) until the whole suite has been
-# seen passing under it: docs/CI.md.
-((${#legs[@]})) || legs=(main cpu fuzz)
+((${#legs[@]})) || legs=(main cpu sanitize fuzz)
 fuzz_seconds=${FUZZ_SECONDS:-300}  # a cap; the runs below end each reader first on this machine
 declare -A fuzz_runs=([bvh]=300000 [gltf]=30000 [model]=30000)  # about a minute each, side by side
 [ -n "${FUZZ_RUNS:-}" ] && fuzz_runs=([bvh]=$FUZZ_RUNS [gltf]=$FUZZ_RUNS [model]=$FUZZ_RUNS)
 
 leg() { echo; echo "=== test.sh: $1 ($(date +%T))"; }
-run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900; }
+run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900 "${@:2}"; }
+# Run once, in the main leg: the real clients (Blender, Chromium, Node: their code is not ours,
+# and the anyrig commands they drive are the CLI tests'), the five-seed CMU quality table and the
+# paper's figures from the command line (the same code as the shorter quality and reproduce
+# tests, minutes each under ASan)
+once_only='^(BlenderImport|GltfClients|CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
+
 
 for l in "${legs[@]}"; do
   case $l in
@@ -40,19 +44,19 @@ for l in "${legs[@]}"; do
       cmake -S . -B build-cpu -DCMAKE_BUILD_TYPE=Release -DANYRIG_VULKAN=OFF -DANYRIG_BENCH=OFF \
             -DANYRIG_WERROR=ON >/dev/null
       cmake --build build-cpu -j"$jobs"
-      run_suite build-cpu
+      run_suite build-cpu -E "$once_only"
       ;;
     sanitize)
       leg "sanitize: ASan + UBSan (build-asan/)"
       export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
       export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
       export LSAN_OPTIONS=suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0
-      # clang at -O1: GCC at -O3 took over an hour to build the suite with ASan on this machine
-      # (Eigen's templates), clang at -O1 a fraction of that; ASan's own advice is -O1
+      # clang at -O1: GCC at -O3 had built a fifth of the suite with ASan after 16 minutes on this
+      # machine (Eigen's templates); clang at -O1 builds it in about ten; ASan's advice is -O1
       cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
             -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DANYRIG_SANITIZE=ON -DANYRIG_BENCH=OFF >/dev/null
       cmake --build build-asan -j"$jobs"
-      run_suite build-asan
+      run_suite build-asan -E "$once_only"
       unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
       ;;
     fuzz)

@@ -77,23 +77,24 @@ std::vector<Mat3> solve_carried(const Skeleton& s, const RigLayout& L, const std
   std::vector<double> w;
   // Bones of joint j: (rest offset in j's frame, the joint whose target it points at), looking
   // through zero-length bones.
-  // (extras point no bone of their parent)
+  // (extras point no bone of their parent; a segment is posed as a body joint, its target on
+  // the line of the bone it cuts)
   auto bones = [&](int j, auto&& visit) {
     for (int c : s.joints[j].children) {
-      if (!L.body(c)) continue;
+      if (!L.posed(c)) continue;
       const Vec3& o = s.joints[c].offset;
       if (o.norm() >= eps) {
         visit(o, c);
       } else {
         for (int g : s.joints[c].children)
-          if (L.body(g)) visit(o + s.joints[g].offset, g);
+          if (L.posed(g)) visit(o + s.joints[g].offset, g);
       }
     }
   };
   for (int j = 0; j < n; ++j) {
     const int p = s.joints[j].parent;
     // a ground-projected root or scene node, an extra (a tail, a prop, a helper): rest relation
-    if (!s.in_subtree(L.hub, j) || !L.body(j)) {
+    if (!s.in_subtree(L.hub, j) || !L.posed(j)) {
       W[j] = p >= 0 ? W[p] : Mat3::Identity();
       continue;
     }

@@ -61,13 +61,13 @@ RowMatrix rig_features(const Rig& rig, const FeatureSet& set) {
     const Vec3& p = ref.joints[j];
     if (set.position) x(j, c++) = p.x(), x(j, c++) = p.y(), x(j, c++) = p.z();
     if (set.offset) {
-      const int parent = s.joints[j].parent;
+      const int parent = rig.layout.body_parent(s, j);  // a segment's bone is its body parent's
       // with the canonical reference the hub is the root of the body: no offset above it
       const bool body_root = hub >= 0 && s.depth(j) <= base;
       const Vec3 o = parent < 0 || body_root ? Vec3::Zero() : Vec3(p - ref.joints[parent]);
       x(j, c++) = o.x(), x(j, c++) = o.y(), x(j, c++) = o.z();
     }
-    if (set.depth) x(j, c++) = std::max(0, s.depth(j) - base);
+    if (set.depth) x(j, c++) = std::max(0, s.depth(j) - rig.layout.segments_above(s, j) - base);
     if (set.children) x(j, c++) = static_cast<double>(body_children(s, rig.layout, j));
   }
   return x;

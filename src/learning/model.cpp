@@ -162,6 +162,22 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw) {
   return x;
 }
 
+void spread_over_segments(const Rig& rig, RowMatrix& out, int T) {
+  const Skeleton& s = rig.skeleton;
+  for (int j = 0; j < rig.size(); ++j) {
+    if (!rig.layout.body(j) || !rig.layout.segment(s.joints[j].parent)) continue;
+    std::vector<int> cut;  // the segments from the body parent down to j
+    for (int p = s.joints[j].parent; rig.layout.segment(p); p = s.joints[p].parent) cut.push_back(p);
+    double total = s.joints[j].offset.norm();
+    for (int c : cut) total += s.joints[c].offset.norm();
+    if (total <= 0) continue;
+    for (int c : cut)
+      for (int a = 0; a < 3; ++a)
+        out.row(c).segment(static_cast<Eigen::Index>(a) * T, T) =
+            out.row(j).segment(static_cast<Eigen::Index>(a) * T, T) * (s.joints[c].offset.norm() / total);
+  }
+}
+
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels) {
   if (static_cast<std::int64_t>(rig.size()) * model.frames > limits::kMaxPoses)
     throw std::invalid_argument("a model of T = " + std::to_string(model.frames) + " frames on a rig of " +
@@ -194,6 +210,7 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
         curve = (curve.array() - mean) * g + mean;
       }
   }
+  spread_over_segments(rig, out, T);
   return out;
 }
 

@@ -80,6 +80,12 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
 /// given (0 for an extra). An extra (rig/body.hpp) is not predicted: no rotation from its rest
 /// relation and its reference-pose bone from its parent.
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels = nullptr);
+/// A body joint below segments (BodyRole::segment) has the whole bone predicted, from its body
+/// parent; the segments take their shares of it in the rest lengths' proportions, so that each
+/// lies on the line from the body parent to the joint (parent-relative position targets: a
+/// segment relative to its parent, the joint to its body parent; walk_targets.hpp). In place on
+/// predict_curves' rows; predict_curves calls it, and so must whatever changes a body joint's row.
+void spread_over_segments(const Rig& rig, RowMatrix& curves, int frames);
 
 /// Writes the model atomically. Reads it back refusing corrupt, truncated or foreign files
 /// and other format versions with an InputError naming the file.

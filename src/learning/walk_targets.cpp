@@ -107,9 +107,11 @@ RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
   RowMatrix curves = predict_curves(model, rig, &labels);
   const Eigen::Index cols = 3 * static_cast<Eigen::Index>(model.frames);
   const double dv = speed - model.pace.mean;
-  for (int j = 0; j < rig.size(); ++j)
-    curves.row(j).head(cols) +=
-        dv * Eigen::Map<const Eigen::RowVectorXd>(model.pace.slope.data() + static_cast<std::size_t>(labels[j]) * cols, cols);
+  for (int j = 0; j < rig.size(); ++j)  // extras keep their rest bone; segments their share, below
+    if (rig.layout.body(j))
+      curves.row(j).head(cols) +=
+          dv * Eigen::Map<const Eigen::RowVectorXd>(model.pace.slope.data() + static_cast<std::size_t>(labels[j]) * cols, cols);
+  spread_over_segments(rig, curves, model.frames);
   return curves;
 }
 
@@ -123,7 +125,7 @@ void to_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, std::v
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     for (int j = n - 1; j >= 0; --j) {  // children before parents: parents still absolute
       if (j == hub) continue;
-      const int p = s.joints[j].parent;
+      const int p = rig.layout.body(j) ? rig.layout.body_parent(s, j) : s.joints[j].parent;
       row[j] -= s.in_subtree(hub, j) ? row[p] : row[hub];
     }
     if (hub_path) (*hub_path)[f] = row[hub];
@@ -141,7 +143,8 @@ void from_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, cons
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     row[hub] = hub_path[f];
     for (int j = 0; j < n; ++j)  // parents before children
-      if (j != hub && s.in_subtree(hub, j)) row[j] += row[s.joints[j].parent];
+      if (j != hub && s.in_subtree(hub, j))
+        row[j] += row[rig.layout.body(j) ? rig.layout.body_parent(s, j) : s.joints[j].parent];
     for (int j = 0; j < n; ++j)
       if (!s.in_subtree(hub, j)) row[j] += row[hub];
   }

@@ -52,7 +52,8 @@ RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed);
 inline double cadence_of(double seconds) { return 120.0 / seconds; }
 
 /// The walk method's position targets: every joint below the hub relative to its parent
-/// (the bone vector, which carries over between rigs far better than where the joint is),
+/// (the bone vector, which carries over between rigs far better than where the joint is; a
+/// body joint below a segment relative to its body parent, the whole bone the segment cuts),
 /// joints above the hub relative to the hub, and the hub itself zero (one joint per rig, whose
 /// path the model keeps apart as Model::hub_path: regressed with the zero-length joints its
 /// features share, it would corrupt them). In place, frames x joints; `hub_path` (when given)

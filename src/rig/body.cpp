@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <numbers>
 #include <set>
 #include <stdexcept>
 
@@ -368,17 +370,60 @@ std::vector<int> limb_chain(const Skeleton& s, int first, int tip) {
   return chain;
 }
 
+// Whether two joint names name one bone: the same words once digits and the words of a cut
+// (twist, bend, roll) are dropped ("DEF-upper_arm.L.001" and "DEF-upper_arm.L", "upperarm02.L"
+// and "upperarm01.L", "lShldrTwist" and "lShldrBend").
+bool same_bone_name(const std::string& a, const std::string& b) {
+  auto stem = [](const std::string& name) {
+    std::vector<std::string> words;
+    for (std::string& w : name_tokens(name))
+      if (w != "twist" && w != "bend" && w != "roll") words.push_back(std::move(w));
+    return words;
+  };
+  const std::vector<std::string> sa = stem(a);
+  return !sa.empty() && sa == stem(b);
+}
+
+// Which joints of a limb's main chain are segments: strictly inside the chain, named as the
+// bone they continue (same_bone_name with the joint above) and in line with it at rest (within
+// 5 degrees). None where the limb would keep fewer than three joints of its own.
+std::vector<char> limb_segments(const Skeleton& s, const std::vector<int>& chain) {
+  std::vector<char> seg(chain.size(), 0);
+  int kept = static_cast<int>(chain.size());
+  for (std::size_t k = 1; k + 1 < chain.size(); ++k) {
+    const Vec3& in = s.joints[chain[k]].offset;
+    const Vec3& on = s.joints[chain[k + 1]].offset;
+    const bool in_line =
+        in.norm() > 0 && on.norm() > 0 && in.normalized().dot(on.normalized()) > std::cos(5.0 / 180 * std::numbers::pi);
+    if (in_line && same_bone_name(s.joints[chain[k]].name, s.joints[chain[k - 1]].name)) seg[k] = 1, --kept;
+  }
+  if (kept < 3) std::fill(seg.begin(), seg.end(), 0);
+  return seg;
+}
+
 // Index in `chain` of the joint that ends the limb's two longest consecutive bones (thigh and
-// shin, upper arm and forearm): the ankle or the wrist.
-std::size_t limb_end(const Skeleton& s, const std::vector<int>& chain) {
+// shin, upper arm and forearm): the ankle or the wrist. A bone cut by segments (`seg`) counts
+// as one.
+std::size_t limb_end(const Skeleton& s, const std::vector<int>& chain, const std::vector<char>& seg) {
   std::vector<double> len;
-  for (int j : chain) len.push_back(s.joints[j].offset.norm());
-  len.push_back(s.joints[chain.back()].has_end_site ? s.joints[chain.back()].end_site.norm() : 0.0);
+  std::vector<std::size_t> ends;  // chain index of the joint ending each bone (chain.size(): the End Site)
+  for (std::size_t k = 0; k <= chain.size(); ++k) {
+    const Joint& j = s.joints[chain[std::min(k, chain.size() - 1)]];
+    const double l = k < chain.size() ? j.offset.norm() : j.has_end_site ? j.end_site.norm() : 0.0;
+    if (k > 0 && seg[k - 1]) {
+      len.back() += l, ends.back() = k;
+    } else {
+      len.push_back(l), ends.push_back(k);
+    }
+  }
+  // of pairs within 5% of the longest the last: a clavicle as long as a forearm (Rigify's shoulder
+  // bone starts at the sternum) does not make the elbow the wrist
+  double most = 0;
+  for (std::size_t i = 0; i + 1 < len.size(); ++i) most = std::max(most, len[i] + len[i + 1]);
   std::size_t thigh = 0;
-  double most = -1;
   for (std::size_t i = 0; i + 1 < len.size(); ++i)
-    if (len[i] + len[i + 1] > most) most = len[i] + len[i + 1], thigh = i;
-  return std::min(thigh + 1, chain.size() - 1);
+    if (len[i] + len[i + 1] >= 0.95 * most) thigh = i;
+  return std::min(ends[thigh + 1], chain.size() - 1);
 }
 
 // The roles of a limb's subtree: its chain to the ankle or wrist `role`, beyond it (toes,
@@ -386,7 +431,8 @@ std::size_t limb_end(const Skeleton& s, const std::vector<int>& chain) {
 void limb_roles(const Skeleton& s, const RigLayout& L, std::vector<JointRole>& R, int first, int tip, int side,
                 BodyRole role, BodyRole beyond, const std::string& found) {
   const std::vector<int> chain = limb_chain(s, first, tip);
-  const std::size_t end = limb_end(s, chain);
+  const std::vector<char> seg = limb_segments(s, chain);
+  const std::size_t end = limb_end(s, chain, seg);
   const char* part = role == BodyRole::leg ? "leg" : "arm";
   const char* end_name = role == BodyRole::leg ? "foot" : "hand";
   std::vector<int> index(s.size(), -1);
@@ -397,7 +443,10 @@ void limb_roles(const Skeleton& s, const RigLayout& L, std::vector<JointRole>& R
     while (a >= 0 && index[a] < 0) a = s.joints[a].parent;
     if (a < 0) continue;  // not below the chain (a skeleton not stored depth-first)
     const auto k = static_cast<std::size_t>(index[a]);
-    if (a == j) {
+    if (a == j && k < end && seg[k]) {
+      R[j] = {BodyRole::segment, side, std::string("a cut in the ") + part + " bone from '" +
+                                           s.joints[chain[k - 1]].name + "' (named after it, in line with it)"};
+    } else if (a == j) {
       R[j] = {k <= end ? role : beyond, side, k <= end ? std::string(part) + " chain: " + found
                                                        : std::string("on the ") + part + " chain beyond the " + end_name};
     } else if (k >= end) {
@@ -459,6 +508,8 @@ std::vector<JointRole> assign_roles(const Skeleton& s, const RigLayout& L, const
       R[j].end_site_counts = false;
       R[j].height_counts = head_top >= 0 && j != head_top && s.in_subtree(head_top, j);
       if (R[j].height_counts) R[j].reason += "; counts in the height (the head's extent)";
+    } else if (R[j].role == BodyRole::segment) {
+      R[j].end_site_counts = R[j].height_counts = false;  // a point along a bone
     } else if (s.joints[j].has_end_site) {
       const std::vector<std::string> t = name_tokens(s.joints[j].name);
       if (!t.empty() && (t.back() == "end" || t.back() == "nub")) {
@@ -499,8 +550,11 @@ RigLayout layout_from_roles(const Skeleton& s, std::vector<JointRole> R) {
   L.hub = std::max(shallowest(BodyRole::hub), 0);
   L.spine = shallowest(BodyRole::spine);
   auto limbs = [&](BodyRole role, BodyRole beyond, std::vector<int>& first, std::vector<int>& tips) {
-    for (int j = 0; j < n; ++j)
-      if (R[j].role == role && (j == 0 || R[s.joints[j].parent].role != role)) first.push_back(j);
+    for (int j = 0; j < n; ++j) {
+      int p = s.joints[j].parent;
+      while (p >= 0 && R[p].role == BodyRole::segment) p = s.joints[p].parent;
+      if (R[j].role == role && (p < 0 || R[p].role != role)) first.push_back(j);
+    }
     first.resize(std::min<std::size_t>(first.size(), 2));
     if (first.size() == 2 && R[first[0]].side < R[first[1]].side) std::swap(first[0], first[1]);
     for (int f : first) tips.push_back(role_tip(s, R, f, role, beyond));
@@ -531,6 +585,7 @@ const char* role_name(BodyRole role) {
     case BodyRole::head: return "head";
     case BodyRole::arm: return "arm";
     case BodyRole::finger: return "finger";
+    case BodyRole::segment: return "segment";
     case BodyRole::extra: break;
   }
   return "extra";
@@ -538,9 +593,10 @@ const char* role_name(BodyRole role) {
 
 BodyRole parse_role(const std::string& word) {
   for (BodyRole r : {BodyRole::root, BodyRole::hub, BodyRole::leg, BodyRole::spine, BodyRole::head, BodyRole::arm,
-                     BodyRole::finger, BodyRole::extra})
+                     BodyRole::finger, BodyRole::segment, BodyRole::extra})
     if (word == role_name(r)) return r;
-  throw std::invalid_argument("unknown body role '" + word + "' (root, hub, leg, spine, head, arm, finger or extra)");
+  throw std::invalid_argument("unknown body role '" + word +
+                              "' (root, hub, leg, spine, head, arm, finger, segment or extra)");
 }
 
 std::string RigLayout::missing() const {
@@ -552,8 +608,20 @@ std::string RigLayout::missing() const {
 
 int body_children(const Skeleton& s, const RigLayout& L, int j) {
   int c = 0;
-  for (int k : s.joints[j].children) c += L.body(k);
+  for (int k : s.joints[j].children) c += L.segment(k) ? body_children(s, L, k) : L.body(k);
   return c;
+}
+
+int RigLayout::body_parent(const Skeleton& s, int j) const {
+  int p = s.joints[j].parent;
+  while (p >= 0 && segment(p)) p = s.joints[p].parent;
+  return p;
+}
+
+int RigLayout::segments_above(const Skeleton& s, int j) const {
+  int count = 0;
+  for (int p = s.joints[j].parent; p >= 0; p = s.joints[p].parent) count += segment(p);
+  return count;
 }
 
 RigLayout find_layout(const Skeleton& s, const RoleOverrides* overrides) {

@@ -23,6 +23,10 @@ enum class BodyRole : std::uint8_t {
   head,    ///< neck and head
   arm,     ///< clavicle to hand
   finger,  ///< under the hand
+  /// A cut in one limb bone (Rigify's DEF-upper_arm.L.001, MakeHuman's upperarm02, Daz's
+  /// ShldrTwist after ShldrBend): posed along the bone it continues, from the body joint above
+  /// it to the one below, and not predicted itself (no feature, no target, no height).
+  segment,
   extra,   ///< not part of the body
 };
 const char* role_name(BodyRole role);
@@ -62,8 +66,21 @@ struct RigLayout {
   int head = -1;               ///< deepest joint of the spine branch outside the arms
   std::vector<JointRole> roles;  ///< one per joint (empty on a layout built by hand: all body)
 
-  /// Whether joint j is part of the body (not an extra).
-  bool body(int j) const { return roles.empty() || roles[j].role != BodyRole::extra; }
+  /// Whether joint j is part of the body (not an extra, not a segment): it has features and
+  /// targets, and counts in the height.
+  bool body(int j) const {
+    return roles.empty() || (roles[j].role != BodyRole::extra && roles[j].role != BodyRole::segment);
+  }
+  /// Whether joint j is posed to the body's targets (a body joint or a segment; an extra keeps
+  /// its rest relation to its parent).
+  bool posed(int j) const { return roles.empty() || roles[j].role != BodyRole::extra; }
+  /// Whether joint j is a segment (BodyRole::segment); false for -1 (above the root).
+  bool segment(int j) const { return j >= 0 && !roles.empty() && roles[j].role == BodyRole::segment; }
+  /// The nearest joint above j that is no segment (its parent on a rig without segments; -1
+  /// above the root): the joint a body joint's bone starts from.
+  int body_parent(const Skeleton& skeleton, int j) const;
+  /// Segments above joint j (0 on a rig without them).
+  int segments_above(const Skeleton& skeleton, int j) const;
   /// Whether joint j's End Site counts as a point of the body (JointRole::end_site_counts).
   bool end_site_counts(int j) const { return roles.empty() || roles[j].end_site_counts; }
   /// Whether joint j's position counts in the body's height (JointRole::height_counts).
@@ -90,7 +107,8 @@ RigLayout find_layout(const Skeleton& skeleton, const RoleOverrides* overrides =
 /// unknown role.
 RoleOverrides read_role_overrides(const std::string& path);
 
-/// Children of joint j that are part of the body.
+/// Children of joint j that are part of the body, looking through segments (an upper arm cut
+/// in two has the forearm as its one body child).
 int body_children(const Skeleton& skeleton, const RigLayout& layout, int j);
 
 /// Side of a joint from its name: +1 left, -1 right, 0 unknown. Tokens split at non-letters

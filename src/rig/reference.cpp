@@ -124,6 +124,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, con
         along = along && ok && d.dot(prev[q]) > std::cos(std::numbers::pi / 180);
         prev[q] = ok ? d : Vec3::Zero();
       }
+      if (k > 0 && L.segment(chain[k - 1])) along = true;  // the body map's segment (no motion needed)
       if (along) {
         group[k] = group[k - 1];
         glen.back() += len[k];
