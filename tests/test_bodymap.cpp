@@ -210,13 +210,35 @@ TEST(BodyMap, InLineCutsNamedAfterTheirBoneAreSegmentsLookedThrough) {
     EXPECT_EQ(name(rig, rig.layout.leg_tips[l]), name(plain, plain.layout.leg_tips[l]));
   }
   EXPECT_NEAR(rig.reference.height, plain.reference.height, 1e-9);
-  const FeatureSet all = FeatureSet::parse("all");
-  const RowMatrix f = rig_features(rig, all), g = rig_features(plain, all);
-  for (int j = 0; j < plain.size(); ++j) {
-    const int k = s.find(plain.skeleton.joints[j].name);
-    EXPECT_LT((f.row(k) - g.row(j)).norm(), 1e-9) << plain.skeleton.joints[j].name;
+  for (int j = 0; j < plain.size(); ++j)
     EXPECT_EQ(role_of(rig, plain.skeleton.joints[j].name), plain.layout.roles[j].role) << plain.skeleton.joints[j].name;
+  const FeatureSet all = FeatureSet::parse("all");
+  for (ReferenceMode mode : {ReferenceMode::paper, ReferenceMode::canonical}) {
+    const Rig r = make_rig(b.skeleton, &b.motion, b.source, mode);
+    const Rig p = make_rig(plain_file.skeleton, &plain_file.motion, plain_file.source, mode);
+    const RowMatrix f = rig_features(r, all), g = rig_features(p, all);
+    for (int j = 0; j < p.size(); ++j)
+      EXPECT_LT((f.row(s.find(p.skeleton.joints[j].name)) - g.row(j)).norm(), 1e-9) << p.skeleton.joints[j].name;
   }
+}
+
+TEST(BodyMap, AMapFileNamesASegmentTheNamesDoNotTell) {
+  const BvhFile plain_file = humanoid();
+  BvhFile b = plain_file;
+  for (const std::string side : {"Left", "Right"}) edit::cut_bone(b, side + "Leg", side + "MidThigh");
+  const Rig found = make_rig(b.skeleton, &b.motion, b.source);
+  EXPECT_NE(role_of(found, "LeftMidThigh"), BodyRole::segment);  // its name is not its bone's
+  RoleOverrides o;
+  o.source = "map.json";
+  o.roles = {{"LeftMidThigh", BodyRole::segment}, {"RightMidThigh", BodyRole::segment}};
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source, ReferenceMode::paper, &o);
+  const Rig plain = make_rig(plain_file.skeleton, &plain_file.motion, plain_file.source);
+  EXPECT_EQ(role_of(rig, "LeftMidThigh"), BodyRole::segment);
+  EXPECT_EQ(rig.layout.body_parent(rig.skeleton, rig.skeleton.find("RightLeg")), rig.skeleton.find("RightUpLeg"));
+  const RowMatrix f = rig_features(rig, FeatureSet::parse("all")), g = rig_features(plain, FeatureSet::parse("all"));
+  for (int j = 0; j < plain.size(); ++j)
+    EXPECT_LT((f.row(rig.skeleton.find(plain.skeleton.joints[j].name)) - g.row(j)).norm(), 1e-9)
+        << plain.skeleton.joints[j].name;
 }
 
 TEST(BodyMap, OneNameEverywhereOrABentCutMakesNoSegment) {
