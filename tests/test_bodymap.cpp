@@ -587,14 +587,7 @@ using anyrig::testing::run_anyrig;
 
 // A folder with procedural walks, a walk model trained on them (CPU) and one of the rigs.
 const fs::path& cli_dir() {
-  static const fs::path d = [] {
-    const fs::path p = anyrig::testing::temp_dir("bodymap-cli");
-    const auto s = run_anyrig("synth --out " + (p / "walks").string() + " --rigs 6 --seed 3", p);
-    const auto t = run_anyrig("train --backend cpu --data " + (p / "walks").string() + " -o " + (p / "model.json").string(), p);
-    EXPECT_EQ(s.code, 0) << s.err;
-    EXPECT_EQ(t.code, 0) << t.err;
-    return p;
-  }();
+  static const fs::path d = anyrig::testing::trained_cli_dir("bodymap-cli", 6, 3);
   return d;
 }
 

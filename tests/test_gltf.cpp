@@ -315,14 +315,7 @@ Ran anyrig_cli(const std::string& args, const fs::path& dir) { return anyrig::te
 
 // A walk model trained on a few procedural walks, and a folder to work in, made once.
 const fs::path& cli_dir() {
-  static const fs::path d = [] {
-    const fs::path p = anyrig::testing::temp_dir("gltf-cli");
-    const Ran s = anyrig_cli("synth --out " + (p / "train").string() + " --rigs 8 --seed 4", p);
-    const Ran t = anyrig_cli("train --backend cpu --data " + (p / "train").string() + " -o " + (p / "model.json").string(), p);
-    EXPECT_EQ(s.code, 0) << s.err;
-    EXPECT_EQ(t.code, 0) << t.err;
-    return p;
-  }();
+  static const fs::path d = anyrig::testing::trained_cli_dir("gltf-cli", 8, 4, "train");
   return d;
 }
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "compute/compute.hpp"
@@ -74,6 +75,21 @@ inline CliRun run_anyrig(const std::string& args, const std::filesystem::path& d
   std::ifstream f(err, std::ios::binary);
   r.err.assign(std::istreambuf_iterator<char>(f), {});
   return r;
+}
+
+/// A fresh folder `name` (temp_dir) holding `rigs` procedural walks made by `anyrig synth
+/// --seed seed` in `walks`/, and model.json, a walk model trained on them by `anyrig train
+/// --backend cpu`. Throws std::runtime_error with the command's stderr where either fails.
+inline std::filesystem::path trained_cli_dir(const std::string& name, int rigs, int seed,
+                                             const std::string& walks = "walks") {
+  const std::filesystem::path p = temp_dir(name);
+  for (const std::string& args :
+       {"synth --out " + (p / walks).string() + " --rigs " + std::to_string(rigs) + " --seed " + std::to_string(seed),
+        "train --backend cpu --data " + (p / walks).string() + " -o " + (p / "model.json").string()}) {
+    const CliRun r = run_anyrig(args, p);
+    if (r.code != 0) throw std::runtime_error("anyrig " + args + ": exit " + std::to_string(r.code) + ": " + r.err);
+  }
+  return p;
 }
 #endif
 
