@@ -565,16 +565,33 @@ TEST_F(CmuExtras, PartialBodiesWalkTheirPartsAsTheFullRig) {
     const char* what;
     std::vector<const char*> removed;
   };
-  // (one arm is not asserted: without a pair of arms the search takes the arm for the head)
   for (const Case& c : std::vector<Case>{{"legs only", {"LowerBack"}},
                                          {"no arms", {"LeftShoulder", "RightShoulder"}},
-                                         {"no head", {"Neck"}}}) {
+                                         {"no head", {"Neck"}},
+                                         {"left arm only", {"RightShoulder"}},
+                                         {"right arm only", {"LeftShoulder"}}}) {
     BvhFile b = *rig_;
     for (const char* j : c.removed) edit::remove_subtree(b, j);
     const Walk part = walk(b);
     const double d = distance_cm(full, part, legs);
-    std::printf("[bodymap] %-10s legs %.3f cm from the full rig's (mean, 170 cm body)\n", c.what, d);
+    std::printf("[bodymap] %-14s legs %.3f cm from the full rig's (mean, 170 cm body)\n", c.what, d);
     EXPECT_LT(d, 1.0) << c.what;
+  }
+  // one arm: found as the arm (not taken for the head), on its own side, walking as on the full rig
+  for (const std::string side : {"Left", "Right"}) {
+    BvhFile b = *rig_;
+    edit::remove_subtree(b, side == "Left" ? "RightShoulder" : "LeftShoulder");
+    const Rig rig = make_rig(b.skeleton, &b.motion, b.source, model_->clip.reference);
+    ASSERT_EQ(rig.layout.arms.size(), 1u) << side;
+    EXPECT_EQ(rig.skeleton.joints[rig.layout.head].name, "Head") << side;
+    const JointRole& hand = rig.layout.roles[b.skeleton.find(side + "Hand")];
+    EXPECT_EQ(hand.role, BodyRole::arm) << side << ": " << hand.reason;
+    EXPECT_EQ(hand.side, side == "Left" ? 1 : -1);
+    const std::vector<std::string> arm = {side + "Shoulder", side + "Arm", side + "ForeArm", side + "Hand"};
+    const Walk part = walk(b);
+    const double d = distance_cm(full, part, arm);
+    std::printf("[bodymap] %-14s arm %.3f cm from the full rig's\n", (side + " arm only").c_str(), d);
+    EXPECT_LT(d, 1.0) << side;
   }
 }
 

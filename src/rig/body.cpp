@@ -220,6 +220,43 @@ int limb_tip(const Skeleton& s, const Shape& sh, int top) {
   return tip;
 }
 
+// Rest positions from the OFFSETs alone (BVH's rest: no rotation).
+std::vector<Vec3> offset_positions(const Skeleton& s) {
+  std::vector<Vec3> p(s.size(), Vec3::Zero());
+  for (int j = 0; j < s.size(); ++j)
+    p[j] = (s.joints[j].parent >= 0 ? p[s.joints[j].parent] : Vec3::Zero()) + s.joints[j].offset;
+  return p;
+}
+
+// +1 where the chain from `from` to `tip` reaches out to the side of legs[0], -1 to the other,
+// 0 where it reaches neither way (the rest pose, left-right from the legs' first joints).
+int side_of_legs0(const Skeleton& s, const RigLayout& L, int from, int tip) {
+  if (L.legs.size() < 2) return 0;
+  const std::vector<Vec3> p = offset_positions(s);
+  const Vec3 lateral = p[L.leg_tips[0]] - p[L.leg_tips[1]] + p[L.legs[0]] - p[L.legs[1]];
+  const Vec3 d = p[tip] - p[from];
+  if (lateral.norm() <= 0 || d.norm() <= 0) return 0;
+  const double c = d.dot(lateral) / (d.norm() * lateral.norm());
+  return c > 0.5 ? 1 : c < -0.5 ? -1 : 0;
+}
+
+// One arm, where the spine branch has no mirror pair (a rig with one arm): the shallowest
+// branch in the spine branch that is a chain of three joints or more off a joint with other
+// branches and reaches out to the side (over 60 degrees from the legs' left-right line, at
+// rest); -1 where none does. A side branch off the spine going up (the head), down or back (a
+// tail) is no arm.
+int lone_arm(const Skeleton& s, const Shape& sh, const RigLayout& L) {
+  if (L.spine < 0 || L.legs.size() < 2) return -1;
+  int best = -1;
+  for (int j = L.spine; j < sh.end(L.spine); ++j) {
+    if (sh.out[j] || sh.kids[j].size() < 2) continue;
+    for (int c : sh.kids[j])
+      if (sh.height[c] >= 2 && side_of_legs0(s, L, j, sh.deepest[c]) != 0 && (best < 0 || sh.depth[c] < sh.depth[best]))
+        best = c;
+  }
+  return best;
+}
+
 // The topology search of find_layout (hub, legs, spine, arms, head) on the joints outside
 // `sh.out`; `mirrored` tells whether the legs were a mirror pair.
 RigLayout search_layout(const Skeleton& s, const Shape& sh, bool& mirrored) {
@@ -281,12 +318,15 @@ RigLayout search_layout(const Skeleton& s, const Shape& sh, bool& mirrored) {
   if (L.spine >= 0 && mirror_pair(s, sh, L.spine, arm_parent, arm_a, arm_b)) {
     L.arms = {arm_a, arm_b};
     L.arm_tips = {limb_tip(s, sh, arm_a), limb_tip(s, sh, arm_b)};
+  } else if (const int arm = lone_arm(s, sh, L); arm >= 0) {
+    L.arms = {arm};
+    L.arm_tips = {limb_tip(s, sh, arm)};
   }
   if (L.spine >= 0) {
     int best_depth = -1;
     for (int j = L.spine; j < sh.end(L.spine); ++j) {
       if (sh.out[j]) continue;
-      if (!L.arms.empty() && (sh.contains(L.arms[0], j) || sh.contains(L.arms[1], j))) continue;
+      if (std::any_of(L.arms.begin(), L.arms.end(), [&](int a) { return sh.contains(a, j); })) continue;
       if (sh.depth[j] > best_depth) best_depth = sh.depth[j], L.head = j;
     }
   }
@@ -477,7 +517,12 @@ std::vector<JointRole> assign_roles(const Skeleton& s, const RigLayout& L, const
     limb_roles(s, L, R, L.legs[l], L.leg_tips[l], l == 0 ? 1 : -1, BodyRole::leg, BodyRole::leg,
                mirrored ? "deepest mirrored chain below the hub" : "one of the hub's two deepest branches");
   }
-  for (std::size_t a = 0; a < L.arms.size(); ++a)
+  if (L.arms.size() == 1) {  // a lone arm: its side from its name, else from where it reaches at rest
+    const int named = name_side(s.joints[L.arms[0]].name);
+    limb_roles(s, L, R, L.arms[0], L.arm_tips[0], named != 0 ? named : side_of_legs0(s, L, L.arms[0], L.arm_tips[0]),
+               BodyRole::arm, BodyRole::finger, "the one chain inside the spine branch reaching out to the side");
+  }
+  for (std::size_t a = 0; a < L.arms.size() && L.arms.size() == 2; ++a)
     limb_roles(s, L, R, L.arms[a], L.arm_tips[a], a == 0 ? 1 : -1, BodyRole::arm, BodyRole::finger,
                "mirrored chain inside the spine branch");
   if (L.spine >= 0 && L.head >= 0) {

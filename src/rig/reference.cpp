@@ -166,7 +166,7 @@ void canonical_pose(const Skeleton& s, const RigLayout& L, const Pose& rest, con
     for (;;) {
       int next = -1;
       for (int c : s.joints[tip].children) {
-        if (!L.arms.empty() && (c == L.arms[0] || c == L.arms[1])) continue;
+        if (std::find(L.arms.begin(), L.arms.end(), c) != L.arms.end()) continue;
         if (!L.body(c)) continue;
         if (next < 0 || size[c] > size[next]) next = c;
       }
@@ -354,7 +354,12 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
   if (mode == ReferenceMode::canonical && L.legs.size() == 2) {
     // left and right: the names (find_layout put a named left limb first), else the rest
     // pose, else the first frame of motion
-    auto side = [&](const std::vector<int>& limbs) {
+    auto side = [&](const std::vector<int>& limbs, const std::vector<int>& tips) {
+      if (limbs.size() == 1) {  // a lone arm: its name, else where it reaches in the rest pose
+        const int named = name_side(skeleton.joints[limbs[0]].name);
+        const int sd = named != 0 ? named : pose_side(skeleton, L, rest, tips[0], skeleton.joints[limbs[0]].parent);
+        return sd == 0 ? 1 : sd;
+      }
       if (limbs.size() < 2) return 1;
       if (name_side(skeleton.joints[limbs[0]].name) != 0 || name_side(skeleton.joints[limbs[1]].name) != 0) return 1;
       int sd = pose_side(skeleton, L, rest, limbs[0], limbs[1]);
@@ -383,7 +388,7 @@ Reference reference_pose(const Skeleton& skeleton, const RigLayout& L, const Mot
     if (motion && motion->frames > 0 && motion->channels == skeleton.channel_count())
       for (int q = 0; q < 8; ++q) moving.push_back(forward_kinematics(skeleton, motion->frame(q * (motion->frames - 1) / 7)));
     std::vector<Vec3> j, e;
-    canonical_pose(skeleton, L, shape, moving, side(L.legs), side(L.arms), j, e);
+    canonical_pose(skeleton, L, shape, moving, side(L.legs, L.leg_tips), side(L.arms, L.arm_tips), j, e);
     double lo = 1e300, hi = -1e300;
     for (int k = 0; k < skeleton.size(); ++k) body_extent(L, k, j[k], e[k], lo, hi);
     // a body without a head (legs alone, a torso cut at the neck): the height a standing body
