@@ -220,19 +220,28 @@ int limb_tip(const Skeleton& s, const Shape& sh, int top) {
   return tip;
 }
 
-// Rest positions from the OFFSETs alone (BVH's rest: no rotation).
+// Rest positions from the OFFSETs alone (BVH's rest: no rotation), in one pass whatever the
+// order the joints are stored in.
 std::vector<Vec3> offset_positions(const Skeleton& s) {
   std::vector<Vec3> p(s.size(), Vec3::Zero());
-  for (int j = 0; j < s.size(); ++j)
-    p[j] = (s.joints[j].parent >= 0 ? p[s.joints[j].parent] : Vec3::Zero()) + s.joints[j].offset;
+  std::vector<char> done(s.size(), 0);
+  std::vector<int> up;
+  for (int j = 0; j < s.size(); ++j) {
+    for (int a = j; a >= 0 && !done[a]; a = s.joints[a].parent) up.push_back(a);
+    for (; !up.empty(); up.pop_back()) {
+      const int a = up.back(), q = s.joints[a].parent;
+      p[a] = (q >= 0 ? p[q] : Vec3::Zero()) + s.joints[a].offset;
+      done[a] = 1;
+    }
+  }
   return p;
 }
 
 // +1 where the chain from `from` to `tip` reaches out to the side of legs[0], -1 to the other,
-// 0 where it reaches neither way (the rest pose, left-right from the legs' first joints).
-int side_of_legs0(const Skeleton& s, const RigLayout& L, int from, int tip) {
+// 0 where it reaches neither way (over 60 degrees from the legs' left-right line, at rest
+// positions `p`).
+int side_of_legs0(const RigLayout& L, const std::vector<Vec3>& p, int from, int tip) {
   if (L.legs.size() < 2) return 0;
-  const std::vector<Vec3> p = offset_positions(s);
   const Vec3 lateral = p[L.leg_tips[0]] - p[L.leg_tips[1]] + p[L.legs[0]] - p[L.legs[1]];
   const Vec3 d = p[tip] - p[from];
   if (lateral.norm() <= 0 || d.norm() <= 0) return 0;
@@ -242,16 +251,16 @@ int side_of_legs0(const Skeleton& s, const RigLayout& L, int from, int tip) {
 
 // One arm, where the spine branch has no mirror pair (a rig with one arm): the shallowest
 // branch in the spine branch that is a chain of three joints or more off a joint with other
-// branches and reaches out to the side (over 60 degrees from the legs' left-right line, at
-// rest); -1 where none does. A side branch off the spine going up (the head), down or back (a
-// tail) is no arm.
+// branches and reaches out to the side (side_of_legs0); -1 where none does. A side branch off
+// the spine going up (the head), down or back (a tail) is no arm.
 int lone_arm(const Skeleton& s, const Shape& sh, const RigLayout& L) {
   if (L.spine < 0 || L.legs.size() < 2) return -1;
+  const std::vector<Vec3> p = offset_positions(s);
   int best = -1;
   for (int j = L.spine; j < sh.end(L.spine); ++j) {
     if (sh.out[j] || sh.kids[j].size() < 2) continue;
     for (int c : sh.kids[j])
-      if (sh.height[c] >= 2 && side_of_legs0(s, L, j, sh.deepest[c]) != 0 && (best < 0 || sh.depth[c] < sh.depth[best]))
+      if (sh.height[c] >= 2 && side_of_legs0(L, p, j, sh.deepest[c]) != 0 && (best < 0 || sh.depth[c] < sh.depth[best]))
         best = c;
   }
   return best;
@@ -519,7 +528,8 @@ std::vector<JointRole> assign_roles(const Skeleton& s, const RigLayout& L, const
   }
   if (L.arms.size() == 1) {  // a lone arm: its side from its name, else from where it reaches at rest
     const int named = name_side(s.joints[L.arms[0]].name);
-    limb_roles(s, L, R, L.arms[0], L.arm_tips[0], named != 0 ? named : side_of_legs0(s, L, L.arms[0], L.arm_tips[0]),
+    const int reach = side_of_legs0(L, offset_positions(s), L.arms[0], L.arm_tips[0]);
+    limb_roles(s, L, R, L.arms[0], L.arm_tips[0], named != 0 ? named : reach,
                BodyRole::arm, BodyRole::finger, "the one chain inside the spine branch reaching out to the side");
   }
   for (std::size_t a = 0; a < L.arms.size() && L.arms.size() == 2; ++a)
