@@ -3,11 +3,11 @@
 # each in its own build folder, stopping at the first failure (docs/CI.md):
 #   main      build/       Release, Vulkan (lavapipe where there is no GPU, the Khronos
 #                          validation layer on), warnings as errors: the whole CTest suite
-#   cpu       build-cpu/   -DANYRIG_VULKAN=OFF: the suite without the Vulkan backend, less the
-#                          four tests run once (once_only below)
+#   cpu       build-cpu/   -DANYRIG_VULKAN=OFF: the suite without the Vulkan backend, less four
+#                          long tests that use no Vulkan (long_no_vulkan below)
 #   sanitize  build-asan/  clang -O1, AddressSanitizer + UndefinedBehaviorSanitizer, halting at
 #                          the first error, leaks of the Vulkan layer/loader and fontconfig
-#                          suppressed by name (tests/sanitizer/lsan.supp): the suite less once_only
+#                          suppressed by name (tests/sanitizer/lsan.supp): the whole suite
 #   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target (BVH, glTF, model) from the seed
 #                          corpus that fuzz_corpus writes, a fixed seed and a fixed number of runs, so a
 #                          clean clone explores the same inputs each time (FUZZ_RUNS=-1 FUZZ_SECONDS=600
@@ -25,11 +25,10 @@ declare -A fuzz_runs=([bvh]=300000 [gltf]=30000 [model]=30000)  # about a minute
 
 leg() { echo; echo "=== test.sh: $1 ($(date +%T))"; }
 run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900 "${@:2}"; }
-# Run once, in the main leg: the real clients (Blender, Chromium, Node: their code is not ours,
-# and the anyrig commands they drive are the CLI tests'), the five-seed CMU quality table and the
-# paper's figures from the command line (the same code as the shorter quality and reproduce
-# tests, minutes each under ASan)
-once_only='^(BlenderImport|GltfClients|CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
+# Not in the cpu leg (the main and sanitize legs run them): the real clients (Blender, Chromium,
+# Node), the five-seed CMU quality table and the paper's figures from the command line, which
+# use no Vulkan and take minutes
+long_no_vulkan='^(BlenderImport|GltfClients|CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
 
 
 for l in "${legs[@]}"; do
@@ -44,7 +43,7 @@ for l in "${legs[@]}"; do
       cmake -S . -B build-cpu -DCMAKE_BUILD_TYPE=Release -DANYRIG_VULKAN=OFF -DANYRIG_BENCH=OFF \
             -DANYRIG_WERROR=ON >/dev/null
       cmake --build build-cpu -j"$jobs"
-      run_suite build-cpu -E "$once_only"
+      run_suite build-cpu -E "$long_no_vulkan"
       ;;
     sanitize)
       leg "sanitize: ASan + UBSan (build-asan/)"
@@ -56,7 +55,7 @@ for l in "${legs[@]}"; do
       cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
             -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DANYRIG_SANITIZE=ON -DANYRIG_BENCH=OFF >/dev/null
       cmake --build build-asan -j"$jobs"
-      run_suite build-asan -E "$once_only"
+      run_suite build-asan
       unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
       ;;
     fuzz)
