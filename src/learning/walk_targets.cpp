@@ -115,6 +115,16 @@ RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
   return curves;
 }
 
+namespace {
+
+// The joint a position target is relative to: a body joint's body parent (past segments, the
+// whole bone), any other joint's parent.
+int target_parent(const Rig& rig, int j) {
+  return rig.layout.body(j) ? rig.layout.body_parent(rig.skeleton, j) : rig.skeleton.joints[j].parent;
+}
+
+}  // namespace
+
 void to_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, std::vector<Vec3>* hub_path) {
   const int n = rig.size();
   if (P.size() != static_cast<std::size_t>(frames) * n) throw std::invalid_argument("to_parent_relative: frames x joints");
@@ -125,8 +135,7 @@ void to_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, std::v
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     for (int j = n - 1; j >= 0; --j) {  // children before parents: parents still absolute
       if (j == hub) continue;
-      const int p = rig.layout.body(j) ? rig.layout.body_parent(s, j) : s.joints[j].parent;
-      row[j] -= s.in_subtree(hub, j) ? row[p] : row[hub];
+      row[j] -= s.in_subtree(hub, j) ? row[target_parent(rig, j)] : row[hub];
     }
     if (hub_path) (*hub_path)[f] = row[hub];
     row[hub] = Vec3::Zero();
@@ -143,8 +152,7 @@ void from_parent_relative(const Rig& rig, std::vector<Vec3>& P, int frames, cons
     Vec3* row = P.data() + static_cast<std::size_t>(f) * n;
     row[hub] = hub_path[f];
     for (int j = 0; j < n; ++j)  // parents before children
-      if (j != hub && s.in_subtree(hub, j))
-        row[j] += row[rig.layout.body(j) ? rig.layout.body_parent(s, j) : s.joints[j].parent];
+      if (j != hub && s.in_subtree(hub, j)) row[j] += row[target_parent(rig, j)];
     for (int j = 0; j < n; ++j)
       if (!s.in_subtree(hub, j)) row[j] += row[hub];
   }
