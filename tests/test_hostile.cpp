@@ -404,6 +404,8 @@ TEST(HostileModel, EveryFieldIsRangeCheckedAndNamed) {
       {"fps", 0, "\"config.fps\""},
       {"cycle_seconds", 1e6, "\"config.cycle_seconds\" is 1000000.0, outside [0, 60]"},
       {"cycle_seconds", 1e300, "\"config.cycle_seconds\""},
+      {"foot_clearance", 2, "\"config.foot_clearance\" is 2, outside [0, 1]"},
+      {"foot_clearance", -0.1, "\"config.foot_clearance\""},
       {"alpha", -1, "\"config.alpha\""},
       {"ridge", -1, "\"config.ridge\""},
       {"cycles", -2, "\"config.cycles\""},

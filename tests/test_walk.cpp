@@ -458,6 +458,46 @@ TEST_F(CmuWalks, PeakGainsGiveTheAveragedSwingBackAndOldModelsLoadWithout) {
   fs::remove(file);
 }
 
+// The feet on the ground (retarget.cpp ground_feet): the model keeps its training cycles' mean
+// foot clearance; in the generated walk a foot in stance stays on the ground (its lowest joint
+// within 3.5 cm of its stance level wherever the learned schedule has it down, the heel rising
+// late in stance: 2.5 cm; before the leg IK the stance foot of this walk rose 6.5 cm while the
+// other foot's toe, swinging through, was the lowest point) and
+// the swing rises to the learned clearance (within 10%; without it, it rises less).
+TEST_F(CmuWalks, StanceFeetStayFlatAndTheSwingRisesToTheLearnedClearance) {
+  const Model m = train_model(*canonical_, walk_options(), *compute_);
+  std::vector<double> phases;
+  const std::vector<Clip> cycles = phase_aligned_cycles(*canonical_, m.frames, GaitOptions{}, &phases);
+  double sum = 0;
+  for (const Clip& c : cycles) sum += foot_lift(c, 0) + foot_lift(c, 1);
+  EXPECT_NEAR(m.foot_clearance, sum / (2.0 * cycles.size()), 1e-12);
+  EXPECT_GT(m.foot_clearance, 0.03);  // heights: 5 cm and more of a 170 cm body
+  EXPECT_LT(m.foot_clearance, 0.2);
+  Model unlifted = m;
+  unlifted.foot_clearance = 0;
+  const Clip& c = canonical_->front();
+  const Clip walk = motion_as_clip(c.rig, generate_walk(m, c.rig, WalkOptions{}), c.source);
+  const Clip low = motion_as_clip(c.rig, generate_walk(unlifted, c.rig, WalkOptions{}), c.source);
+  const double lift = 0.5 * (foot_lift(walk, 0) + foot_lift(walk, 1));
+  const double unlifted_lift = 0.5 * (foot_lift(low, 0) + foot_lift(low, 1));
+  EXPECT_NEAR(lift, m.foot_clearance, 0.1 * m.foot_clearance);
+  EXPECT_LT(unlifted_lift, lift);
+  const int T = m.frames;
+  double worst = 0;
+  for (int l = 0; l < 2; ++l) {
+    std::vector<double> h(walk.frames);
+    for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, walk.rig.layout.leg_tips[l], f)).y();
+    const double level = *std::min_element(h.begin(), h.end());
+    for (int f = 0; f < walk.frames; ++f) {
+      const int t = static_cast<int>(std::lround(static_cast<double>(f) * T / walk.frames)) % T;
+      if (m.stance[static_cast<std::size_t>(l) * T + t] >= 0.95) worst = std::max(worst, h[f] - level);
+    }
+  }
+  EXPECT_LT(worst * 170, 3.5);
+  std::printf("[feet] clearance learned %.1f cm, generated %.1f cm (%.1f cm without the lift); stance foot at most %.2f cm "
+              "over its level\n", 170 * m.foot_clearance, 170 * lift, 170 * unlifted_lift, 170 * worst);
+}
+
 // Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at
 // either end of the range), the model trained on the others: generated at each held-out walk's
 // speed, the stride is the held-out walk's within 10% on the mean and for two in three walks

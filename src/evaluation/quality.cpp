@@ -1,5 +1,7 @@
 #include "evaluation/quality.hpp"
 
+#include "core/percentile.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -20,14 +22,6 @@ void check_pair(const Clip& pred, const Clip& truth, const char* what) {
     if (c->frames < 1) throw std::invalid_argument(std::string(what) + ": walk '" + c->source + "' has no frames");
 }
 
-// Linear-interpolation percentile (p in [0, 1]) of sorted values.
-double percentile(const std::vector<double>& sorted, double p) {
-  const double s = p * static_cast<double>(sorted.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(s));
-  const std::size_t k = std::min(i + 1, sorted.size() - 1);
-  return sorted[i] + (s - static_cast<double>(i)) * (sorted[k] - sorted[i]);
-}
-
 // frames x joints positions relative to the hub joint.
 std::vector<Vec3> hub_relative(const Clip& c) {
   const int hub = c.rig.layout.hub;
@@ -36,12 +30,6 @@ std::vector<Vec3> hub_relative(const Clip& c) {
   for (int f = 0; f < c.frames; ++f)
     for (int j = 0; j < n; ++j) r[static_cast<std::size_t>(f) * n + j] = c.pos(f, j) - c.pos(f, hub);
   return r;
-}
-
-// The 98th minus the 2nd percentile of a series (a peak-to-peak range robust to a stray frame).
-double range_98_2(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return percentile(v, 0.98) - percentile(v, 0.02);
 }
 
 // Leg or arm `i` of a walk's layout, checked.
@@ -115,13 +103,6 @@ double foot_swing(const Clip& walk, int foot) {
   for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, L.hub).z();
   std::sort(z.begin(), z.end());
   return percentile(z, 0.95) - percentile(z, 0.05);
-}
-
-double foot_lift(const Clip& walk, int foot) {
-  const int tip = limb_tip(walk, walk.rig.layout.leg_tips, foot, "foot_lift");
-  std::vector<double> h(walk.frames);
-  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, tip, f)).y();
-  return range_98_2(std::move(h));
 }
 
 double arm_swing(const Clip& walk, int arm) {

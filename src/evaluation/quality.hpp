@@ -42,10 +42,7 @@ double penetration_cm(const Clip& walk, const QualityOptions& options);
 /// interpolation). Throws std::invalid_argument for a clip of no frames or no such foot.
 double foot_swing(const Clip& walk, int foot);
 
-/// Height range of foot `foot`'s lowest joint (lowest_foot_joint: leg tip or its parent) over
-/// the clip, in heights: 98th minus 2nd percentile, i.e. how high the swing foot rises above
-/// its stance level. Throws std::invalid_argument for a clip of no frames or no such foot.
-double foot_lift(const Clip& walk, int foot);
+/// foot_lift() (the foot's clearance) is a gait measure: motion/gait.hpp.
 
 /// Forward (Z: the walking direction of a cycle or a generated walk) range of arm tip `arm`
 /// (the hand; 0 left, 1 right) relative to the hub over the clip, in heights: 98th minus 2nd

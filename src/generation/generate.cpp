@@ -87,6 +87,7 @@ WalkOptions walk_options_for(const Model& model, WalkOptions options) {
   if (options.fps == 0) options.fps = model.clip.fps;
   if (options.cycle_seconds == 0) options.cycle_seconds = model.cycle_seconds;
   if (options.stance.empty()) options.stance = model.stance;
+  if (options.foot_clearance == 0) options.foot_clearance = model.foot_clearance;
   return options;
 }
 

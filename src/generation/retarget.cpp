@@ -1,6 +1,7 @@
 #include "generation/retarget.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,6 +9,8 @@
 
 #include "core/interpolate.hpp"
 #include "core/limits.hpp"
+#include "core/percentile.hpp"
+#include "generation/leg_ik.hpp"
 
 namespace anyrig {
 
@@ -281,6 +284,107 @@ double scheduled_weight(const std::vector<double>& stance, int T, int l, int i, 
   return std::clamp((lerp(share[b.i0], share[b.i1], b.t) - 0.25) / 0.5, 0.0, 1.0);
 }
 
+// Stance weights of the two legs at output frame i: the learned schedule, else how near the
+// ground each foot is (its lowest point over the lower foot's, within `lift`).
+std::array<double, 2> stance_weights(const WalkOptions& o, int T, int i, int per, const double foot_low[2], double lift) {
+  std::array<double, 2> w{};
+  const bool scheduled = o.stance.size() == 2 * static_cast<std::size_t>(T);
+  const double low = std::min(foot_low[0], foot_low[1]);
+  for (int l = 0; l < 2; ++l)
+    w[l] = scheduled ? scheduled_weight(o.stance, T, l, i, per)
+                     : std::pow(std::clamp(1.0 - (foot_low[l] - low) / lift, 0.0, 1.0), 2);
+  return w;
+}
+
+// The lowest of a foot's points (its tip, the tip's End Site, the tip's parent) in a pose.
+double foot_low(const Skeleton& s, const LocalPose& p, int tip) {
+  double low = std::min(p.position[tip].y(), p.end_site(s, tip).y());
+  if (s.joints[tip].parent >= 0) low = std::min(low, p.position[s.joints[tip].parent].y());
+  return low;
+}
+
+// The feet on the ground, before the body is placed (two-bone leg IK, leg_ik.hpp). In each
+// frame the ground is the stance feet's level: their lowest points, weighted by their stance
+// weights. A foot in stance is moved onto it (so both feet of a double support touch, and a
+// stance foot no longer floats while the other foot's toe, swinging through, is the lowest
+// point of the pose); a swinging foot is lifted only where it would pass below the ground plus
+// a clearance (kSwingClearance of the height, in full as the stance weight reaches 0), and
+// between the two the rule blends by the weight. The hip and knee turn; the foot keeps its
+// world rotation, so a flat stance stays flat. Then, where the model knows its training walks'
+// clearance (WalkOptions::foot_clearance) and the feet rise less, the swing is lifted to it.
+constexpr double kSwingClearance = 0.01;
+constexpr double kMaxSwingLift = 2;
+constexpr double kWeightSmoothing = 0.05;
+
+// The lowest of a foot's joints (the tip or its parent, lowest_foot_joint()'s rule) in a pose.
+double foot_joint_low(const Skeleton& s, const LocalPose& p, int tip) {
+  const int above = s.joints[tip].parent;
+  return above >= 0 ? std::min(p.position[tip].y(), p.position[above].y()) : p.position[tip].y();
+}
+
+void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOptions& o, int T) {
+  const Skeleton& s = rig.skeleton;
+  const std::vector<int>& tips = rig.layout.leg_tips;
+  const std::vector<LegBones> legs = leg_bones(rig);
+  if (legs.size() != 2 || !legs[0].found() || !legs[1].found()) return;
+  const int per = static_cast<int>(frames.size());
+  const double lift = o.stance_height * rig.reference.height;
+  const double clearance = kSwingClearance * rig.reference.height;
+  // the stance weights, smoothed over a twentieth of the cycle either side (a triangle, round
+  // the loop): the schedule goes from swing to stance within a frame or two at a heel strike,
+  // and the IK would pull the foot down in one frame
+  std::vector<std::array<double, 2>> raw(per), weight(per);
+  std::vector<std::array<double, 2>> low(per);
+  for (int i = 0; i < per; ++i) {
+    const LocalPose pose = local_pose(s, frames[i].local);
+    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, pose, tips[l]);
+    raw[i] = stance_weights(o, T, i, per, low[i].data(), lift);
+  }
+  const int half = std::max(1, static_cast<int>(std::lround(kWeightSmoothing * per)));
+  for (int i = 0; i < per; ++i) {
+    double sum[2] = {0, 0}, norm = 0;
+    for (int d = -half; d <= half; ++d) {
+      const double k = half + 1 - std::abs(d);
+      const std::array<double, 2>& r = raw[((i + d) % per + per) % per];
+      sum[0] += k * r[0], sum[1] += k * r[1], norm += k;
+    }
+    weight[i] = {sum[0] / norm, sum[1] / norm};
+  }
+  std::vector<double> ground(per);
+  for (int i = 0; i < per; ++i) {
+    const LocalPose pose = local_pose(s, frames[i].local);
+    const std::array<double, 2>& w = weight[i];
+    const double eps = 1e-3;  // no foot in stance: the lower foot's level
+    ground[i] = (w[0] * low[i][0] + w[1] * low[i][1] + eps * std::min(low[i][0], low[i][1])) / (w[0] + w[1] + eps);
+    for (int l = 0; l < 2; ++l) {
+      const double swing_to = ground[i] + (1 - w[l]) * clearance;
+      const double dy = w[l] * (ground[i] - low[i][l]) + (1 - w[l]) * std::max(0.0, swing_to - low[i][l]);
+      move_ankle(s, legs[l], pose, Vec3(0, dy, 0), frames[i].local);
+    }
+  }
+  // The swing lifted to the learned clearance: each foot's lowest joint's height over the
+  // ground above its stance level scaled by k, by the swing's share (1 - stance weight).
+  if (!(o.foot_clearance > 0)) return;
+  std::vector<std::vector<double>> above(2, std::vector<double>(per));
+  for (int i = 0; i < per; ++i) {
+    const LocalPose pose = local_pose(s, frames[i].local);
+    for (int l = 0; l < 2; ++l) above[l][i] = foot_joint_low(s, pose, tips[l]) - ground[i];
+  }
+  const double solved = 0.5 * (range_98_2(above[0]) + range_98_2(above[1]));
+  const double want = o.foot_clearance * rig.reference.height;
+  if (!(solved > 0) || solved >= want) return;
+  const double k = std::min(want / solved, kMaxSwingLift);
+  for (int l = 0; l < 2; ++l) {
+    std::vector<double> sorted = above[l];
+    std::sort(sorted.begin(), sorted.end());
+    const double stance_level = percentile(sorted, 0.02);
+    for (int i = 0; i < per; ++i) {
+      const double dy = (k - 1) * std::max(0.0, above[l][i] - stance_level) * (1 - weight[i][l]);
+      if (dy > 0) move_ankle(s, legs[l], local_pose(s, frames[i].local), Vec3(0, dy, 0), frames[i].local);
+    }
+  }
+}
+
 // The feet planted: the body lifted or lowered so the lowest foot point touches y = 0, and
 // moved horizontally by minus the stance feet's motion (weighted by the schedule, else by how
 // near the ground each foot is), so a stance foot does not slide.
@@ -303,7 +407,6 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
     }
   }
   const double lift = o.stance_height * rig.reference.height;
-  const bool scheduled = o.stance.size() == 2 * static_cast<std::size_t>(T);
   std::vector<double> dy(per);
   std::vector<Vec3> step(per, Vec3::Zero());
   for (int i = 0; i < per; ++i) {
@@ -317,14 +420,10 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
       foot_low[l] = pts[l][i][lowest[l]].y();
       low = std::min(low, foot_low[l]);
     }
-    double w[2], wsum = 0;
-    for (int l = 0; l < 2; ++l) {
-      w[l] = scheduled ? scheduled_weight(o.stance, T, l, i, per)
-                       : std::pow(std::clamp(1.0 - (foot_low[l] - low) / lift, 0.0, 1.0), 2);
-      wsum += w[l];
-    }
-    // height: the lowest foot point touches y = 0 (walking always has a foot down; where a
-    // swinging toe dips below the stance foot, no penetration wins over contact)
+    const std::array<double, 2> w = stance_weights(o, T, i, per, foot_low, lift);
+    const double wsum = w[0] + w[1];
+    // height: the lowest foot point touches y = 0 (ground_feet() has put the stance feet on
+    // one level and lifted a swinging foot that dipped below it)
     dy[i] = -low;
     const int next = (i + 1) % per;
     Vec3 push = Vec3::Zero();
@@ -363,10 +462,11 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
                                 " poses anyrig holds (docs/LIMITS.md)");
   const ClosedCycle cycle = close_cycle(P, T, n, rig.layout.hub);
   const int per = o.cycle_frames();
-  const std::vector<SolvedFrame> frames = solve_frames(rig, cycle, T, per);
+  std::vector<SolvedFrame> frames = solve_frames(rig, cycle, T, per);
   const FrameWriter writer(rig, o.root_motion);
   Travel travel;
   if (o.plant_feet && rig.layout.leg_tips.size() == 2) {
+    ground_feet(rig, frames, o, T);
     travel = planted_travel(rig, frames, writer, o, T);
   } else {
     for (const SolvedFrame& f : frames) travel.hub_at.push_back(f.hub);

@@ -28,6 +28,10 @@ struct WalkOptions {
   /// first, over the T input phases); empty: from the feet's heights alone (generate_walk
   /// gives the model's).
   std::vector<double> stance;
+  /// The clearance a swinging foot should have (Model::foot_clearance, heights): where the
+  /// solved walk's feet rise less (foot_lift()), their swing is lifted to it by leg IK, at most
+  /// twice as high. 0: as solved (generate_walk gives the model's).
+  double foot_clearance = 0;
   void check() const;          ///< throws std::invalid_argument
   /// Frames of one written cycle: cycle_seconds at fps, at least 2 (both must be set).
   int cycle_frames() const;

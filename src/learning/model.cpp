@@ -236,6 +236,7 @@ std::string format_model(const Model& m) {
                  {"hub_path", vec3_json(m.hub_path)},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
   if (!m.peak_gain.empty()) j["config"]["peak_gain"] = m.peak_gain;  // walk models only
+  if (m.foot_clearance > 0) j["config"]["foot_clearance"] = m.foot_clearance;
   if (m.pace.known())
     j["config"]["pace"] = {{"speed_mean", m.pace.mean}, {"speed_min", m.pace.min}, {"speed_max", m.pace.max},
                            {"cadence_a", m.pace.cadence_a}, {"cadence_b", m.pace.cadence_b},
@@ -296,6 +297,7 @@ void read_config(const Reader& rc, Model& m, int& k) {
   }
   if (rc.has("peak_gain") && !(rc.at("peak_gain").is_array() && rc.at("peak_gain").empty()))
     m.peak_gain = numbers_in(rc.at("peak_gain"), rc.name("peak_gain"), 3 * static_cast<std::size_t>(k), 0, 100);
+  if (rc.has("foot_clearance")) m.foot_clearance = number_in(rc.at("foot_clearance"), rc.name("foot_clearance"), 0, 1);
   if (rc.has("pace")) {
     const Reader p{rc.at("pace"), rc.name("pace") + "."};
     const double big = 1e6;

@@ -60,6 +60,10 @@ struct Model {
   /// none (a model written before them)
   std::vector<double> peak_gain;
   WalkPace pace;                   ///< walk: speed and cadence of the training walks (fit_pace())
+  /// walk: the training cycles' mean foot clearance (foot_lift() over the feet and cycles, in
+  /// heights): a mean of peaks, where the prediction's peak is a peak of means; the walk's swing
+  /// feet are lifted to it (solve_walk). 0: none (a model written before it; no lift).
+  double foot_clearance = 0;
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve

@@ -313,7 +313,9 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     std::vector<Vec3> hub_path;
     std::vector<double> phases;
     std::vector<GaitCycle> cut;
-    const std::vector<Clip> cycles = walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases, &cut);
+    double foot_clearance = 0;
+    const std::vector<Clip> cycles =
+        walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases, &cut, &foot_clearance);
     if (cycles.empty())
       throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
                        " clip(s) (try --paper)");
@@ -334,6 +336,7 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     m.train_cycles = static_cast<int>(cycles.size());
     m.stance = stance_schedule(clips, T, options.gait, &phases);
     m.hub_path = hub_path;
+    m.foot_clearance = foot_clearance;
     m.peak_gain = peak_gains(m, cycles);
     m.pace = fit_pace(m, cycles, cut);
     return m;

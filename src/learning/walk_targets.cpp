@@ -9,20 +9,25 @@ namespace anyrig {
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped, std::vector<double>* seconds,
                               std::vector<Vec3>* hub_path, std::vector<double>* phases,
-                              std::vector<GaitCycle>* cut) {
+                              std::vector<GaitCycle>* cut, double* foot_clearance) {
   std::vector<Clip> cycles = phase_aligned_cycles(clips, frames, options, phases, skipped, seconds, cut);
-  to_walk_targets(cycles, hub_path);
+  to_walk_targets(cycles, hub_path, foot_clearance);
   return cycles;
 }
 
-void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path) {
+void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path, double* foot_clearance) {
   const int frames = cycles.empty() ? 0 : cycles.front().frames;
   std::vector<Vec3> sum(frames, Vec3::Zero()), one;
+  double lift = 0;
+  int feet = 0;
   for (Clip& c : cycles) {
     if (c.frames != frames) throw std::invalid_argument("to_walk_targets: cycles of one length");
+    if (foot_clearance)
+      for (int l = 0; l < static_cast<int>(c.rig.layout.leg_tips.size()); ++l, ++feet) lift += foot_lift(c, l);
     to_parent_relative(c.rig, c.position, c.frames, &one);
     for (int t = 0; t < frames; ++t) sum[t] += one[t];
   }
+  if (foot_clearance) *foot_clearance = feet > 0 ? lift / feet : 0.0;
   if (hub_path) {
     *hub_path = sum;
     for (Vec3& p : *hub_path) p /= std::max<std::size_t>(cycles.size(), 1);

@@ -16,14 +16,15 @@ namespace anyrig {
 /// contact phases (phase_aligned_cycles: `phases` where given and not empty, else these
 /// cycles' mean, which `phases` then receives), with its positions made parent-relative
 /// (to_parent_relative). Other arguments as walking_cycles'; `hub_path` (when given) receives
-/// the mean hub path over the cycles.
+/// the mean hub path over the cycles, `foot_clearance` the cycles' mean foot_lift() (over both
+/// feet; Model::foot_clearance).
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr,
                               std::vector<Vec3>* hub_path = nullptr, std::vector<double>* phases = nullptr,
-                              std::vector<GaitCycle>* cut = nullptr);
+                              std::vector<GaitCycle>* cut = nullptr, double* foot_clearance = nullptr);
 /// The second half of walk_cycles: cycles already cut (walking_cycles) given the walk method's
-/// parent-relative targets, in place.
-void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr);
+/// parent-relative targets, in place; `hub_path` and `foot_clearance` as walk_cycles'.
+void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr, double* foot_clearance = nullptr);
 
 /// Model::peak_gain for a walk model trained on `cycles` (walk_cycles' targets): for each
 /// cluster and axis, the square root of the ratio of the training cycles' own RMS swing to that

@@ -1,5 +1,7 @@
 #include "motion/gait.hpp"
 
+#include "core/percentile.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -45,6 +47,17 @@ void GaitOptions::check() const {
 int lowest_foot_joint(const Clip& c, int tip, int frame) {
   const int above = c.rig.skeleton.joints[tip].parent;
   return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
+}
+
+double foot_lift(const Clip& walk, int foot) {
+  const std::vector<int>& tips = walk.rig.layout.leg_tips;
+  if (foot < 0 || foot >= static_cast<int>(tips.size()))
+    throw std::invalid_argument("foot_lift: walk '" + walk.source + "' has " + std::to_string(tips.size()) +
+                                " feet, no foot " + std::to_string(foot));
+  if (walk.frames < 1) throw std::invalid_argument("foot_lift: walk '" + walk.source + "' has no frames");
+  std::vector<double> h(walk.frames);
+  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, tips[foot], f)).y();
+  return range_98_2(std::move(h));
 }
 
 FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {

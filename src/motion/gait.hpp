@@ -24,6 +24,11 @@ struct GaitOptions {
 /// A foot's lowest joint at a frame: leg tip `tip`, or its parent where that is lower. The one
 /// rule for "where the foot is" of foot_contacts, foot_skate_cm_per_s, penetration_cm and the walk figures.
 int lowest_foot_joint(const Clip& c, int tip, int frame);
+/// Height range of foot `foot`'s lowest joint (lowest_foot_joint: leg tip or its parent) over
+/// the clip, in heights: 98th minus 2nd percentile, i.e. how high the swing foot rises above
+/// its stance level (its clearance). Throws std::invalid_argument for a clip of no frames or no
+/// such foot.
+double foot_lift(const Clip& walk, int foot);
 
 /// Per frame, whether each foot (left, then right, as find_layout orders the legs) is planted.
 struct FootContacts {
