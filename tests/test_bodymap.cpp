@@ -283,6 +283,42 @@ TEST(BodyMap, ExtrasFoundByTopologyAndNameAndTheirSubtreesTakeNoPart) {
   EXPECT_NE(rig.layout.roles[rig.skeleton.find("Marker1")].reason.find("hub"), std::string::npos);
 }
 
+// A bone added to one side of a named mirror (an unnamed prop under the right hand, deeper than
+// the fingers) is an extra: without the rule the right arm was unlike the left and the search
+// took it for the head. Children left over on both sides (3dsMax's lhand and rhand, names that
+// tell no side) stay in the body.
+TEST(BodyMap, AnUnnamedBoneOnOneSideOfANamedMirrorIsAnExtra) {
+  auto with_fingers = [] {
+    BvhFile b = humanoid();
+    for (const char* side : {"Left", "Right"}) {
+      const std::string hand = std::string(side) + "Hand";
+      edit::add_chain(b, hand, std::string(side) + "Index", 3, Vec3(side[0] == 'L' ? 3 : -3, -1, 0));
+      edit::add_chain(b, hand, std::string(side) + "Thumb", 2, Vec3(side[0] == 'L' ? 2 : -2, -1, 2));
+      edit::add_chain(b, hand, std::string(side) + "Pinky", 3, Vec3(side[0] == 'L' ? 3 : -3, -1, -2));
+    }
+    return b;
+  };
+  const Rig plain = make_rig(with_fingers().skeleton, nullptr, "plain.bvh");
+  BvhFile b = with_fingers();
+  edit::add_chain(b, "RightHand", "Object", 5, Vec3(0, -6, 0));
+  const Rig rig = make_rig(b.skeleton, nullptr, "prop.bvh");
+  for (const char* name : {"Object1", "Object5"}) EXPECT_EQ(role_of(rig, name), BodyRole::extra) << name;
+  EXPECT_NE(rig.layout.roles[rig.skeleton.find("Object1")].reason.find("no counterpart under 'LeftHand'"), std::string::npos)
+      << rig.layout.roles[rig.skeleton.find("Object1")].reason;
+  auto name = [](const Rig& r, int j) { return r.skeleton.joints[j].name; };
+  EXPECT_EQ(name(rig, rig.layout.head), "Head");
+  ASSERT_EQ(rig.layout.arm_tips.size(), 2u);
+  EXPECT_EQ(name(rig, rig.layout.arm_tips[1]), name(plain, plain.layout.arm_tips[1]));
+  EXPECT_EQ(role_of(rig, "RightIndex3"), BodyRole::finger);
+  EXPECT_DOUBLE_EQ(rig.reference.height, plain.reference.height);
+  // leftovers on both sides: no extra
+  BvhFile both = with_fingers();
+  edit::add_chain(both, "LeftHand", "lhand", 2, Vec3(0, -3, 0));
+  edit::add_chain(both, "RightHand", "rhand", 2, Vec3(0, -3, 0));
+  const Rig r2 = make_rig(both.skeleton, nullptr, "both.bvh");
+  for (const char* n : {"lhand1", "rhand2"}) EXPECT_NE(role_of(r2, n), BodyRole::extra) << n;
+}
+
 TEST(BodyMap, AnEndSiteBeyondAnEndJointCountsInNoHeight) {
   const double plain = make_rig(humanoid().skeleton, nullptr, "plain.bvh").reference.height;
   BvhFile b = humanoid();
@@ -465,6 +501,8 @@ TEST_F(CmuExtras, BodyJointsMoveUnderHalfACentimetreWithExtrasAdded) {
       {"6-joint tail under the hips", [&](BvhFile& b) { edit::add_chain(b, "Hips", "Tail", 6, Vec3(0, -0.3, -1) * u); }},
       {"10-joint tail under the hips", [&](BvhFile& b) { edit::add_chain(b, "Hips", "Tail", 10, Vec3(0, -0.3, -1) * u); }},
       {"sword under the right hand", [&](BvhFile& b) { edit::add_chain(b, "RightHand", "Sword", 3, Vec3(0, -2, 0) * u); }},
+      {"an unnamed 4-joint prop under the right hand", [&](BvhFile& b) { edit::add_chain(b, "RightHand", "Bone", 4, Vec3(0, -2, 0) * u); }},
+      {"an unnamed 3-joint helper under the left foot", [&](BvhFile& b) { edit::add_chain(b, "LeftFoot", "Object", 3, Vec3(0, -1, 1) * u); }},
       {"two 4-joint wings on the chest", [&](BvhFile& b) {
          edit::add_chain(b, "Spine1", "LeftWing", 4, Vec3(1.5, 0.5, -1) * u);
          edit::add_chain(b, "Spine1", "RightWing", 4, Vec3(-1.5, 0.5, -1) * u);

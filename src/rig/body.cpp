@@ -6,6 +6,7 @@
 #include <numbers>
 #include <set>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -371,6 +372,93 @@ std::string extra_word(const std::string& name) {
 // Joints known to be extras before the topology search: whole subtrees whose every joint is
 // named as an extra or has no channels (in a rig whose joints mostly have them), and what the overrides make extras (with their
 // subtrees); a joint the overrides give a body role (and the joints above it) is never out.
+// A joint's name with its side left out, as words joined by '_' (digits kept: "LeftHandIndex1"
+// and "RightHandIndex1" -> "hand_index_1", "LThumb" -> "thumb", "UpperLeg_L" -> "upper_leg"), and
+// the side the name tells (name_side()).
+std::string mirror_key(const std::string& raw, int* side) {
+  *side = name_side(raw);
+  std::string name = raw;
+  if (name.size() > 1 && (name[0] == 'L' || name[0] == 'R') && std::isupper(static_cast<unsigned char>(name[1])))
+    name = name.substr(1);
+  std::string key, cur;
+  auto flush = [&] {
+    if (!cur.empty() && cur != "left" && cur != "right" && cur != "l" && cur != "r") key += (key.empty() ? "" : "_") + cur;
+    cur.clear();
+  };
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const unsigned char c = name[i];
+    const unsigned char prev = i > 0 ? name[i - 1] : 0;
+    const bool boundary = !std::isalnum(c) || (std::isupper(c) && std::islower(prev)) ||
+                          (std::isdigit(c) != 0) != (std::isdigit(prev) != 0);
+    if (boundary) flush();
+    if (std::isalnum(c)) cur += static_cast<char>(std::tolower(c));
+  }
+  flush();
+  return key;
+}
+
+// Branches that break a named mirror. Where two siblings are named as each other's mirror
+// (LeftShoulder and RightShoulder, UpperLeg_L and UpperLeg_R), their subtrees are walked side
+// by side, children paired by their names less the side; below a pair that shares at least one
+// child, where only one side has children with no counterpart on the other, those of them with
+// no side in their name are extras, with their subtrees: a prop or a helper added to one hand
+// or foot, which would otherwise make the limbs unlike and the search take the arm for the head.
+void unmirrored_branches(const Skeleton& s, std::vector<char>& out, std::vector<std::string>& why) {
+  std::vector<std::string> key(s.size());
+  std::vector<int> side(s.size());
+  for (int j = 0; j < s.size(); ++j) key[j] = mirror_key(s.joints[j].name, &side[j]);
+  auto mark = [&](int j, int mirror_of) {
+    for (int k = j; k < s.subtree_end(j); ++k)
+      if (!out[k])
+        out[k] = 1, why[k] = k == j ? "no counterpart under '" + s.joints[mirror_of].name + "', the other side's mirror of '" +
+                                          s.joints[s.joints[j].parent].name + "'"
+                                    : "under the extra '" + s.joints[j].name + "'";
+  };
+  // Children of a and b paired one to one by key (each child at most once, so the work is
+  // linear in the children however many share a name); `sided` asks for opposite sides.
+  std::unordered_map<std::string, std::vector<int>> by_key;
+  auto pair_children = [&](int a, int b, bool sided, std::vector<std::pair<int, int>>& pairs, std::vector<char>& used) {
+    by_key.clear();
+    for (int y : s.joints[b].children)
+      if (!out[y]) by_key[key[y]].push_back(y);
+    for (int x : s.joints[a].children) {
+      if (out[x] || (sided && (side[x] == 0 || key[x].empty()))) continue;
+      auto it = by_key.find(key[x]);
+      if (it == by_key.end()) continue;
+      for (int& y : it->second)
+        if (y >= 0 && y != x && !used[y] && (sided ? side[x] * side[y] < 0 : side[x] * side[y] <= 0)) {
+          pairs.emplace_back(x, y);
+          used[x] = used[y] = 1;
+          y = -1;
+          break;
+        }
+    }
+  };
+  std::vector<char> used(s.size(), 0);
+  std::vector<std::pair<int, int>> pairs;
+  for (int p = 0; p < s.size(); ++p) pair_children(p, p, true, pairs, used);
+  while (!pairs.empty()) {
+    const auto [a, b] = pairs.back();
+    pairs.pop_back();
+    std::vector<std::pair<int, int>> below;
+    pair_children(a, b, false, below, used);
+    if (below.empty()) continue;
+    auto leftover = [&](int j) {
+      std::vector<int> u;
+      for (int c : s.joints[j].children)
+        if (!out[c] && !used[c]) u.push_back(c);
+      return u;
+    };
+    const std::vector<int> ua = leftover(a), ub = leftover(b);
+    // one side only: where both sides have children left over, they may be each other's
+    // mirror under names that do not tell (3dsMax's lhand and rhand)
+    if (ua.empty() != ub.empty())
+      for (int c : ua.empty() ? ub : ua)
+        if (side[c] == 0) mark(c, ua.empty() ? a : b);
+    pairs.insert(pairs.end(), below.begin(), below.end());
+  }
+}
+
 std::vector<char> known_extras(const Skeleton& s, const RoleOverrides* overrides, std::vector<std::string>& why) {
   const int n = s.size();
   std::vector<char> out(n, 0), all_below(n, 1);
@@ -395,6 +483,7 @@ std::vector<char> known_extras(const Skeleton& s, const RoleOverrides* overrides
       out[j] = 1;
     }
   }
+  unmirrored_branches(s, out, why);
   if (!overrides) return out;
   for (const auto& [name, role] : overrides->roles) {
     const int j = s.find(name);
