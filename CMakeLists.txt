@@ -156,6 +156,11 @@ if(ANYRIG_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "ANYRIG_VALIDATION=1")
   endforeach()
+  # A helper that writes the rig classes to files, to look at their walks in a client
+  # (docs/RIGS.md).
+  add_executable(write_rig_classes ${PROJECT_SOURCE_DIR}/tests/write_rig_classes.cpp
+                                   ${PROJECT_SOURCE_DIR}/tests/rig_classes.cpp)
+  target_link_libraries(write_rig_classes PRIVATE anyrig_lib anyrig_test_fixtures)
   # The generated BVH imports in Blender (tools/setup.sh installs Debian's blender).
   find_program(BLENDER_EXECUTABLE blender)
   if(BLENDER_EXECUTABLE)
