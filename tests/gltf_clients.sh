@@ -73,5 +73,18 @@ for check in "walk.html:1 figure(s), $bones bones, 1 skinned mesh" "compare.html
     *) echo "FAILED: $page did not report ok: $want"; cat "$work/chromium.log"; exit 1 ;;
   esac
 done
+# A rig with position channels on every joint (as Blender's exporter writes it) is drawn at its
+# own size: three.js's BVH loader adds the OFFSET to position channels, which the page undoes.
+$python "$here/bvh_position_channels.py" "$rig" "$work/rig6.bvh"
+high() {  # RIG NAME: the figure's height in the title of a preview page of RIG's walk
+  "$anyrig" generate --model "$work/model.json" --rig "$1" -o "$work/$2.bvh" --preview "$work/$2.html" --backend cpu \
+    >"$work/$2.log" 2>&1 || { cat "$work/$2.log"; echo "FAILED: generate for $1"; exit 1; }
+  browser --dump-dom "file://$work/$2.html" | grep -o "<title>[^<]*</title>" | grep -o "[0-9.]* high" | cut -d' ' -f1 || true
+}
+h3=$(high "$rig" high3)
+h6=$(high "$work/rig6.bvh" high6)
+echo "preview height: 3-channel rig $h3, 6-channel rig $h6"
+$python -c "import sys; a, b = float(sys.argv[1]), float(sys.argv[2]); sys.exit(0 if a > 0 and abs(b - a) <= 0.02 * a else 1)" "$h3" "$h6" ||
+  { echo "FAILED: the preview draws the 6-channel rig at another size"; exit 1; }
 if [ -n "${ANYRIG_PREVIEW_PNG:-}" ]; then cp "$work/walk.png" "$ANYRIG_PREVIEW_PNG"; fi
 echo "GLTF CLIENTS OK"

@@ -201,6 +201,47 @@ TEST_F(RigWalks, BlenderExporterStyleYUpAndZUp) {
   walks_like_the_cmu_rig(RigClass::blender, {.z_up = true});
 }
 
+// Unreal's IK bones are copies of the feet and hands for the engine's IK and retargeting: in the
+// generated walk ik_foot_l/r, ik_hand_l/r and ik_hand_gun (the right hand) stand where those
+// joints stand and turn as they turn, every frame (extras otherwise keep their rest relation:
+// without the rule they kept their rest relation to the root, 52 to 88 cm from the feet and
+// hands they stand for). ik_foot_root and ik_hand_root stay extras at the root.
+TEST_F(RigWalks, UnrealIkBonesFollowTheFeetAndHands) {
+  const BvhFile b = anyrig::testing::rewrite_as(*source_, RigClass::unreal, {.scale = 5.64});
+  const Rig rig = rig_of(b);
+  const Skeleton& s = rig.skeleton;
+  const std::vector<std::pair<const char*, const char*>> follow = {
+      {"ik_foot_l", "foot_l"}, {"ik_foot_r", "foot_r"}, {"ik_hand_l", "hand_l"}, {"ik_hand_r", "hand_r"}, {"ik_hand_gun", "hand_r"}};
+  for (const auto& [ik, joint] : follow) {
+    ASSERT_GE(s.find(ik), 0) << ik;
+    const JointRole& r = rig.layout.roles[s.find(ik)];
+    EXPECT_EQ(r.role, BodyRole::extra) << ik;
+    EXPECT_EQ(r.follows, s.find(joint)) << ik << ": " << r.reason;
+  }
+  for (const char* root : {"ik_foot_root", "ik_hand_root"}) EXPECT_EQ(rig.layout.roles[s.find(root)].follows, -1);
+  WalkOptions w;
+  w.cycles = 2;
+  const Motion m = generate_walk(*model_, rig, w);
+  const double cm = kBodyCm / rig.reference.height;
+  double worst_cm = 0, worst_turn = 0, foot_travel = 0;
+  Pose p, first;
+  forward_kinematics(s, m.frame(0), first);
+  for (int f = 0; f < m.frames; ++f) {
+    forward_kinematics(s, m.frame(f), p);
+    for (const auto& [ik, joint] : follow) {
+      const int a = s.find(ik), t = s.find(joint);
+      worst_cm = std::max(worst_cm, (p.position[a] - p.position[t]).norm() * cm);
+      worst_turn = std::max(worst_turn, (p.rotation[a] - p.rotation[t]).norm());
+    }
+    foot_travel = std::max(foot_travel, (p.position[s.find("foot_l")] - first.position[s.find("foot_l")]).norm() * cm);
+  }
+  EXPECT_LT(worst_cm, 1e-6);
+  EXPECT_LT(worst_turn, 1e-9);
+  EXPECT_GT(foot_travel, 100.0);  // the feet walk: the helpers follow something that moves
+  std::printf("[rigs] unreal IK bones: at most %.2g cm and %.2g from their joints over %d frames\n", worst_cm, worst_turn,
+              m.frames);
+}
+
 // ---------------------------------------------------------------------------------------------
 // root helpers
 

@@ -32,6 +32,16 @@ nlohmann::json page_file(const std::string& path) {
   } else {
     const BvhFile b = read_bvh(path);
     f["kind"] = "bvh";
+    // the OFFSET components that three.js's loader adds to position channels (page.html)
+    nlohmann::json offsets = nlohmann::json::object();
+    for (const Joint& j : b.skeleton.joints) {
+      Vec3 o = Vec3::Zero();
+      bool any = false;
+      for (ChannelType c : j.channels)
+        if (is_position(c)) o[channel_axis(c)] = j.offset[channel_axis(c)], any = true;
+      if (any && o.squaredNorm() > 0) offsets[j.name] = {o.x(), o.y(), o.z()};
+    }
+    f["position_offsets"] = offsets;
     try {
       f["scale"] = metres_per_unit(make_rig(b.skeleton, &b.motion, b.source).reference.height);
     } catch (const InputError&) {  // a rig with no height to guess units from: as it is

@@ -40,6 +40,7 @@ nlohmann::json body_map_json(const Rig& rig) {
     const JointRole& r = rig.layout.roles.at(j);
     out.push_back({{"name", rig.skeleton.joints[j].name}, {"role", role_name(r.role)}, {"side", side_name(r.side)},
                    {"reason", r.reason}, {"end_site_counts", r.end_site_counts}});
+    if (r.follows >= 0) out.back()["follows"] = rig.skeleton.joints[r.follows].name;
   }
   return out;
 }

@@ -21,7 +21,8 @@ enum class ScoresKeys { evaluate, reproduce };
 nlohmann::json scores_json(const Scores& s, ScoresKeys keys = ScoresKeys::evaluate);
 
 /// A rig's body map (docs/BODYMAP.md): one entry per joint, {"name", "role", "side" ("left",
-/// "right" or "centre"), "reason", "end_site_counts"}.
+/// "right" or "centre"), "reason", "end_site_counts"}, and "follows" (the body joint) for an IK
+/// helper that follows one.
 nlohmann::json body_map_json(const Rig& rig);
 
 /// One line saying what the body map found: the hub, the legs, arms and head, and how many

@@ -303,18 +303,9 @@ double foot_low(const Skeleton& s, const LocalPose& p, int tip) {
   return low;
 }
 
-// The feet on the ground, before the body is placed (two-bone leg IK, leg_ik.hpp). In each
-// frame the ground is the stance feet's level: their lowest points, weighted by their stance
-// weights. A foot in stance is moved onto it (so both feet of a double support touch, and a
-// stance foot no longer floats while the other foot's toe, swinging through, is the lowest
-// point of the pose); a swinging foot is lifted only where it would pass below the ground plus
-// a clearance (kSwingClearance of the height, in full as the stance weight reaches 0), and
-// between the two the rule blends by the weight. The hip and knee turn; the foot keeps its
-// world rotation, so a flat stance stays flat. Then, where the model knows its training walks'
-// clearance (WalkOptions::foot_clearance) and the feet rise less, the swing is lifted to it.
-constexpr double kSwingClearance = 0.01;
-constexpr double kMaxSwingLift = 2;
-constexpr double kWeightSmoothing = 0.05;
+constexpr double kSwingClearance = 0.01;  ///< a swinging foot's least clearance, heights
+constexpr double kMaxSwingLift = 2;        ///< the learned clearance lifts a swing at most this many times
+constexpr double kWeightSmoothing = 0.05;  ///< stance weights smoothed over this share of a cycle either side
 
 // The lowest of a foot's joints (the tip or its parent, lowest_foot_joint()'s rule) in a pose.
 double foot_joint_low(const Skeleton& s, const LocalPose& p, int tip) {
@@ -322,22 +313,21 @@ double foot_joint_low(const Skeleton& s, const LocalPose& p, int tip) {
   return above >= 0 ? std::min(p.position[tip].y(), p.position[above].y()) : p.position[tip].y();
 }
 
-void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOptions& o, int T) {
+// Each foot's lowest point per output frame (`low`) and its stance weight, smoothed by a
+// triangle over kWeightSmoothing of the cycle either side, round the loop: the schedule goes
+// from swing to stance within a frame or two at a heel strike, and the IK would pull the foot
+// down in one frame.
+std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const std::vector<SolvedFrame>& frames,
+                                                           const WalkOptions& o, int T,
+                                                           std::vector<std::array<double, 2>>& low) {
   const Skeleton& s = rig.skeleton;
-  const std::vector<int>& tips = rig.layout.leg_tips;
-  const std::vector<LegBones> legs = leg_bones(rig);
-  if (legs.size() != 2 || !legs[0].found() || !legs[1].found()) return;
   const int per = static_cast<int>(frames.size());
   const double lift = o.stance_height * rig.reference.height;
-  const double clearance = kSwingClearance * rig.reference.height;
-  // the stance weights, smoothed over a twentieth of the cycle either side (a triangle, round
-  // the loop): the schedule goes from swing to stance within a frame or two at a heel strike,
-  // and the IK would pull the foot down in one frame
   std::vector<std::array<double, 2>> raw(per), weight(per);
-  std::vector<std::array<double, 2>> low(per);
+  low.resize(per);
   for (int i = 0; i < per; ++i) {
     const LocalPose pose = local_pose(s, frames[i].local);
-    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, pose, tips[l]);
+    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, pose, rig.layout.leg_tips[l]);
     raw[i] = stance_weights(o, T, i, per, low[i].data(), lift);
   }
   const int half = std::max(1, static_cast<int>(std::lround(kWeightSmoothing * per)));
@@ -350,6 +340,55 @@ void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOpt
     }
     weight[i] = {sum[0] / norm, sum[1] / norm};
   }
+  return weight;
+}
+
+// The swing lifted to the learned clearance (WalkOptions::foot_clearance, heights): where the
+// feet's lowest joints rise less above the ground (`ground`, per frame) than that, each foot's
+// height above its stance level is scaled by the ratio (at most kMaxSwingLift), in proportion
+// to its swing share (1 - stance weight), by moving the ankle.
+void lift_to_clearance(const Rig& rig, const std::vector<LegBones>& legs, const std::vector<double>& ground,
+                       const std::vector<std::array<double, 2>>& weight, double foot_clearance,
+                       std::vector<SolvedFrame>& frames) {
+  const Skeleton& s = rig.skeleton;
+  const int per = static_cast<int>(frames.size());
+  std::vector<std::vector<double>> above(2, std::vector<double>(per));
+  for (int i = 0; i < per; ++i) {
+    const LocalPose pose = local_pose(s, frames[i].local);
+    for (int l = 0; l < 2; ++l) above[l][i] = foot_joint_low(s, pose, rig.layout.leg_tips[l]) - ground[i];
+  }
+  const double solved = 0.5 * (range_98_2(above[0]) + range_98_2(above[1]));
+  const double want = foot_clearance * rig.reference.height;
+  if (!(solved > 0) || solved >= want) return;
+  const double k = std::min(want / solved, kMaxSwingLift);
+  for (int l = 0; l < 2; ++l) {
+    std::vector<double> sorted = above[l];
+    std::sort(sorted.begin(), sorted.end());
+    const double stance_level = percentile(sorted, 0.02);
+    for (int i = 0; i < per; ++i) {
+      const double dy = (k - 1) * std::max(0.0, above[l][i] - stance_level) * (1 - weight[i][l]);
+      if (dy > 0) move_ankle(s, legs[l], local_pose(s, frames[i].local), Vec3(0, dy, 0), frames[i].local);
+    }
+  }
+}
+
+// The feet on the ground, before the body is placed (two-bone leg IK, leg_ik.hpp). In each
+// frame the ground is the stance feet's level: their lowest points, weighted by their
+// (smoothed) stance weights. A foot in stance is moved onto it (so both feet of a double support
+// touch, and a stance foot no longer floats while the other foot's toe, swinging through, is
+// the lowest point of the pose); a swinging foot is lifted only where it would pass below the
+// ground plus a clearance (kSwingClearance of the height, in full as the stance weight reaches
+// 0), and between the two the rule blends by the weight. The hip and knee turn; the foot keeps
+// its world rotation, so a flat stance stays flat. Then, where the model knows its training
+// walks' clearance and the feet rise less, the swing is lifted to it (lift_to_clearance).
+void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOptions& o, int T) {
+  const Skeleton& s = rig.skeleton;
+  const std::vector<LegBones> legs = leg_bones(rig);
+  if (legs.size() != 2 || !legs[0].found() || !legs[1].found()) return;
+  const int per = static_cast<int>(frames.size());
+  const double clearance = kSwingClearance * rig.reference.height;
+  std::vector<std::array<double, 2>> low;
+  const std::vector<std::array<double, 2>> weight = smoothed_stance_weights(rig, frames, o, T, low);
   std::vector<double> ground(per);
   for (int i = 0; i < per; ++i) {
     const LocalPose pose = local_pose(s, frames[i].local);
@@ -362,27 +401,7 @@ void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOpt
       move_ankle(s, legs[l], pose, Vec3(0, dy, 0), frames[i].local);
     }
   }
-  // The swing lifted to the learned clearance: each foot's lowest joint's height over the
-  // ground above its stance level scaled by k, by the swing's share (1 - stance weight).
-  if (!(o.foot_clearance > 0)) return;
-  std::vector<std::vector<double>> above(2, std::vector<double>(per));
-  for (int i = 0; i < per; ++i) {
-    const LocalPose pose = local_pose(s, frames[i].local);
-    for (int l = 0; l < 2; ++l) above[l][i] = foot_joint_low(s, pose, tips[l]) - ground[i];
-  }
-  const double solved = 0.5 * (range_98_2(above[0]) + range_98_2(above[1]));
-  const double want = o.foot_clearance * rig.reference.height;
-  if (!(solved > 0) || solved >= want) return;
-  const double k = std::min(want / solved, kMaxSwingLift);
-  for (int l = 0; l < 2; ++l) {
-    std::vector<double> sorted = above[l];
-    std::sort(sorted.begin(), sorted.end());
-    const double stance_level = percentile(sorted, 0.02);
-    for (int i = 0; i < per; ++i) {
-      const double dy = (k - 1) * std::max(0.0, above[l][i] - stance_level) * (1 - weight[i][l]);
-      if (dy > 0) move_ankle(s, legs[l], local_pose(s, frames[i].local), Vec3(0, dy, 0), frames[i].local);
-    }
-  }
+  if (o.foot_clearance > 0) lift_to_clearance(rig, legs, ground, weight, o.foot_clearance, frames);
 }
 
 // The feet planted: the body lifted or lowered so the lowest foot point touches y = 0, and
@@ -447,6 +466,35 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
 
 }  // namespace
 
+// IK helpers that follow a body joint (JointRole::follows) written into one frame of channels:
+// each copies its joint's world rotation, and its world position where it has position
+// channels, relative to its parent's world frame as this frame leaves it (parents first, so a
+// helper under a helper, Unreal's ik_hand_l under ik_hand_gun, follows too). The joints they
+// follow are body joints, which no helper is above, so their world frames are the frame's own.
+void write_followers(const Skeleton& s, const RigLayout& L, double* frame, const double* hint) {
+  const int n = s.size();
+  const Pose body = forward_kinematics(s, frame);
+  std::vector<Mat3> W(n);
+  std::vector<Vec3> X(n);
+  for (int j = 0; j < n; ++j) {
+    const Joint& joint = s.joints[j];
+    const int p = joint.parent;
+    const Mat3 Wp = p >= 0 ? W[p] : Mat3::Identity();
+    const Vec3 Xp = p >= 0 ? X[p] : Vec3::Zero();
+    const int t = L.roles.empty() ? -1 : L.roles[j].follows;
+    if (t >= 0) {
+      set_local_rotation(joint, Mat3(Wp.transpose() * body.rotation[t]), frame, hint);
+      if (has_position_channels(joint)) {
+        const Vec3 local = Wp.transpose() * (body.position[t] - Xp);
+        for (std::size_t c = 0; c < joint.channels.size(); ++c)
+          if (is_position(joint.channels[c])) frame[joint.first_channel + c] = local[channel_axis(joint.channels[c])];
+      }
+    }
+    W[j] = Wp * local_rotation(joint, frame);
+    X[j] = Xp + Wp * local_translation(joint, frame);
+  }
+}
+
 Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkOptions& o) {
   o.check();
   if (!(o.fps > 0) || !(o.cycle_seconds > 0)) throw std::invalid_argument("solve_walk: the rate and the cycle duration must be set");
@@ -479,11 +527,14 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
   m.frame_time = 1.0 / o.fps;
   m.values.assign(static_cast<std::size_t>(m.frames) * m.channels, 0.0);
   const Vec3 start(travel.hub_at[0].x(), 0, travel.hub_at[0].z());
+  const bool followers = std::any_of(rig.layout.roles.begin(), rig.layout.roles.end(),
+                                     [](const JointRole& r) { return r.follows >= 0; });
   for (int f = 0; f < m.frames; ++f) {
     const int i = f % per, c = f / per;
     Vec3 at = travel.hub_at[i] - start + static_cast<double>(c) * travel.per_cycle;
     if (o.in_place || o.root_motion == RootMotion::none) at.x() = at.z() = 0;
     writer.write(frames[i], at, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
+    if (followers) write_followers(rig.skeleton, rig.layout, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
   }
   return m;
 }

@@ -369,9 +369,6 @@ std::string extra_word(const std::string& name) {
   return "";
 }
 
-// Joints known to be extras before the topology search: whole subtrees whose every joint is
-// named as an extra or has no channels (in a rig whose joints mostly have them), and what the overrides make extras (with their
-// subtrees); a joint the overrides give a body role (and the joints above it) is never out.
 // A joint's name with its side left out, as words joined by '_' (digits kept: "LeftHandIndex1"
 // and "RightHandIndex1" -> "hand_index_1", "LThumb" -> "thumb", "UpperLeg_L" -> "upper_leg"), and
 // the side the name tells (name_side()).
@@ -459,6 +456,10 @@ void unmirrored_branches(const Skeleton& s, std::vector<char>& out, std::vector<
   }
 }
 
+// Joints known to be extras before the topology search: whole subtrees whose every joint is
+// named as an extra or has no channels (in a rig whose joints mostly have them), bones on one
+// side of a named mirror (unmirrored_branches), and what the overrides make extras (with their
+// subtrees); a joint the overrides give a body role (and the joints above it) is never out.
 std::vector<char> known_extras(const Skeleton& s, const RoleOverrides* overrides, std::vector<std::string>& why) {
   const int n = s.size();
   std::vector<char> out(n, 0), all_below(n, 1);
@@ -768,6 +769,31 @@ int RigLayout::segments_above(const Skeleton& s, int j) const {
   return count;
 }
 
+// IK helpers named after a body joint follow it (JointRole::follows): an extra named "ik_" and
+// a body joint's name, in any case (Unreal's ik_foot_l and ik_foot_r, ik_hand_l and ik_hand_r),
+// and Unreal's ik_hand_gun, which follows the right hand (hand_r).
+void mark_followers(const Skeleton& s, RigLayout& L) {
+  if (L.roles.empty()) return;
+  auto lower = [](std::string t) {
+    for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return t;
+  };
+  std::unordered_map<std::string, int> body;
+  for (int j = 0; j < s.size(); ++j)
+    if (L.body(j)) body.emplace(lower(s.joints[j].name), j);
+  for (int j = 0; j < s.size(); ++j) {
+    JointRole& r = L.roles[j];
+    r.follows = -1;
+    if (r.role != BodyRole::extra) continue;
+    const std::string name = lower(s.joints[j].name);
+    if (name.rfind("ik_", 0) != 0) continue;
+    const auto it = body.find(name == "ik_hand_gun" ? std::string("hand_r") : name.substr(3));
+    if (it == body.end()) continue;
+    r.follows = it->second;
+    r.reason = "IK helper named after '" + s.joints[it->second].name + "': follows it";
+  }
+}
+
 RigLayout find_layout(const Skeleton& s, const RoleOverrides* overrides) {
   if (s.size() == 0) return {};
   if (overrides)
@@ -781,7 +807,10 @@ RigLayout find_layout(const Skeleton& s, const RoleOverrides* overrides) {
   bool mirrored = false;
   RigLayout L = search_layout(s, sh, mirrored);
   L.roles = assign_roles(s, L, out, why, mirrored);
-  if (!overrides) return L;
+  if (!overrides) {
+    mark_followers(s, L);
+    return L;
+  }
   bool changed = false;
   for (const auto& [name, role] : overrides->roles) {
     JointRole& r = L.roles[s.find(name)];
@@ -791,7 +820,9 @@ RigLayout find_layout(const Skeleton& s, const RoleOverrides* overrides) {
     r.reason = "set by --map";
     r.end_site_counts = role != BodyRole::extra;
   }
-  return changed ? layout_from_roles(s, L.roles) : L;
+  if (changed) L = layout_from_roles(s, L.roles);
+  mark_followers(s, L);
+  return L;
 }
 
 RoleOverrides read_role_overrides(const std::string& path) {

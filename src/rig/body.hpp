@@ -45,6 +45,10 @@ struct JointRole {
   /// extra's does not, except a face bone under a head that has nothing else to show its
   /// extent (no End Site, no body joint below it: Reallusion's head, whose top is its face).
   bool height_counts = true;
+  /// An IK helper named after a body joint (Unreal's ik_foot_l after foot_l, ik_hand_gun after
+  /// hand_r): that joint, whose world rotation (and position, where the helper has position
+  /// channels) it copies in a generated walk, as an engine's IK reads it; -1 for none.
+  int follows = -1;
 };
 
 /// Roles given by hand (`--map FILE.json`), by joint name; they win over the ones found.
