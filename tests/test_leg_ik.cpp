@@ -14,11 +14,7 @@ using namespace anyrig;
 
 namespace {
 
-std::vector<Mat3> locals_at(const Skeleton& s, const Motion& m, int f) {
-  std::vector<Mat3> local(s.size());
-  for (int j = 0; j < s.size(); ++j) local[j] = local_rotation(s.joints[j], m.frame(f));
-  return local;
-}
+std::vector<Mat3> locals_at(const Skeleton& s, const Motion& m, int f) { return forward_kinematics(s, m.frame(f)).local; }
 
 }  // namespace
 

@@ -313,21 +313,20 @@ double foot_joint_low(const Skeleton& s, const LocalPose& p, int tip) {
   return above >= 0 ? std::min(p.position[tip].y(), p.position[above].y()) : p.position[tip].y();
 }
 
-// Each foot's lowest point per output frame (`low`) and its stance weight, smoothed by a
-// triangle over kWeightSmoothing of the cycle either side, round the loop: the schedule goes
-// from swing to stance within a frame or two at a heel strike, and the IK would pull the foot
-// down in one frame.
-std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const std::vector<SolvedFrame>& frames,
+// Each foot's lowest point in each output frame's pose (`low`) and its stance weight, smoothed
+// by a triangle over kWeightSmoothing of the cycle either side, round the loop: the schedule
+// goes from swing to stance within a frame or two at a heel strike, and the IK would pull the
+// foot down in one frame.
+std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const std::vector<LocalPose>& poses,
                                                            const WalkOptions& o, int T,
                                                            std::vector<std::array<double, 2>>& low) {
   const Skeleton& s = rig.skeleton;
-  const int per = static_cast<int>(frames.size());
+  const int per = static_cast<int>(poses.size());
   const double lift = o.stance_height * rig.reference.height;
   std::vector<std::array<double, 2>> raw(per), weight(per);
   low.resize(per);
   for (int i = 0; i < per; ++i) {
-    const LocalPose pose = local_pose(s, frames[i].local);
-    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, pose, rig.layout.leg_tips[l]);
+    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, poses[i], rig.layout.leg_tips[l]);
     raw[i] = stance_weights(o, T, i, per, low[i].data(), lift);
   }
   const int half = std::max(1, static_cast<int>(std::lround(kWeightSmoothing * per)));
@@ -387,11 +386,14 @@ void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOpt
   if (legs.size() != 2 || !legs[0].found() || !legs[1].found()) return;
   const int per = static_cast<int>(frames.size());
   const double clearance = kSwingClearance * rig.reference.height;
+  std::vector<LocalPose> poses;
+  poses.reserve(per);
+  for (const SolvedFrame& f : frames) poses.push_back(local_pose(s, f.local));
   std::vector<std::array<double, 2>> low;
-  const std::vector<std::array<double, 2>> weight = smoothed_stance_weights(rig, frames, o, T, low);
+  const std::vector<std::array<double, 2>> weight = smoothed_stance_weights(rig, poses, o, T, low);
   std::vector<double> ground(per);
   for (int i = 0; i < per; ++i) {
-    const LocalPose pose = local_pose(s, frames[i].local);
+    const LocalPose& pose = poses[i];
     const std::array<double, 2>& w = weight[i];
     const double eps = 1e-3;  // no foot in stance: the lower foot's level
     ground[i] = (w[0] * low[i][0] + w[1] * low[i][1] + eps * std::min(low[i][0], low[i][1])) / (w[0] + w[1] + eps);
