@@ -79,7 +79,14 @@ $python "$here/bvh_position_channels.py" "$rig" "$work/rig6.bvh"
 high() {  # RIG NAME: the figure's height in the title of a preview page of RIG's walk
   "$anyrig" generate --model "$work/model.json" --rig "$1" -o "$work/$2.bvh" --preview "$work/$2.html" --backend cpu \
     >"$work/$2.log" 2>&1 || { cat "$work/$2.log"; echo "FAILED: generate for $1"; exit 1; }
-  browser --dump-dom "file://$work/$2.html" | grep -o "<title>[^<]*</title>" | grep -o "[0-9.]* high" | cut -d' ' -f1 || true
+  # a loaded machine can end the browser's virtual time before the page has drawn and named
+  # its figure: then the title has no height yet, and the page is read again (three tries)
+  local h=""
+  for _ in 1 2 3; do
+    h=$(browser --dump-dom "file://$work/$2.html" | grep -o "<title>[^<]*</title>" | grep -o "[0-9.]* high" | cut -d' ' -f1 || true)
+    [ -n "$h" ] && break
+  done
+  echo "$h"
 }
 h3=$(high "$rig" high3)
 h6=$(high "$work/rig6.bvh" high6)
