@@ -211,6 +211,7 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
     EXPECT_TRUE(g.contains(key)) << key;
   EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_strip.png"));
   EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_feet.png"));
+  EXPECT_TRUE(fs::exists(d / "plots" / "synth_s99_000_arms.png"));
   r = run("info " + (d / "w.bvh").string() + " --json " + (d / "info.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(json::parse(slurp(d / "info.json"))["frames"], g["frames"]);
@@ -241,8 +242,14 @@ TEST_F(Cli, TheWalkMethodIsTheDefault) {
   r = run("evaluate --data " + walks + " --backend cpu --json " + (d / "eval.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json e = json::parse(slurp(d / "eval.json"));
-  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio", "dtw_translation"})
+  for (const char* key : {"pose_error_cm", "stride_ratio", "foot_skate_cm_per_s", "penetration_cm", "foot_lift_ratio", "arm_swing_ratio", "dtw_translation",
+                          "foot_lift_cm", "true_foot_lift_cm", "arm_swing_cm", "true_arm_swing_cm", "foot_lift_ratio_of_means",
+                          "arm_swing_ratio_of_means"})
     EXPECT_TRUE(e.contains(key)) << key;
+  // the ratio of means is the ratio of the two means it is made of
+  ASSERT_TRUE(e["arm_swing_cm"].is_number() && e["true_arm_swing_cm"].is_number()) << e.dump();
+  EXPECT_NEAR(e["arm_swing_ratio_of_means"].get<double>(),
+              e["arm_swing_cm"].get<double>() / e["true_arm_swing_cm"].get<double>(), 1e-9);
   // (no "real_walk" row here: procedural rigs differ in joint count, and a real walk is only
   // compared on the same skeleton; test_walk checks it on CMU)
   for (const char* base : {"paper", "all_points", "nearest_joint"})

@@ -253,6 +253,23 @@ TEST(Quality, ArmSwingIsTheHandsTravelAlongTheWalk) {
   const WalkQuality q = walk_quality(half, truth, QualityOptions{});
   EXPECT_DOUBLE_EQ(q.arm_swing_ratio, arm_swing_ratio(half, truth));
   EXPECT_DOUBLE_EQ(q.foot_lift_ratio, foot_lift_ratio(half, truth));
+  // the measures themselves, in cm of a 170 cm body, and the ratio of their means
+  EXPECT_NEAR(q.arm_swing_cm, 170 * 0.5 * (arm_swing(half, 0) + arm_swing(half, 1)), 1e-9);
+  EXPECT_NEAR(q.true_arm_swing_cm, 170 * 0.5 * (arm_swing(truth, 0) + arm_swing(truth, 1)), 1e-9);
+  EXPECT_NEAR(q.arm_swing_ratio_of_means, 0.5, 1e-12);
+  EXPECT_NEAR(q.foot_lift_cm, q.true_foot_lift_cm, 1e-12);
+  EXPECT_NEAR(q.foot_lift_ratio_of_means, 1.0, 1e-12);
+  // two walks, one of whose true hands barely swing: the mean of the ratios is led by it, the
+  // ratio of the means is not
+  WalkQuality still = q;
+  still.arm_swing_ratio = 20, still.arm_swing_cm = q.arm_swing_cm, still.true_arm_swing_cm = q.arm_swing_cm / 20;
+  const double mean_of_ratios = 0.5 * (q.arm_swing_ratio + still.arm_swing_ratio);
+  WalkQuality row;
+  row.arm_swing_cm = q.arm_swing_cm, row.true_arm_swing_cm = 0.5 * (q.true_arm_swing_cm + still.true_arm_swing_cm);
+  set_ratios_of_means(row);
+  EXPECT_GT(mean_of_ratios, 10);
+  EXPECT_NEAR(row.arm_swing_ratio_of_means, 1 / (0.5 * (2 + 0.05)), 1e-12);
+  EXPECT_TRUE(std::isnan(row.foot_lift_ratio_of_means));  // no lift given
 }
 
 TEST(Quality, FootSkateOfPlantedAndSlidingFeet) {

@@ -12,11 +12,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "rig/bvh.hpp"
+#include "rig/limbs.hpp"
 #include "motion/clip.hpp"
 #include "compute/compute.hpp"
 #include "evaluation/evaluate_walk.hpp"
@@ -442,11 +444,14 @@ TEST_F(CmuWalks, PeakGainsGiveTheAveragedSwingBackAndOldModelsLoadWithout) {
     most = std::max(most, g);
   }
   EXPECT_GT(most, 1.05);  // some cluster's average swings noticeably less than its cycles
-  // the gained prediction swings more: foot lift and arm swing of the generated walk
-  Model plain = m;
+  // the gained prediction swings more: the arm swing of the generated walk, as solved (the
+  // learned arm swing, which would bring both to the same share of the arm, left out)
+  Model gained = m;
+  gained.arm_swing = 0;
+  Model plain = gained;
   plain.peak_gain.clear();
   const Clip& c = canonical_->front();
-  const Clip with = motion_as_clip(c.rig, generate_walk(m, c.rig, WalkOptions{}), c.source);
+  const Clip with = motion_as_clip(c.rig, generate_walk(gained, c.rig, WalkOptions{}), c.source);
   const Clip without = motion_as_clip(c.rig, generate_walk(plain, c.rig, WalkOptions{}), c.source);
   EXPECT_GT(arm_swing_ratio(with, without), 1.0);
   // a model file without peak_gain (written before it) loads and predicts without it
@@ -468,9 +473,19 @@ TEST_F(CmuWalks, StanceFeetStayFlatAndTheSwingRisesToTheLearnedClearance) {
   const Model m = train_model(*canonical_, walk_options(), *compute_);
   std::vector<double> phases;
   const std::vector<Clip> cycles = phase_aligned_cycles(*canonical_, m.frames, GaitOptions{}, &phases);
+  // a mean over the subjects of each one's mean over its cycles (not over the cycles: subject
+  // 16 walks 44 of them, 08 one)
+  std::map<std::string, std::pair<double, int>> by_subject;
   double sum = 0;
-  for (const Clip& c : cycles) sum += foot_lift(c, 0) + foot_lift(c, 1);
-  EXPECT_NEAR(m.foot_clearance, sum / (2.0 * cycles.size()), 1e-12);
+  for (const Clip& c : cycles) {
+    by_subject[c.subject].first += 0.5 * (foot_lift(c, 0) + foot_lift(c, 1));
+    ++by_subject[c.subject].second;
+    sum += 0.5 * (foot_lift(c, 0) + foot_lift(c, 1));
+  }
+  double of_subjects = 0;
+  for (const auto& [subject, v] : by_subject) of_subjects += v.first / v.second / by_subject.size();
+  EXPECT_NEAR(m.foot_clearance, of_subjects, 1e-12);
+  EXPECT_GT(std::abs(of_subjects - sum / cycles.size()), 1e-6);
   EXPECT_GT(m.foot_clearance, 0.03);  // heights: 5 cm and more of a 170 cm body
   EXPECT_LT(m.foot_clearance, 0.2);
   Model unlifted = m;
@@ -496,6 +511,125 @@ TEST_F(CmuWalks, StanceFeetStayFlatAndTheSwingRisesToTheLearnedClearance) {
   EXPECT_LT(worst * 170, 3.5);
   std::printf("[feet] clearance learned %.1f cm, generated %.1f cm (%.1f cm without the lift); stance foot at most %.2f cm "
               "over its level\n", 170 * m.foot_clearance, 170 * lift, 170 * unlifted_lift, 170 * worst);
+}
+
+// The arms swung to the learned share of the arm (generation/arm_swing.hpp): the model keeps
+// its training cycles' hand travel over arm length (a mean over subjects); the generated walk's
+// hands travel that share of this rig's arm (within 3%), further than as solved without it
+// (where the prediction, a mean of cycles, swings 0.56 of this rig's arm against the 0.65 of
+// the cycles),
+// and nothing but the shoulders and elbows differs in the file.
+TEST_F(CmuWalks, TheHandsSwingTheLearnedShareOfTheArm) {
+  const Model m = train_model(*canonical_, walk_options(), *compute_);
+  std::vector<double> phases;
+  const std::vector<Clip> cycles = phase_aligned_cycles(*canonical_, m.frames, GaitOptions{}, &phases);
+  std::map<std::string, std::pair<double, int>> by_subject;
+  for (const Clip& c : cycles)
+    for (int a = 0; a < 2; ++a) {
+      by_subject[c.subject].first += arm_swing(c, a) / arm_length(c.rig, a);
+      ++by_subject[c.subject].second;
+    }
+  double of_subjects = 0;
+  for (const auto& [subject, v] : by_subject) of_subjects += v.first / v.second / by_subject.size();
+  EXPECT_NEAR(m.arm_swing, of_subjects, 1e-12);
+  EXPECT_GT(m.arm_swing, 0.3);
+  EXPECT_LT(m.arm_swing, 1.2);
+  Model plain = m;
+  plain.arm_swing = 0;
+  const Clip& c = canonical_->front();
+  const Motion swung = generate_walk(m, c.rig, WalkOptions{}), solved = generate_walk(plain, c.rig, WalkOptions{});
+  const Clip walk = motion_as_clip(c.rig, swung, c.source), still = motion_as_clip(c.rig, solved, c.source);
+  double share = 0, plain_share = 0;
+  for (int a = 0; a < 2; ++a) {
+    share += 0.5 * arm_swing(walk, a) / arm_length(c.rig, a);
+    plain_share += 0.5 * arm_swing(still, a) / arm_length(c.rig, a);
+  }
+  EXPECT_NEAR(share, m.arm_swing, 0.03 * m.arm_swing);
+  EXPECT_LT(plain_share, 0.9 * share);
+  std::vector<bool> turned(c.rig.size(), false);
+  for (int a = 0; a < 2; ++a) turned[arm_bones(c.rig, a).root] = turned[arm_bones(c.rig, a).middle] = true;
+  double kept = 0, moved = 0;
+  for (const Joint& j : c.rig.skeleton.joints) {
+    const int index = static_cast<int>(&j - c.rig.skeleton.joints.data());
+    for (std::size_t ch = 0; ch < j.channels.size(); ++ch)
+      for (int f = 0; f < swung.frames; ++f) {
+        const double d = std::abs(swung.frame(f)[j.first_channel + ch] - solved.frame(f)[j.first_channel + ch]);
+        (turned[index] ? moved : kept) = std::max(turned[index] ? moved : kept, d);
+      }
+  }
+  EXPECT_EQ(kept, 0.0);
+  EXPECT_GT(moved, 1.0);  // degrees
+  // the model file keeps it; one written before it (no key) loads with none
+  const fs::path file = fs::temp_directory_path() / "anyrig_arm_swing_model.json";
+  save_model(file, m);
+  EXPECT_EQ(load_model(file).arm_swing, m.arm_swing);
+  save_model(file, plain);
+  EXPECT_EQ(load_model(file).arm_swing, 0.0);
+  fs::remove(file);
+  std::printf("[arms] learned %.2f of the arm, generated %.2f (%.2f as solved)\n", m.arm_swing, share, plain_share);
+}
+
+// A joint of a new rig takes a cluster of its own body part (Model::cluster_parts): on the
+// Reallusion rig the upper arm's joint (CC_Base_L_Upperarm, 0.2 heights out from the spine,
+// where no CMU joint stands) was nearest to the cluster of CMU's LeftUpLeg, and walked with a
+// hip's bone, pointing down: the clavicle hung 55 degrees. Now every body joint of every family
+// is in a cluster that holds its part (where any cluster does: no CMU joint stands above the
+// hips, so a root helper has none), and the shoulder end of the clavicle is nearer the real
+// walk's height above the hub: 6 cm high (CMU's clavicle rises, and it now walks with it)
+// where it was 9.5 cm low.
+TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPart) {
+  const Model m = train_model(*canonical_, walk_options(), *compute_);
+  ASSERT_EQ(m.cluster_parts.size(), static_cast<std::size_t>(m.k()));
+  int any = 0;
+  for (int c = 0; c < m.k(); ++c) {
+    EXPECT_EQ(m.cluster_parts[c] != 0, m.sizes[c] > 0) << c;  // an empty cluster holds no part
+    any |= m.cluster_parts[c];
+  }
+  Model anywhere = m;
+  anywhere.cluster_parts.clear();
+  int rigs = 0;
+  for (const char* fam : {"other-rigs/bandai-namco", "other-rigs/lafan1-karstm", "other-rigs/reallusion-cc-dragonforged",
+                          "other-rigs/cmu-3dsmax-friendly"}) {
+    const std::vector<fs::path> files = family_files(fam);
+    if (files.empty()) continue;
+    const BvhFile b = read_bvh(files.front());
+    const Rig rig = make_rig(b.skeleton, &b.motion, b.source, ReferenceMode::canonical);
+    std::vector<int> labels;
+    predict_curves(m, rig, &labels);
+    for (int j = 0; j < rig.size(); ++j) {
+      if (!rig.layout.body(j) || !(any & (1 << static_cast<int>(rig.layout.roles[j].role)))) continue;
+      EXPECT_TRUE(m.cluster_parts[labels[j]] & (1 << static_cast<int>(rig.layout.roles[j].role)))
+          << fam << " " << rig.skeleton.joints[j].name;
+    }
+    ++rigs;
+  }
+  ASSERT_EQ(rigs, 4);
+  const std::vector<fs::path> files = family_files("other-rigs/reallusion-cc-dragonforged");
+  const fs::path file = files.front().parent_path() / "007_01.bvh";
+  const std::vector<Clip> real = load_clips({file.string()}, m.clip);
+  const Clip& c = real.front();
+  const int upper = c.rig.skeleton.find("CC_Base_L_Upperarm");
+  ASSERT_GE(upper, 0);
+  std::vector<int> was, now;
+  predict_curves(anywhere, c.rig, &was);
+  predict_curves(m, c.rig, &now);
+  EXPECT_FALSE(m.cluster_parts[was[upper]] & (1 << static_cast<int>(BodyRole::arm)));  // the premise
+  EXPECT_TRUE(m.cluster_parts[now[upper]] & (1 << static_cast<int>(BodyRole::arm)));
+  // the shoulder's height above the hub, generated and real (cycle means, cm)
+  auto height = [&](const Clip& k) {
+    double y = 0;
+    for (int f = 0; f < k.frames; ++f) y += (k.pos(f, upper) - k.pos(f, k.rig.layout.hub)).y() / k.frames;
+    return 170 * y;
+  };
+  const std::vector<Clip> truths = true_cycles(c, GaitOptions{});
+  ASSERT_FALSE(truths.empty());
+  double real_y = 0;
+  for (const Clip& t : truths) real_y += height(t) / truths.size();
+  const double gen_y = height(motion_as_clip(c.rig, generate_walk(m, c.rig, WalkOptions{}), c.source));
+  const double old_y = height(motion_as_clip(c.rig, generate_walk(anywhere, c.rig, WalkOptions{}), c.source));
+  EXPECT_LT(std::abs(gen_y - real_y), 7.0);
+  EXPECT_LT(std::abs(gen_y - real_y), std::abs(old_y - real_y));
+  std::printf("[parts] Reallusion shoulder %.1f cm above the hub (real %.1f; with any cluster %.1f)\n", gen_y, real_y, old_y);
 }
 
 // Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at

@@ -46,9 +46,9 @@ void print_scores(const char* label, const Scores& s) {
 
 void print_quality(const char* label, const WalkQuality& q) {
   std::printf("  %-22s pose error %6.2f cm   stride ratio %5.2f   foot skate %6.2f cm/s   penetration %5.2f cm   "
-              "foot lift ratio %5.2f   arm swing ratio %5.2f\n",
+              "foot lift ratio %5.2f (of means %5.2f)   arm swing ratio %5.2f (of means %5.2f)\n",
               label, q.pose_error_cm, q.stride_ratio, q.foot_skate_cm_per_s, q.penetration_cm, q.foot_lift_ratio,
-              q.arm_swing_ratio);
+              q.foot_lift_ratio_of_means, q.arm_swing_ratio, q.arm_swing_ratio_of_means);
 }
 
 json quality_json(const WalkQuality& q) {
@@ -56,7 +56,13 @@ json quality_json(const WalkQuality& q) {
           {"foot_skate_cm_per_s", finite_or_null(q.foot_skate_cm_per_s)},
           {"penetration_cm", finite_or_null(q.penetration_cm)},
           {"foot_lift_ratio", finite_or_null(q.foot_lift_ratio)},
-          {"arm_swing_ratio", finite_or_null(q.arm_swing_ratio)}};
+          {"arm_swing_ratio", finite_or_null(q.arm_swing_ratio)},
+          {"foot_lift_cm", finite_or_null(q.foot_lift_cm)},
+          {"true_foot_lift_cm", finite_or_null(q.true_foot_lift_cm)},
+          {"arm_swing_cm", finite_or_null(q.arm_swing_cm)},
+          {"true_arm_swing_cm", finite_or_null(q.true_arm_swing_cm)},
+          {"foot_lift_ratio_of_means", finite_or_null(q.foot_lift_ratio_of_means)},
+          {"arm_swing_ratio_of_means", finite_or_null(q.arm_swing_ratio_of_means)}};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -236,13 +242,16 @@ void score_walk(const GenerateArgs& a, const Model& model, const Rig& rig, const
   if (a.plots.empty()) return;
   w.cycles = 2;
   const Clip two = motion_as_clip(rig, generate_walk(model, rig, w, a.pace), file.source);
-  char sub[160];
-  std::snprintf(sub, sizeof sub, "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s",
+  char sub[224];
+  std::snprintf(sub, sizeof sub,
+                "model %s; pose error %.1f cm, stride ratio %.2f, foot skate %.1f cm/s, foot lift %.2f, arm swing %.2f",
                 std::filesystem::path(a.model).filename().string().c_str(), q.pose_error_cm, q.stride_ratio,
-                q.foot_skate_cm_per_s);
+                q.foot_skate_cm_per_s, q.foot_lift_ratio_of_means, q.arm_swing_ratio_of_means);
   const WalkFigures figures{a.plots, std::filesystem::path(a.rig).stem().string(), sub, quality};
   const std::vector<std::string> paths = write_walk_figures(figures, own.truth, find_cycles(own.truth, GaitOptions{}), one, two);
-  progress("wrote " + paths[0] + " and " + paths[1]);
+  std::string wrote;
+  for (std::size_t i = 0; i < paths.size(); ++i) wrote += (i == 0 ? "" : i + 1 == paths.size() ? " and " : ", ") + paths[i];
+  progress("wrote " + wrote);
 }
 
 json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& rig, const RigInput& input,

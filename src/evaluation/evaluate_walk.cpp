@@ -29,17 +29,22 @@ struct Mean {
 };
 
 struct QualityMean {
-  Mean pose, stride, skate, pen, true_skate, lift, arms;
+  Mean pose, stride, skate, pen, true_skate, lift, arms, lift_cm, true_lift_cm, arms_cm, true_arms_cm;
   void add(const WalkQuality& q) {
     pose.add(q.pose_error_cm), stride.add(q.stride_ratio), skate.add(q.foot_skate_cm_per_s);
     pen.add(q.penetration_cm), true_skate.add(q.true_foot_skate_cm_per_s);
     lift.add(q.foot_lift_ratio), arms.add(q.arm_swing_ratio);
+    lift_cm.add(q.foot_lift_cm), true_lift_cm.add(q.true_foot_lift_cm);
+    arms_cm.add(q.arm_swing_cm), true_arms_cm.add(q.true_arm_swing_cm);
   }
   WalkQuality get() const {
     WalkQuality q;
     q.pose_error_cm = pose.get(), q.stride_ratio = stride.get(), q.foot_skate_cm_per_s = skate.get();
     q.penetration_cm = pen.get(), q.true_foot_skate_cm_per_s = true_skate.get();
     q.foot_lift_ratio = lift.get(), q.arm_swing_ratio = arms.get();
+    q.foot_lift_cm = lift_cm.get(), q.true_foot_lift_cm = true_lift_cm.get();
+    q.arm_swing_cm = arms_cm.get(), q.true_arm_swing_cm = true_arms_cm.get();
+    set_ratios_of_means(q);
     return q;
   }
 };
@@ -123,7 +128,8 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
                                 truths, s.quality));
     }
     // a real walk of another subject on the same skeleton
-    std::vector<double> pose, stride, lift, arms;
+    std::vector<double> pose, stride, lift, arms, lift_cm, arms_cm;
+    double true_lift_cm = kNaN, true_arms_cm = kNaN;
     for (std::size_t k = 0; k < pool_clip.size(); ++k) {
       const Clip& o = *pool_clip[k];
       if (o.subject == c.subject || o.source == c.source || o.rig.skeleton.size() != c.rig.skeleton.size()) continue;
@@ -132,6 +138,9 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
       stride.push_back(q.stride_ratio);
       lift.push_back(q.foot_lift_ratio);
       arms.push_back(q.arm_swing_ratio);
+      lift_cm.push_back(q.foot_lift_cm);
+      arms_cm.push_back(q.arm_swing_cm);
+      true_lift_cm = q.true_foot_lift_cm, true_arms_cm = q.true_arm_swing_cm;  // the held-out clip's own
     }
     if (!pose.empty()) {
       WalkQuality q;
@@ -139,6 +148,9 @@ void score(const Scorer& s, const std::vector<Clip>& test, const std::vector<Cli
       q.stride_ratio = median(stride);
       q.foot_lift_ratio = median(lift);
       q.arm_swing_ratio = median(arms);
+      q.foot_lift_cm = median(lift_cm), q.arm_swing_cm = median(arms_cm);
+      q.true_foot_lift_cm = true_lift_cm, q.true_arm_swing_cm = true_arms_cm;
+      set_ratios_of_means(q);
       Mean skate;
       for (const Clip& t : truths) skate.add(foot_skate_cm_per_s(t, s.quality));
       q.foot_skate_cm_per_s = q.true_foot_skate_cm_per_s = skate.get();

@@ -32,15 +32,6 @@ std::vector<Vec3> hub_relative(const Clip& c) {
   return r;
 }
 
-// Leg or arm `i` of a walk's layout, checked.
-int limb_tip(const Clip& walk, const std::vector<int>& tips, int i, const char* what) {
-  if (i < 0 || i >= static_cast<int>(tips.size()))
-    throw std::invalid_argument(std::string(what) + ": walk '" + walk.source + "' has " + std::to_string(tips.size()) +
-                                " such limbs, no limb " + std::to_string(i));
-  if (walk.frames < 1) throw std::invalid_argument(std::string(what) + ": walk '" + walk.source + "' has no frames");
-  return tips[i];
-}
-
 // Mean over limbs of measure(pred) / measure(truth); NaN where there is no limb or a true
 // range is zero.
 template <class Measure>
@@ -53,6 +44,15 @@ double limb_ratio(const Clip& pred, const Clip& truth, std::size_t limbs, const 
     sum += t > 0 ? measure(pred, static_cast<int>(i)) / t : kNaN;
   }
   return sum / static_cast<double>(limbs);
+}
+
+// Mean over limbs of measure(walk) in cm; NaN where there is no limb.
+template <class Measure>
+double limb_mean_cm(const Clip& walk, std::size_t limbs, double body_cm, Measure measure) {
+  if (limbs == 0) return kNaN;
+  double sum = 0;
+  for (std::size_t i = 0; i < limbs; ++i) sum += measure(walk, static_cast<int>(i));
+  return sum / static_cast<double>(limbs) * body_cm;
 }
 
 }  // namespace
@@ -103,14 +103,6 @@ double foot_swing(const Clip& walk, int foot) {
   for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, L.hub).z();
   std::sort(z.begin(), z.end());
   return percentile(z, 0.95) - percentile(z, 0.05);
-}
-
-double arm_swing(const Clip& walk, int arm) {
-  const int tip = limb_tip(walk, walk.rig.layout.arm_tips, arm, "arm_swing");
-  const int hub = walk.rig.layout.hub;
-  std::vector<double> z(walk.frames);
-  for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, hub).z();
-  return range_98_2(std::move(z));
 }
 
 double foot_lift_ratio(const Clip& pred, const Clip& truth) {
@@ -178,6 +170,12 @@ double stride_ratio(const Clip& pred, const Clip& truth) {
   return sum / feet;
 }
 
+void set_ratios_of_means(WalkQuality& q) {
+  auto ratio = [](double a, double b) { return std::isfinite(a) && b > 0 ? a / b : kNaN; };
+  q.foot_lift_ratio_of_means = ratio(q.foot_lift_cm, q.true_foot_lift_cm);
+  q.arm_swing_ratio_of_means = ratio(q.arm_swing_cm, q.true_arm_swing_cm);
+}
+
 WalkQuality walk_quality(const Clip& pred, const Clip& truth, const QualityOptions& options) {
   WalkQuality q;
   q.pose_error_cm = pose_error_cm(pred, truth, options);
@@ -187,6 +185,12 @@ WalkQuality walk_quality(const Clip& pred, const Clip& truth, const QualityOptio
   q.true_foot_skate_cm_per_s = foot_skate_cm_per_s(truth, options);
   q.foot_lift_ratio = foot_lift_ratio(pred, truth);
   q.arm_swing_ratio = arm_swing_ratio(pred, truth);
+  const std::size_t feet = truth.rig.layout.leg_tips.size(), arms = truth.rig.layout.arm_tips.size();
+  q.foot_lift_cm = limb_mean_cm(pred, feet, options.body_cm, foot_lift);
+  q.true_foot_lift_cm = limb_mean_cm(truth, feet, options.body_cm, foot_lift);
+  q.arm_swing_cm = limb_mean_cm(pred, arms, options.body_cm, arm_swing);
+  q.true_arm_swing_cm = limb_mean_cm(truth, arms, options.body_cm, arm_swing);
+  set_ratios_of_means(q);
   return q;
 }
 

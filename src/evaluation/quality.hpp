@@ -26,6 +26,18 @@ struct WalkQuality {
   double true_foot_skate_cm_per_s = std::numeric_limits<double>::quiet_NaN();  ///< of the true walk
   double foot_lift_ratio = std::numeric_limits<double>::quiet_NaN();  ///< see foot_lift_ratio()
   double arm_swing_ratio = std::numeric_limits<double>::quiet_NaN();  ///< see arm_swing_ratio()
+  /// The same limbs' measures themselves, in cm (mean over the feet or the arms) of the
+  /// predicted and the true walk; a row of many walks (evaluate_walk.hpp) keeps their means, and
+  /// the ratio of those means beside the mean of the ratios.
+  double foot_lift_cm = std::numeric_limits<double>::quiet_NaN();
+  double true_foot_lift_cm = std::numeric_limits<double>::quiet_NaN();
+  double arm_swing_cm = std::numeric_limits<double>::quiet_NaN();
+  double true_arm_swing_cm = std::numeric_limits<double>::quiet_NaN();
+  /// Of a row: mean foot_lift_cm over mean true_foot_lift_cm, and the same for the arms (a
+  /// ratio a clip that barely swings cannot lead, as it leads a mean of ratios). Of one walk:
+  /// the ratio of its two means over the limbs.
+  double foot_lift_ratio_of_means = std::numeric_limits<double>::quiet_NaN();
+  double arm_swing_ratio_of_means = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Mean horizontal speed (cm/s) of each foot's lowest joint (its leg tip or the tip's parent,
@@ -42,13 +54,8 @@ double penetration_cm(const Clip& walk, const QualityOptions& options);
 /// interpolation). Throws std::invalid_argument for a clip of no frames or no such foot.
 double foot_swing(const Clip& walk, int foot);
 
-/// foot_lift() (the foot's clearance) is a gait measure: motion/gait.hpp.
-
-/// Forward (Z: the walking direction of a cycle or a generated walk) range of arm tip `arm`
-/// (the hand; 0 left, 1 right) relative to the hub over the clip, in heights: 98th minus 2nd
-/// percentile (the arm swing, peak to peak). Throws std::invalid_argument for a clip of no
-/// frames or no such arm.
-double arm_swing(const Clip& walk, int arm);
+/// foot_lift() (the foot's clearance) and arm_swing() (the hand's travel along the walk) are
+/// gait measures: motion/gait.hpp (training learns them too).
 
 /// Mean joint position error in cm after time alignment: each joint's position relative to the
 /// hub (find_layout's, not joint 0), over the hub and the joints below it (a ground helper above
@@ -69,6 +76,10 @@ double stride_ratio(const Clip& pred, const Clip& truth);
 /// clip has no frames.
 double foot_lift_ratio(const Clip& pred, const Clip& truth);
 double arm_swing_ratio(const Clip& pred, const Clip& truth);
+
+/// Sets q's ratios of means from its foot_lift_cm, arm_swing_cm and their true values (NaN
+/// where a true value is not positive).
+void set_ratios_of_means(WalkQuality& q);
 
 /// Every measure above for one predicted walk and its true walk (same throws as each).
 WalkQuality walk_quality(const Clip& pred, const Clip& truth, const QualityOptions& options);

@@ -1,6 +1,8 @@
 #include "evaluation/walk_figures.hpp"
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/error.hpp"
 #include "evaluation/plot.hpp"
@@ -30,6 +32,33 @@ std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int coun
   return h;
 }
 
+std::vector<std::vector<double>> hand_travel(const Clip& c, const QualityOptions& options) {
+  const RigLayout& L = c.rig.layout;
+  std::vector<std::vector<double>> z(L.arm_tips.size());
+  for (std::size_t a = 0; a < L.arm_tips.size(); ++a)
+    for (int f = 0; f < c.frames; ++f) z[a].push_back(options.body_cm * (c.pos(f, L.arm_tips[a]).z() - c.pos(f, L.hub).z()));
+  return z;
+}
+
+namespace {
+
+// The left and right limbs' series, generated (solid) and real (dashed), each over its own
+// time at its own rate.
+void add_limbs(SeriesFigure& figure, const char* limb, const std::vector<std::vector<double>>& generated, double gen_fps,
+               const std::vector<std::vector<double>>& real, double real_fps) {
+  const char* side[] = {"left", "right"};
+  for (std::size_t l = 0; l < generated.size() && l < real.size() && l < 2; ++l)
+    for (const bool dashed : {false, true}) {
+      const std::vector<double>& y = dashed ? real[l] : generated[l];
+      SeriesFigure::Series s{std::string(dashed ? "real, " : "generated, ") + side[l] + " " + limb, {}, y,
+                             static_cast<int>(l), dashed};
+      for (std::size_t i = 0; i < y.size(); ++i) s.x.push_back(i / (dashed ? real_fps : gen_fps));
+      figure.series.push_back(std::move(s));
+    }
+}
+
+}  // namespace
+
 std::vector<std::string> write_walk_figures(const WalkFigures& w, const Clip& truth,
                                             const std::vector<GaitCycle>& cycles, const Clip& one, const Clip& two) {
   if (cycles.empty()) throw InputError(truth.source, 0, "no straight walking cycle to draw");
@@ -56,18 +85,20 @@ std::vector<std::string> write_walk_figures(const WalkFigures& w, const Clip& tr
   sf.ylabel = "lowest point of the foot (cm, " + std::to_string(static_cast<int>(w.quality.body_cm)) + " cm body)";
   const auto gen = foot_heights(two, 0, two.frames, w.quality);
   const auto tru = foot_heights(truth, cycles.front().start, two.frames, w.quality);
-  const char* side[] = {"left", "right"};
-  for (std::size_t l = 0; l < gen.size() && l < 2; ++l) {
-    SeriesFigure::Series g{std::string("generated, ") + side[l] + " foot", {}, gen[l], static_cast<int>(l), false};
-    for (std::size_t i = 0; i < gen[l].size(); ++i) g.x.push_back(i / two.fps);
-    SeriesFigure::Series t{std::string("real, ") + side[l] + " foot", {}, tru[l], static_cast<int>(l), true};
-    for (std::size_t i = 0; i < tru[l].size(); ++i) t.x.push_back(i / truth.fps);
-    sf.series.push_back(std::move(g));
-    sf.series.push_back(std::move(t));
-  }
+  add_limbs(sf, "foot", gen, two.fps, tru, truth.fps);
   const std::string feet = w.dir + "/" + w.stem + "_feet.png";
   write_series_figure(feet, sf);
-  return {strip, feet};
+  if (truth.rig.layout.arm_tips.size() != 2) return {strip, feet};
+  SeriesFigure af;
+  af.title = "hand travel along the walk, one gait cycle: " + w.stem;
+  af.subtitle = w.subtitle + "; solid: generated, dashed: the real walk's first cycle";
+  af.xlabel = "time (s)";
+  af.ylabel = "hand ahead of the hub (cm, " + std::to_string(static_cast<int>(w.quality.body_cm)) + " cm body)";
+  const auto gen_hands = hand_travel(one, w.quality), real_hands = hand_travel(real, w.quality);
+  add_limbs(af, "hand", gen_hands, one.fps, real_hands, real.fps);
+  const std::string arms = w.dir + "/" + w.stem + "_arms.png";
+  write_series_figure(arms, af);
+  return {strip, feet, arms};
 }
 
 }  // namespace anyrig

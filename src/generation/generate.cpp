@@ -88,6 +88,7 @@ WalkOptions walk_options_for(const Model& model, WalkOptions options) {
   if (options.cycle_seconds == 0) options.cycle_seconds = model.cycle_seconds;
   if (options.stance.empty()) options.stance = model.stance;
   if (options.foot_clearance == 0) options.foot_clearance = model.foot_clearance;
+  if (options.arm_swing == 0) options.arm_swing = model.arm_swing;
   return options;
 }
 

@@ -3,31 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rig/limbs.hpp"
+
 namespace anyrig {
 
 std::vector<LegBones> leg_bones(const Rig& rig) {
-  const Skeleton& s = rig.skeleton;
   const RigLayout& L = rig.layout;
-  const std::vector<Vec3>& at = rig.reference.joints;
   std::vector<LegBones> out;
   for (std::size_t l = 0; l < L.leg_tips.size() && l < L.legs.size(); ++l) {
-    // the leg's body joints, tip first, up to its first joint
-    std::vector<int> chain;
-    for (int j = L.leg_tips[l]; j >= 0; j = L.body_parent(s, j)) {
-      chain.push_back(j);
-      if (j == L.legs[l]) break;
-    }
-    LegBones best;
-    double longest = -1;
-    for (std::size_t i = 0; i + 2 < chain.size(); ++i) {
-      const int c = chain[i], b = chain[i + 1], a = chain[i + 2];
-      const double length = (at[c] - at[b]).norm() + (at[b] - at[a]).norm();
-      if (length > longest) {
-        longest = length;
-        best = {a, b, c};
-      }
-    }
-    out.push_back(best);
+    const LimbBones b = long_bones(rig, L.legs[l], L.leg_tips[l]);
+    out.push_back({b.root, b.middle, b.end});
   }
   return out;
 }

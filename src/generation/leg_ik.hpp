@@ -15,10 +15,9 @@ struct LegBones {
   bool found() const { return hip >= 0; }
 };
 
-/// For each of the layout's leg tips (left first): along the leg's body joints (segments looked
-/// through), the three joints whose two consecutive bones are longest together in the
-/// reference pose, the thigh and the shin. Not found (hip -1) on a leg of fewer than three
-/// body joints.
+/// For each of the layout's leg tips (left first): the leg's long bones (rig/limbs.hpp's
+/// long_bones), the thigh and the shin. Not found (hip -1) on a leg of fewer than three body
+/// joints.
 std::vector<LegBones> leg_bones(const Rig& rig);
 
 /// World rotations and positions of every joint from local rotations, the root at the origin

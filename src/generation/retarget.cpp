@@ -10,6 +10,7 @@
 #include "core/interpolate.hpp"
 #include "core/limits.hpp"
 #include "core/percentile.hpp"
+#include "generation/arm_swing.hpp"
 #include "generation/leg_ik.hpp"
 
 namespace anyrig {
@@ -50,6 +51,8 @@ void WalkOptions::check() const {
   if (!(cycle_seconds >= 0) || !std::isfinite(cycle_seconds)) throw std::invalid_argument("cycle duration must be positive");
   if (!(fps >= 0) || !std::isfinite(fps)) throw std::invalid_argument("fps must be positive");
   if (!(stance_height > 0)) throw std::invalid_argument("stance height must be positive");
+  if (!(foot_clearance >= 0) || !std::isfinite(foot_clearance)) throw std::invalid_argument("foot clearance must be 0 or positive");
+  if (!(arm_swing >= 0) || !std::isfinite(arm_swing)) throw std::invalid_argument("arm swing must be 0 or positive");
   // the written frames, before cycle_frames() converts them to an int
   if (!(cycle_seconds * fps <= limits::kMaxFrames)) limits::check_motion_size(limits::kMaxFrames + 1LL, 0, "one gait cycle");
   limits::check_motion_size(static_cast<std::int64_t>(cycles) * cycle_frames(), 0,
@@ -513,6 +516,13 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
   const ClosedCycle cycle = close_cycle(P, T, n, rig.layout.hub);
   const int per = o.cycle_frames();
   std::vector<SolvedFrame> frames = solve_frames(rig, cycle, T, per);
+  if (o.arm_swing > 0) {
+    std::vector<std::vector<Mat3>> locals;
+    locals.reserve(frames.size());
+    for (SolvedFrame& f : frames) locals.push_back(std::move(f.local));
+    swing_arms(rig, o.arm_swing, locals);
+    for (std::size_t i = 0; i < frames.size(); ++i) frames[i].local = std::move(locals[i]);
+  }
   const FrameWriter writer(rig, o.root_motion);
   Travel travel;
   if (o.plant_feet && rig.layout.leg_tips.size() == 2) {

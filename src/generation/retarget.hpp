@@ -32,6 +32,11 @@ struct WalkOptions {
   /// solved walk's feet rise less (foot_lift()), their swing is lifted to it by leg IK, at most
   /// twice as high. 0: as solved (generate_walk gives the model's).
   double foot_clearance = 0;
+  /// How far the hands should swing, as a share of the arm's length (Model::arm_swing): each
+  /// arm's shoulder and elbow turn from their mean by as much more (or less) as brings the
+  /// hand's travel there, at most twice (or half) as far (swing_arms()). 0: as solved
+  /// (generate_walk gives the model's).
+  double arm_swing = 0;
   void check() const;          ///< throws std::invalid_argument
   /// Frames of one written cycle: cycle_seconds at fps, at least 2 (both must be set).
   int cycle_frames() const;

@@ -178,6 +178,27 @@ void spread_over_segments(const Rig& rig, RowMatrix& out, int T) {
   }
 }
 
+namespace {
+
+// The nearest centroid to a joint's features among the clusters that hold joints of its body
+// part (Model::cluster_parts); the nearest of all where the model does not know the parts or
+// none holds that part.
+int nearest_cluster(const Model& model, const RigLayout& layout, int j, const double* point, int dims) {
+  if (model.cluster_parts.size() != static_cast<std::size_t>(model.k()) || layout.roles.empty())
+    return nearest_centroid(model.centroids, point, dims);
+  const int part = 1 << static_cast<int>(layout.roles[j].role);
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < model.k(); ++c) {
+    if (!(model.cluster_parts[c] & part)) continue;
+    const double d = (model.centroids.row(c).head(dims) - Eigen::Map<const Eigen::RowVectorXd>(point, dims)).squaredNorm();
+    if (d < best_d) best_d = d, best = c;
+  }
+  return best >= 0 ? best : nearest_centroid(model.centroids, point, dims);
+}
+
+}  // namespace
+
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels) {
   if (static_cast<std::int64_t>(rig.size()) * model.frames > limits::kMaxPoses)
     throw std::invalid_argument("a model of T = " + std::to_string(model.frames) + " frames on a rig of " +
@@ -200,7 +221,7 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
     }
     // a new rig has no curve: assign on the rig features alone
     const Eigen::RowVectorXd p = X.row(j).head(f);
-    const int c = nearest_centroid(model.centroids, p.data(), f);
+    const int c = nearest_cluster(model, rig.layout, j, p.data(), f);
     out.row(j) = X.row(j) * model.theta[c];
     if (labels) (*labels)[j] = c;
     if (model.peak_gain.size() == 3 * static_cast<std::size_t>(model.k()))
@@ -236,7 +257,9 @@ std::string format_model(const Model& m) {
                  {"hub_path", vec3_json(m.hub_path)},
                  {"target_layout", "rows: rig features then bias; columns: tx,ty,tz,rx,ry,rz blocks of T frames"}};
   if (!m.peak_gain.empty()) j["config"]["peak_gain"] = m.peak_gain;  // walk models only
+  if (!m.cluster_parts.empty()) j["config"]["cluster_parts"] = m.cluster_parts;
   if (m.foot_clearance > 0) j["config"]["foot_clearance"] = m.foot_clearance;
+  if (m.arm_swing > 0) j["config"]["arm_swing"] = m.arm_swing;
   if (m.pace.known())
     j["config"]["pace"] = {{"speed_mean", m.pace.mean}, {"speed_min", m.pace.min}, {"speed_max", m.pace.max},
                            {"cadence_a", m.pace.cadence_a}, {"cadence_b", m.pace.cadence_b},
@@ -298,6 +321,13 @@ void read_config(const Reader& rc, Model& m, int& k) {
   if (rc.has("peak_gain") && !(rc.at("peak_gain").is_array() && rc.at("peak_gain").empty()))
     m.peak_gain = numbers_in(rc.at("peak_gain"), rc.name("peak_gain"), 3 * static_cast<std::size_t>(k), 0, 100);
   if (rc.has("foot_clearance")) m.foot_clearance = number_in(rc.at("foot_clearance"), rc.name("foot_clearance"), 0, 1);
+  if (rc.has("arm_swing")) m.arm_swing = number_in(rc.at("arm_swing"), rc.name("arm_swing"), 0, 2);
+  if (rc.has("cluster_parts") && !(rc.at("cluster_parts").is_array() && rc.at("cluster_parts").empty()))
+    for (double v : numbers_in(rc.at("cluster_parts"), rc.name("cluster_parts"), static_cast<std::size_t>(k), 0,
+                               (1 << kBodyRoles) - 1)) {
+      if (v != std::floor(v)) bad_field(rc.name("cluster_parts"), "should hold whole numbers (bit masks of body parts)");
+      m.cluster_parts.push_back(static_cast<int>(v));
+    }
   if (rc.has("pace")) {
     const Reader p{rc.at("pace"), rc.name("pace") + "."};
     const double big = 1e6;

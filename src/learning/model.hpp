@@ -64,12 +64,22 @@ struct Model {
   /// heights): a mean of peaks, where the prediction's peak is a peak of means; the walk's swing
   /// feet are lifted to it (solve_walk). 0: none (a model written before it; no lift).
   double foot_clearance = 0;
+  /// walk: the training cycles' mean arm swing over the arm's length (arm_swing() over
+  /// limb_length() of each arm, over the arms and cycles; dimensionless): the hands' travel as
+  /// a share of the arm, which carries over between rigs of other proportions; the walk's arms
+  /// are swung to it (solve_walk). 0: none (a model written before it; the arms as solved).
+  double arm_swing = 0;
 
   Standardiser rig_std;            ///< over the rig features
   Standardiser curve_std;          ///< over the curve features, when features.curve
   RowMatrix centroids;             ///< k x (rig features [+ 3T curve]) in standardised units
   std::vector<RowMatrix> theta;    ///< per cluster: (rig features + 1 bias) x 6T
   std::vector<int> sizes;          ///< training joints per cluster
+  /// walk: per cluster, the body parts of its training joints (bit 1 << BodyRole of each, rig/body.hpp):
+  /// a joint of a new rig is assigned to the nearest cluster that holds joints of its own part
+  /// (an arm joint to an arm cluster, never to a leg's), the nearest of all where none does.
+  /// Empty: the nearest of all (the paper's method; a walk model written before it).
+  std::vector<int> cluster_parts;
   int train_clips = 0, train_joints = 0;
   std::vector<std::string> train_sources;
 
@@ -81,7 +91,8 @@ RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);
 
 /// Predicted curves (joints x 6T) of every joint of a rig, position curves scaled about their
 /// mean by the model's peak_gain where it has one; `labels` receives each joint's cluster when
-/// given (0 for an extra). An extra (rig/body.hpp) is not predicted: no rotation from its rest
+/// given (0 for an extra). Each body joint takes the nearest centroid among the clusters of its
+/// body part where the model knows them (cluster_parts). An extra (rig/body.hpp) is not predicted: no rotation from its rest
 /// relation and its reference-pose bone from its parent.
 RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* labels = nullptr);
 /// A body joint below segments (BodyRole::segment) has the whole bone predicted, from its body

@@ -59,6 +59,7 @@ struct RigTable {
   std::vector<long long> first_row;  ///< clip i's rows are [first_row[i], first_row[i + 1])
   RowMatrix points;                  ///< rows x (rig features [+ 3T curve]), standardised
   std::vector<int> clip_of_row;
+  std::vector<int> part_of_row;      ///< 1 << the row's BodyRole
   long long rows() const { return first_row.back(); }
 };
 
@@ -72,6 +73,7 @@ RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int wo
   t.joints.resize(nclips);
   t.body.resize(nclips);
   std::vector<RowMatrix> per_clip(nclips);
+  std::vector<std::vector<int>> parts(nclips);
   parallel_for(nclips, workers, [&](std::int64_t i, int) {
     const ClipRig r = source.rig(i);
     t.names[i] = r.source;
@@ -79,6 +81,8 @@ RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int wo
     t.body[i] = body_joints(r.rig);
     t.joints[i] = static_cast<int>(t.body[i].size());
     per_clip[i] = select_rows(rig_features(r.rig, options.features), t.body[i]);
+    for (int j : t.body[i])
+      parts[i].push_back(r.rig.layout.roles.empty() ? 0 : 1 << static_cast<int>(r.rig.layout.roles[j].role));
   });
   model.frames = options.frames > 0 ? options.frames : *std::min_element(t.frames.begin(), t.frames.end());
   const int T = model.frames;
@@ -93,9 +97,11 @@ RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int wo
   if (t.rows() > std::numeric_limits<int>::max()) throw InputError("train: more joints than anyrig can count");
   t.points.resize(t.rows(), options.features.rig_count());
   t.clip_of_row.resize(static_cast<std::size_t>(t.rows()));
+  t.part_of_row.reserve(static_cast<std::size_t>(t.rows()));
   for (int i = 0; i < nclips; ++i) {
     t.points.middleRows(t.first_row[i], t.joints[i]) = per_clip[i];
     std::fill_n(t.clip_of_row.begin() + t.first_row[i], t.joints[i], i);
+    t.part_of_row.insert(t.part_of_row.end(), parts[i].begin(), parts[i].end());
     RowMatrix().swap(per_clip[i]);
   }
   model.rig_std = Standardiser::fit(t.points);
@@ -254,6 +260,8 @@ Model train_model_streaming(const ClipSource& source, const TrainOptions& option
       " iterations" + (cl.converged ? " (converged)" : " (stopped at the maximum)"));
   const int k = static_cast<int>(cl.centroids.rows());
   std::vector<int>().swap(table.clip_of_row);
+  rep.cluster_parts.assign(k, 0);
+  for (std::size_t r = 0; r < table.part_of_row.size(); ++r) rep.cluster_parts[cl.labels[r]] |= table.part_of_row[r];
 
   t0 = std::chrono::steady_clock::now();
   std::vector<ClusterGram> grams =
@@ -313,9 +321,9 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     std::vector<Vec3> hub_path;
     std::vector<double> phases;
     std::vector<GaitCycle> cut;
-    double foot_clearance = 0;
+    WalkPeaks peaks;
     const std::vector<Clip> cycles =
-        walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases, &cut, &foot_clearance);
+        walk_cycles(clips, T, options.gait, &skipped, &seconds, &hub_path, &phases, &cut, &peaks);
     if (cycles.empty())
       throw InputError("train: no straight walking cycle found in any of the " + std::to_string(clips.size()) +
                        " clip(s) (try --paper)");
@@ -327,16 +335,20 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     TrainOptions inner = options;
     inner.method = Method::paper;
     inner.frames = T;
-    Model m = train_model(cycles, inner, compute, report, progress);
-    if (report) report->clips = static_cast<int>(clips.size() - skipped.size());  // clips, not cycles
+    TrainReport own;
+    TrainReport* rep = report ? report : &own;
+    Model m = train_model(cycles, inner, compute, rep, progress);
+    rep->clips = static_cast<int>(clips.size() - skipped.size());  // clips, not cycles
     m.method = Method::walk;
+    m.cluster_parts = rep->cluster_parts;
     double sum = 0;
     for (double x : seconds) sum += x;
     m.cycle_seconds = sum / static_cast<double>(seconds.size());
     m.train_cycles = static_cast<int>(cycles.size());
     m.stance = stance_schedule(clips, T, options.gait, &phases);
     m.hub_path = hub_path;
-    m.foot_clearance = foot_clearance;
+    m.foot_clearance = peaks.foot_clearance;
+    m.arm_swing = peaks.arm_swing;
     m.peak_gain = peak_gains(m, cycles);
     m.pace = fit_pace(m, cycles, cut);
     return m;

@@ -74,6 +74,9 @@ struct TrainReport {
   bool keep_grams = false;
   std::vector<ClusterGram> grams;
   std::vector<RowMatrix> gd_theta;  ///< empty where gradient descent diverged
+  /// Per cluster, the body parts of the training joints k-means put in it (bits 1 << BodyRole;
+  /// the walk method keeps them as Model::cluster_parts).
+  std::vector<int> cluster_parts;
 };
 
 /// The paper's clips as `options.alignment` cuts them: as they are (first_frames), aligned to

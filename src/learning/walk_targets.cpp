@@ -2,32 +2,64 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 #include <stdexcept>
+
+#include "rig/limbs.hpp"
 
 namespace anyrig {
 
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped, std::vector<double>* seconds,
                               std::vector<Vec3>* hub_path, std::vector<double>* phases,
-                              std::vector<GaitCycle>* cut, double* foot_clearance) {
+                              std::vector<GaitCycle>* cut, WalkPeaks* peaks) {
   std::vector<Clip> cycles = phase_aligned_cycles(clips, frames, options, phases, skipped, seconds, cut);
-  to_walk_targets(cycles, hub_path, foot_clearance);
+  to_walk_targets(cycles, hub_path, peaks);
   return cycles;
 }
 
-void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path, double* foot_clearance) {
+namespace {
+
+struct Mean {
+  double sum = 0;
+  int n = 0;
+  void add(double v) { sum += v, ++n; }
+  double get() const { return n ? sum / n : 0.0; }
+};
+struct SubjectPeaks {
+  Mean lift, swing;
+};
+
+}  // namespace
+
+void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path, WalkPeaks* peaks) {
   const int frames = cycles.empty() ? 0 : cycles.front().frames;
   std::vector<Vec3> sum(frames, Vec3::Zero()), one;
-  double lift = 0;
-  int feet = 0;
+  std::map<std::string, SubjectPeaks> by_subject;
   for (Clip& c : cycles) {
     if (c.frames != frames) throw std::invalid_argument("to_walk_targets: cycles of one length");
-    if (foot_clearance)
-      for (int l = 0; l < static_cast<int>(c.rig.layout.leg_tips.size()); ++l, ++feet) lift += foot_lift(c, l);
+    if (peaks) {  // before the positions turn parent-relative
+      const RigLayout& L = c.rig.layout;
+      SubjectPeaks& p = by_subject[c.subject];
+      for (int l = 0; l < static_cast<int>(L.leg_tips.size()); ++l) p.lift.add(foot_lift(c, l));
+      for (int a = 0; a < static_cast<int>(std::min(L.arm_tips.size(), L.arms.size())); ++a) {
+        const double length = arm_length(c.rig, a);
+        if (length > 0) p.swing.add(arm_swing(c, a) / length);
+      }
+    }
     to_parent_relative(c.rig, c.position, c.frames, &one);
     for (int t = 0; t < frames; ++t) sum[t] += one[t];
   }
-  if (foot_clearance) *foot_clearance = feet > 0 ? lift / feet : 0.0;
+  if (peaks) {
+    Mean lift, swing;  // each subject once, however many cycles it walks
+    for (const auto& [subject, p] : by_subject) {
+      if (p.lift.n) lift.add(p.lift.get());
+      if (p.swing.n) swing.add(p.swing.get());
+    }
+    peaks->foot_clearance = lift.get();
+    peaks->arm_swing = swing.get();
+  }
   if (hub_path) {
     *hub_path = sum;
     for (Vec3& p : *hub_path) p /= std::max<std::size_t>(cycles.size(), 1);

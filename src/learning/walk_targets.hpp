@@ -12,19 +12,28 @@
 
 namespace anyrig {
 
+/// What the training cycles' peaks measure, which their average flattens (a mean of peaks,
+/// where a prediction's peak is a peak of means): Model::foot_clearance and Model::arm_swing.
+/// Each is a mean over the subjects (Clip::subject) of the subject's mean over its cycles and
+/// limbs, so a performer who walks 44 cycles counts as much as one who walks a single cycle:
+/// the peaks of people, not of a dataset's takes.
+struct WalkPeaks {
+  double foot_clearance = 0;  ///< of foot_lift() (heights)
+  double arm_swing = 0;       ///< of arm_swing() / arm_length() (0: no arms)
+};
+
 /// The walk method's training clips: every straight walking cycle, time-warped onto common
 /// contact phases (phase_aligned_cycles: `phases` where given and not empty, else these
 /// cycles' mean, which `phases` then receives), with its positions made parent-relative
 /// (to_parent_relative). Other arguments as walking_cycles'; `hub_path` (when given) receives
-/// the mean hub path over the cycles, `foot_clearance` the cycles' mean foot_lift() (over both
-/// feet; Model::foot_clearance).
+/// the mean hub path over the cycles, `peaks` what the cycles' peaks measure (WalkPeaks).
 std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                               std::vector<std::string>* skipped = nullptr, std::vector<double>* seconds = nullptr,
                               std::vector<Vec3>* hub_path = nullptr, std::vector<double>* phases = nullptr,
-                              std::vector<GaitCycle>* cut = nullptr, double* foot_clearance = nullptr);
+                              std::vector<GaitCycle>* cut = nullptr, WalkPeaks* peaks = nullptr);
 /// The second half of walk_cycles: cycles already cut (walking_cycles) given the walk method's
-/// parent-relative targets, in place; `hub_path` and `foot_clearance` as walk_cycles'.
-void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr, double* foot_clearance = nullptr);
+/// parent-relative targets, in place; `hub_path` and `peaks` as walk_cycles'.
+void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path = nullptr, WalkPeaks* peaks = nullptr);
 
 /// Model::peak_gain for a walk model trained on `cycles` (walk_cycles' targets): for each
 /// cluster and axis, the square root of the ratio of the training cycles' own RMS swing to that

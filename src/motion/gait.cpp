@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "core/error.hpp"
 #include "core/limits.hpp"
@@ -49,15 +50,32 @@ int lowest_foot_joint(const Clip& c, int tip, int frame) {
   return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
 }
 
+namespace {
+
+// Tip `i` of `tips` (a walk's feet or arms), checked: the limb exists and the walk has frames.
+int limb_tip(const Clip& walk, const std::vector<int>& tips, int i, const char* what, const char* limbs) {
+  if (i < 0 || i >= static_cast<int>(tips.size()))
+    throw std::invalid_argument(std::string(what) + ": walk '" + walk.source + "' has " + std::to_string(tips.size()) +
+                                " " + limbs + ", no " + limbs + " " + std::to_string(i));
+  if (walk.frames < 1) throw std::invalid_argument(std::string(what) + ": walk '" + walk.source + "' has no frames");
+  return tips[i];
+}
+
+}  // namespace
+
 double foot_lift(const Clip& walk, int foot) {
-  const std::vector<int>& tips = walk.rig.layout.leg_tips;
-  if (foot < 0 || foot >= static_cast<int>(tips.size()))
-    throw std::invalid_argument("foot_lift: walk '" + walk.source + "' has " + std::to_string(tips.size()) +
-                                " feet, no foot " + std::to_string(foot));
-  if (walk.frames < 1) throw std::invalid_argument("foot_lift: walk '" + walk.source + "' has no frames");
+  const int tip = limb_tip(walk, walk.rig.layout.leg_tips, foot, "foot_lift", "feet");
   std::vector<double> h(walk.frames);
-  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, tips[foot], f)).y();
+  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, tip, f)).y();
   return range_98_2(std::move(h));
+}
+
+double arm_swing(const Clip& walk, int arm) {
+  const int tip = limb_tip(walk, walk.rig.layout.arm_tips, arm, "arm_swing", "arms");
+  const int hub = walk.rig.layout.hub;
+  std::vector<double> z(walk.frames);
+  for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, hub).z();
+  return range_98_2(std::move(z));
 }
 
 FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {

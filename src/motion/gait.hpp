@@ -29,6 +29,11 @@ int lowest_foot_joint(const Clip& c, int tip, int frame);
 /// its stance level (its clearance). Throws std::invalid_argument for a clip of no frames or no
 /// such foot.
 double foot_lift(const Clip& walk, int foot);
+/// Forward (Z: the walking direction of a cycle or a generated walk) range of arm tip `arm`
+/// (the hand; 0 left, 1 right) relative to the hub over the clip, in heights: 98th minus 2nd
+/// percentile (the arm swing, peak to peak). Throws std::invalid_argument for a clip of no
+/// frames or no such arm.
+double arm_swing(const Clip& walk, int arm);
 
 /// Per frame, whether each foot (left, then right, as find_layout orders the legs) is planted.
 struct FootContacts {

@@ -29,6 +29,7 @@ enum class BodyRole : std::uint8_t {
   segment,
   extra,   ///< not part of the body
 };
+constexpr int kBodyRoles = 9;  ///< BodyRole's values, root to extra
 const char* role_name(BodyRole role);
 /// "root", "hub", ..., "extra"; throws std::invalid_argument naming the word otherwise.
 BodyRole parse_role(const std::string& word);

@@ -1,0 +1,75 @@
+#include "rig/limbs.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace anyrig {
+
+namespace {
+
+// The limb's body joints, tip first, up to `first` (or the root, where `first` is not above).
+std::vector<int> limb_chain(const Rig& rig, int first, int tip) {
+  std::vector<int> chain;
+  for (int j = tip; j >= 0; j = rig.layout.body_parent(rig.skeleton, j)) {
+    chain.push_back(j);
+    if (j == first) break;
+  }
+  return chain;
+}
+
+}  // namespace
+
+LimbBones long_bones(const Rig& rig, int first, int tip) {
+  const std::vector<Vec3>& at = rig.reference.joints;
+  const std::vector<int> chain = limb_chain(rig, first, tip);
+  LimbBones best;
+  double longest = -1;
+  for (std::size_t i = 0; i + 2 < chain.size(); ++i) {
+    const int c = chain[i], b = chain[i + 1], a = chain[i + 2];
+    const double length = (at[c] - at[b]).norm() + (at[b] - at[a]).norm();
+    if (length > longest) {
+      longest = length;
+      best = {a, b, c};
+    }
+  }
+  return best;
+}
+
+LimbBones arm_bones(const Rig& rig, int arm) {
+  const RigLayout& L = rig.layout;
+  if (arm < 0 || arm >= static_cast<int>(std::min(L.arms.size(), L.arm_tips.size()))) return {};
+  if (L.roles.empty()) return long_bones(rig, L.arms[arm], L.arm_tips[arm]);
+  const std::vector<Vec3>& at = rig.reference.joints;
+  const std::vector<int> chain = limb_chain(rig, L.arms[arm], L.arm_tips[arm]);
+  std::size_t i = 0;
+  while (i < chain.size() && L.roles[chain[i]].role != BodyRole::arm) ++i;
+  if (i == chain.size()) return {};
+  int picked[3] = {chain[i], -1, -1};  // hand, elbow, shoulder
+  for (int k = 1; k < 3; ++k) {
+    // the next joint up, past those that stand where the last one picked stands
+    for (++i; i < chain.size() && (at[chain[i]] - at[picked[k - 1]]).norm() <= 1e-9;) ++i;
+    if (i == chain.size() || L.roles[chain[i]].role != BodyRole::arm) return {};
+    picked[k] = chain[i];
+  }
+  return {picked[2], picked[1], picked[0]};
+}
+
+double limb_length(const Rig& rig, const LimbBones& bones, int tip) {
+  if (!bones.found()) return 0;
+  const std::vector<Vec3>& at = rig.reference.joints;
+  double length = 0;
+  for (int j = tip; j != bones.root && j >= 0;) {
+    const int up = rig.layout.body_parent(rig.skeleton, j);
+    if (up < 0) break;
+    length += (at[j] - at[up]).norm();
+    j = up;
+  }
+  return length;
+}
+
+double arm_length(const Rig& rig, int arm) {
+  const LimbBones bones = arm_bones(rig, arm);
+  return bones.found() ? limb_length(rig, bones, rig.layout.arm_tips[arm]) : 0.0;
+}
+
+}  // namespace anyrig

@@ -1,0 +1,39 @@
+// The long bones of a limb: along a leg or an arm, the two consecutive bones that are longest
+// together in the reference pose (the thigh and the shin, the upper arm and the forearm),
+// whatever the rig adds around them (twist segments, a clavicle, a hand, toes). The leg IK
+// turns the leg's (generation/leg_ik.hpp); the arm swing is measured against the arm's
+// length and scaled on its (generation/arm_swing.hpp).
+#pragma once
+#include "rig/rig.hpp"
+
+namespace anyrig {
+
+/// The three joints of a limb's two long bones: where the first starts (hip, shoulder), where
+/// it meets the second (knee, elbow) and where that ends (ankle, wrist).
+struct LimbBones {
+  int root = -1, middle = -1, end = -1;
+  bool found() const { return root >= 0; }
+};
+
+/// Along the body joints from `tip` up to `first` (segments looked through), the three joints
+/// whose two consecutive bones are longest together in the reference pose. Not found (root -1)
+/// on a limb of fewer than three body joints.
+LimbBones long_bones(const Rig& rig, int first, int tip);
+
+/// Arm `arm` of the layout's upper arm and forearm: `end` the hand (the arm's deepest joint of
+/// the body map's role arm; the fingers are below it), `middle` the elbow and `root` the
+/// shoulder, the body joints above it in turn (joints that stand where the one below them
+/// stands, a zero-length bone, looked through). By roles, not lengths: a clavicle as long as
+/// the forearm (CMU's) would otherwise pass for one. On a layout without roles, long_bones().
+/// Not found (root -1) where the arm has no elbow and shoulder above its hand.
+LimbBones arm_bones(const Rig& rig, int arm);
+
+/// The length of a limb from `bones.root` down to `tip`, in heights (the reference pose's
+/// bones, each body joint to the next below it, added up; so a bent rest arm measures as a
+/// straight one). 0 where the bones are not found.
+double limb_length(const Rig& rig, const LimbBones& bones, int tip);
+/// limb_length(arm_bones(rig, arm), the arm's tip): the arm from the shoulder to the tip the
+/// arm swing is measured at (arm_swing() in motion/gait.hpp); 0 without arm bones.
+double arm_length(const Rig& rig, int arm);
+
+}  // namespace anyrig
