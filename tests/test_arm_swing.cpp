@@ -82,9 +82,27 @@ TEST(ArmBones, ByRolesNotLengthsOnCmusAnd3dsMaxsRigs) {
   EXPECT_EQ(s.joints[b.middle].name, "LeftForeArm");
   EXPECT_EQ(s.joints[b.end].name, "LeftHand");
   EXPECT_EQ(s.joints[long_bones(rig, rig.layout.arms[0], rig.layout.arm_tips[0]).root].name, "LeftShoulder");
-  // a twist segment cut into the upper arm (Rigify's .001 bones) is looked through: the same
-  // arm, the same length
+  // a twist segment cut into one upper arm only: still two arms (the mirror search merges
+  // bones along one line; it had found one arm and taken the other for the head, the height
+  // 27.0 CMU units against 24.3), the same height, the same arm
   anyrig::testing::cut_bone(bvh, "LeftForeArm", "LeftArmTwist", 0.5);
+  const Rig one = make_rig(bvh.skeleton, &bvh.motion, bvh.source, ReferenceMode::canonical);
+  ASSERT_EQ(one.layout.arms.size(), 2u);
+  ASSERT_GE(one.layout.head, 0);
+  EXPECT_EQ(one.skeleton.joints[one.layout.head].name, "Head");
+  EXPECT_EQ(one.layout.roles[one.skeleton.find("LeftArmTwist")].role, BodyRole::segment);
+  EXPECT_NEAR(one.reference.height, rig.reference.height, 1e-9 * rig.reference.height);
+  EXPECT_NEAR(arm_length(one, 0), arm_length(rig, 0), 1e-9);
+  EXPECT_NEAR(arm_length(one, 1), arm_length(rig, 1), 1e-9);
+  // the same with one thigh cut: still two legs, the same hub and height
+  BvhFile thigh = read_bvh(file);
+  anyrig::testing::cut_bone(thigh, "LeftLeg", "LeftUpLegTwist", 0.5);
+  const Rig legs = make_rig(thigh.skeleton, &thigh.motion, thigh.source, ReferenceMode::canonical);
+  ASSERT_EQ(legs.layout.legs.size(), 2u);
+  EXPECT_EQ(legs.skeleton.joints[legs.layout.hub].name, "Hips");
+  EXPECT_EQ(legs.layout.roles[legs.skeleton.find("LeftUpLegTwist")].role, BodyRole::segment);
+  EXPECT_NEAR(legs.reference.height, rig.reference.height, 1e-9 * rig.reference.height);
+  // and in both (Rigify's .001 bones): looked through, the same arm, the same length
   anyrig::testing::cut_bone(bvh, "RightForeArm", "RightArmTwist", 0.5);
   const Rig cut = make_rig(bvh.skeleton, &bvh.motion, bvh.source, ReferenceMode::canonical);
   const LimbBones c = arm_bones(cut, 0);

@@ -169,6 +169,41 @@ bool mirror_candidates(const Shape& sh, int a, int b) {
   return !(std::min(sh.size[a], sh.size[b]) < 0.6 * std::max(sh.size[a], sh.size[b]));
 }
 
+// The main chain's bones (as chain_lengths) with each run of bones along one line in the rest
+// pose counted as one bone, their lengths added (a zero-length bone joins the one before it):
+// a limb bone cut in two by a twist or segment joint is still one bone.
+std::vector<double> merged_chain_lengths(const Skeleton& s, const Shape& sh, int top) {
+  std::vector<Vec3> bones;
+  for (int j = sh.deepest[top]; j != top && j > 0; j = s.joints[j].parent) bones.push_back(s.joints[j].offset);
+  std::reverse(bones.begin(), bones.end());
+  std::vector<double> out;
+  Vec3 last = Vec3::Zero();
+  for (const Vec3& b : bones) {
+    const double n = b.norm();
+    const bool along = !out.empty() && (n == 0 || (last.norm() > 0 && b.dot(last) > std::cos(std::numbers::pi / 180) * n * last.norm()));
+    if (along) {
+      out.back() += n;
+    } else {
+      out.push_back(n);
+      last = b;
+    }
+  }
+  return out;
+}
+
+// Two sibling branches whose main chains differ in length by a joint or two that cut a bone in
+// line (merged_chain_lengths): one arm with a twist joint the other lacks. Their merged chains
+// are of one length, two bones or more, their subtree sizes within 0.6 of each other.
+bool cut_mirror_candidates(const Skeleton& s, const Shape& sh, int a, int b, std::vector<double>& la,
+                           std::vector<double>& lb) {
+  if (sh.height[a] == sh.height[b] || std::abs(sh.height[a] - sh.height[b]) > 2 || std::min(sh.height[a], sh.height[b]) < 2)
+    return false;
+  if (std::min(sh.size[a], sh.size[b]) < 0.6 * std::max(sh.size[a], sh.size[b])) return false;
+  la = merged_chain_lengths(s, sh, a);
+  lb = merged_chain_lengths(s, sh, b);
+  return la.size() == lb.size() && la.size() >= 2;
+}
+
 // How far two sibling branches (mirror_candidates) are from mirror images: 0 for equal chains,
 // more for unlike ones (bone lengths down the main chains and the first bones compared).
 double mirror_mismatch(const Skeleton& s, const std::vector<double>& la, const std::vector<double>& lb, int a, int b) {
@@ -197,10 +232,17 @@ bool mirror_pair(const Skeleton& s, const Shape& sh, int top, int& parent, int& 
     lengths.assign(cand.size(), {});
     for (std::size_t i = 0; i < cand.size(); ++i)
       for (std::size_t k = i + 1; k < cand.size(); ++k) {
-        if (!mirror_candidates(sh, cand[i], cand[k])) continue;
-        if (lengths[i].empty()) lengths[i] = chain_lengths(s, sh, cand[i]);
-        if (lengths[k].empty()) lengths[k] = chain_lengths(s, sh, cand[k]);
-        double m = mirror_mismatch(s, lengths[i], lengths[k], cand[i], cand[k]);
+        double m = 0;
+        std::vector<double> la, lb;
+        if (mirror_candidates(sh, cand[i], cand[k])) {
+          if (lengths[i].empty()) lengths[i] = chain_lengths(s, sh, cand[i]);
+          if (lengths[k].empty()) lengths[k] = chain_lengths(s, sh, cand[k]);
+          m = mirror_mismatch(s, lengths[i], lengths[k], cand[i], cand[k]);
+        } else if (cut_mirror_candidates(s, sh, cand[i], cand[k], la, lb)) {
+          m = mirror_mismatch(s, la, lb, cand[i], cand[k]);
+        } else {
+          continue;
+        }
         if (m > 0.25) continue;
         // a pair named left and right beats any unnamed pair at the same depth
         if (name_side(s.joints[cand[i]].name) * name_side(s.joints[cand[k]].name) < 0) m -= 1;
