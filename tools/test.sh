@@ -7,7 +7,8 @@
 #                          long tests that use no Vulkan (long_no_vulkan below)
 #   sanitize  build-asan/  clang -O1, AddressSanitizer + UndefinedBehaviorSanitizer, halting at
 #                          the first error, leaks of the Vulkan layer/loader and fontconfig
-#                          suppressed by name (tests/sanitizer/lsan.supp): the whole suite
+#                          suppressed by name (tests/sanitizer/lsan.supp): the suite less two
+#                          long computations (long_computation below)
 #   fuzz      build-fuzz/  clang + libFuzzer: each reader's fuzz target (BVH, glTF, model) from the seed
 #                          corpus that fuzz_corpus writes, a fixed seed and a fixed number of runs, so a
 #                          clean clone explores the same inputs each time (FUZZ_RUNS=-1 FUZZ_SECONDS=600
@@ -29,6 +30,10 @@ run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900 
 # Node), the five-seed CMU quality table and the paper's figures from the command line, which
 # use no Vulkan and take minutes
 long_no_vulkan='^(BlenderImport|GltfClients|CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
+# Not in the sanitize leg: the two of those that only compute (the five-seed table, the paper's
+# tables from the command line: 85 and 120 s under ASan), whose code the rest of the suite runs
+# under the sanitizers too; the clients stay, as they drive the writers end to end
+long_computation='^(CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
 
 
 for l in "${legs[@]}"; do
@@ -55,7 +60,7 @@ for l in "${legs[@]}"; do
       cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
             -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DANYRIG_SANITIZE=ON -DANYRIG_BENCH=OFF >/dev/null
       cmake --build build-asan -j"$jobs"
-      run_suite build-asan
+      run_suite build-asan -E "$long_computation"
       unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
       ;;
     fuzz)
