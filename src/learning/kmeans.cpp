@@ -47,11 +47,12 @@ Clustering cluster_joints(const RowMatrix& points, const std::vector<int>& clip_
   return out;
 }
 
-int nearest_centroid(const RowMatrix& centroids, const double* point, int dims) {
+int nearest_centroid(const RowMatrix& centroids, const double* point, int dims, const std::vector<char>* allowed) {
   const int d = dims < 0 ? static_cast<int>(centroids.cols()) : dims;
-  int best = 0;
+  int best = allowed ? -1 : 0;
   double best_d = std::numeric_limits<double>::infinity();
   for (Eigen::Index c = 0; c < centroids.rows(); ++c) {
+    if (allowed && !(*allowed)[c]) continue;
     double s = 0;
     for (int i = 0; i < d; ++i) {
       const double v = centroids(c, i) - point[i];

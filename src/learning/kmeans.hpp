@@ -32,7 +32,9 @@ Clustering cluster_joints(const RowMatrix& points, const std::vector<int>& clip_
                           Compute& compute);
 
 /// Index of the nearest centroid (squared distance over the first `dims` columns; -1: all),
-/// ties to the lowest index.
-int nearest_centroid(const RowMatrix& centroids, const double* point, int dims = -1);
+/// ties to the lowest index; where `allowed` is given (one entry a centroid), among those it
+/// marks non-zero only, -1 when it marks none.
+int nearest_centroid(const RowMatrix& centroids, const double* point, int dims = -1,
+                     const std::vector<char>* allowed = nullptr);
 
 }  // namespace anyrig

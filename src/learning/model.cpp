@@ -187,13 +187,9 @@ int nearest_cluster(const Model& model, const RigLayout& layout, int j, const do
   if (model.cluster_parts.size() != static_cast<std::size_t>(model.k()) || layout.roles.empty())
     return nearest_centroid(model.centroids, point, dims);
   const int part = 1 << static_cast<int>(layout.roles[j].role);
-  int best = -1;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < model.k(); ++c) {
-    if (!(model.cluster_parts[c] & part)) continue;
-    const double d = (model.centroids.row(c).head(dims) - Eigen::Map<const Eigen::RowVectorXd>(point, dims)).squaredNorm();
-    if (d < best_d) best_d = d, best = c;
-  }
+  std::vector<char> holds(model.k());
+  for (int c = 0; c < model.k(); ++c) holds[c] = (model.cluster_parts[c] & part) != 0;
+  const int best = nearest_centroid(model.centroids, point, dims, &holds);
   return best >= 0 ? best : nearest_centroid(model.centroids, point, dims);
 }
 
