@@ -59,14 +59,22 @@ run_blender gltf_blender_import.py "$work/skeleton.glb" "$sk_bones" "$sk_keys" 3
 "$node" "$here/gltf_three_check.js" "$three" "$work/skeleton.glb" "$sk_keys" "$sk_bones"
 
 # The preview page in a browser: the figure drawn, no error; and a page comparing two walks.
-browser --screenshot="$work/walk.png" "file://$work/walk.html"
-browser --screenshot="$work/empty.png" "file://$work/walk.html#empty"
-$python "$here/gltf_png_diff.py" "$work/walk.png" "$work/empty.png" 0.005 30 40 ||
-  { echo "FAILED: the preview draws no figure"; exit 1; }
+# A loaded machine can end the browser's virtual time before the page has loaded its walk and
+# drawn it, so each page is looked at up to three times: a page that never draws fails.
+drawn=0
+for _ in 1 2 3; do
+  browser --screenshot="$work/walk.png" "file://$work/walk.html"
+  browser --screenshot="$work/empty.png" "file://$work/walk.html#empty"
+  if $python "$here/gltf_png_diff.py" "$work/walk.png" "$work/empty.png" 0.005 30 40; then drawn=1; break; fi
+done
+[ "$drawn" = 1 ] || { echo "FAILED: the preview draws no figure"; exit 1; }
 "$anyrig" preview "$work/walk.glb" --compare "$rig" -o "$work/compare.html" >/dev/null 2>&1
 for check in "walk.html:1 figure(s), $bones bones, 1 skinned mesh" "compare.html:2 figure(s)"; do
   page=${check%%:*} want=${check#*:}
-  title=$(browser --dump-dom "file://$work/$page" | grep -o "<title>[^<]*</title>" || true)
+  for _ in 1 2 3; do
+    title=$(browser --dump-dom "file://$work/$page" | grep -o "<title>[^<]*</title>" || true)
+    case "$title" in *"anyrig preview: ok"* | *"anyrig preview: error"*) break ;; esac
+  done
   echo "$page: $title"
   case "$title" in
     *"anyrig preview: ok: $want"*) ;;

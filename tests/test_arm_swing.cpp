@@ -126,6 +126,50 @@ TEST(ArmBones, ByRolesNotLengthsOnCmusAnd3dsMaxsRigs) {
   }
 }
 
+// CMU subject 05's forearm is short (LeftForeArm to LeftHand 2.44 units, against a 3.45
+// clavicle and a 5.42 upper arm): the clavicle and the upper arm are longest together by 13%,
+// and the body map had taken the elbow for the wrist and the hand for a finger (so the arm
+// swing was measured at the wrong joint, and the model's clusters mixed wrists with hands).
+// The last pair within 15% of the longest ends the limb: the hand again, on 05_01 and on
+// 07_01 with its forearms shortened to 05's proportion; the legs as before. long_bone_ends()
+// names the joints the two long bones end at (elbow, wrist, knee, ankle) and no other.
+TEST(ArmBones, AShortForearmStillEndsAtTheHand) {
+  const std::filesystem::path dir = data_dir() / "cmu-walk";
+  if (!std::filesystem::exists(dir / "05_01.bvh")) GTEST_SKIP() << "no real data at " << dir << " (set ANYRIG_DATA)";
+  BvhFile short_arms = read_bvh(dir / "07_01.bvh");
+  for (const char* hand : {"LeftHand", "RightHand"}) {
+    const int j = short_arms.skeleton.find(hand);
+    ASSERT_GE(j, 0);
+    short_arms.skeleton.joints[j].offset *= 2.44373 / 3.35751;
+  }
+  for (BvhFile b : {read_bvh(dir / "05_01.bvh"), short_arms}) {
+    const Rig rig = make_rig(b.skeleton, &b.motion, b.source, ReferenceMode::canonical);
+    const Skeleton& s = rig.skeleton;
+    const std::vector<LongBone> ends = long_bone_ends(rig);
+    ASSERT_EQ(ends.size(), static_cast<std::size_t>(s.size()));
+    for (int a = 0; a < 2; ++a) {
+      const std::string side = a == 0 ? "Left" : "Right";
+      EXPECT_EQ(rig.layout.roles[s.find(side + "Hand")].role, BodyRole::arm) << b.source;
+      EXPECT_EQ(rig.layout.roles[s.find(side + "FingerBase")].role, BodyRole::finger) << b.source;
+      const LimbBones arm = arm_bones(rig, a);
+      ASSERT_TRUE(arm.found()) << b.source;
+      EXPECT_EQ(s.joints[arm.end].name, side + "Hand") << b.source;
+      EXPECT_EQ(s.joints[arm.middle].name, side + "ForeArm") << b.source;
+      const LimbBones leg = long_bones(rig, rig.layout.legs[a], rig.layout.leg_tips[a]);
+      ASSERT_TRUE(leg.found()) << b.source;
+      EXPECT_EQ(s.joints[leg.middle].name, side + "Leg") << b.source;
+      EXPECT_EQ(s.joints[leg.end].name, side + "Foot") << b.source;
+      EXPECT_EQ(ends[s.find(side + "ForeArm")], LongBone::upper) << b.source;
+      EXPECT_EQ(ends[s.find(side + "Hand")], LongBone::lower) << b.source;
+      EXPECT_EQ(ends[s.find(side + "Leg")], LongBone::upper) << b.source;
+      EXPECT_EQ(ends[s.find(side + "Foot")], LongBone::lower) << b.source;
+    }
+    int named = 0;
+    for (LongBone e : ends) named += e != LongBone::none;
+    EXPECT_EQ(named, 8) << b.source;
+  }
+}
+
 TEST(SwingArms, TheSwingAskedForIsTheSwingMadeAndOnlyShouldersAndElbowsTurn) {
   for (int index = 0; index < 4; ++index) {
     const SynthClip sc = synth_clip(11, index, 2.0);

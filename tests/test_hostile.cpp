@@ -411,7 +411,7 @@ TEST(HostileModel, EveryFieldIsRangeCheckedAndNamed) {
       {"cluster_parts", 3, "\"config.cluster_parts\" should be an array"},
       {"cluster_parts", json::array({1, 2}), "\"config.cluster_parts\" has 2 values"},
       {"cluster_parts", json::array({1.5}), "\"config.cluster_parts\" should hold whole numbers"},
-      {"cluster_parts", json::array({4096}), "\"config.cluster_parts[0]\" is 4096, outside [0, 511]"},
+      {"cluster_parts", json::array({8192}), "\"config.cluster_parts[0]\" is 8192, outside [0, 8191]"},
       {"alpha", -1, "\"config.alpha\""},
       {"ridge", -1, "\"config.ridge\""},
       {"cycles", -2, "\"config.cycles\""},

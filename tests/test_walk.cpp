@@ -576,8 +576,12 @@ TEST_F(CmuWalks, TheHandsSwingTheLearnedShareOfTheArm) {
 // is in a cluster that holds its part (where any cluster does: no CMU joint stands above the
 // hips, so a root helper has none), and the shoulder end of the clavicle is nearer the real
 // walk's height above the hub: 6 cm high (CMU's clavicle rises, and it now walks with it)
-// where it was 9.5 cm low.
-TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPart) {
+// where it was 9.5 cm low. And a joint at the end of a limb's long bone walks with a cluster
+// of that bone (rig/limbs.hpp long_bone_ends): Reallusion's elbow (CC_Base_L_Forearm, its upper
+// arm 0.145 heights long, where CMU's is 0.204) was nearer to the cluster of CMU's wrists, and
+// its upper arm walked as CMU's forearm, tilted forward as an elbow bends; with CMU's elbows
+// the generated walk's joints are nearer the real walk's.
+TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPartAndLongBone) {
   const Model m = train_model(*canonical_, walk_options(), *compute_);
   ASSERT_EQ(m.cluster_parts.size(), static_cast<std::size_t>(m.k()));
   int any = 0;
@@ -587,7 +591,9 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPart) {
   }
   Model anywhere = m;
   anywhere.cluster_parts.clear();
-  int rigs = 0;
+  Model parts_only = m;  // as a model written before the long bones
+  for (int& bits : parts_only.cluster_parts) bits &= (1 << kBodyRoles) - 1;
+  int rigs = 0, bones = 0;
   for (const char* fam : {"other-rigs/bandai-namco", "other-rigs/lafan1-karstm", "other-rigs/reallusion-cc-dragonforged",
                           "other-rigs/cmu-3dsmax-friendly"}) {
     const std::vector<fs::path> files = family_files(fam);
@@ -596,14 +602,17 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPart) {
     const Rig rig = make_rig(b.skeleton, &b.motion, b.source, ReferenceMode::canonical);
     std::vector<int> labels;
     predict_curves(m, rig, &labels);
+    const std::vector<LongBone> ends = long_bone_ends(rig);
     for (int j = 0; j < rig.size(); ++j) {
       if (!rig.layout.body(j) || !(any & (1 << static_cast<int>(rig.layout.roles[j].role)))) continue;
-      EXPECT_TRUE(m.cluster_parts[labels[j]] & (1 << static_cast<int>(rig.layout.roles[j].role)))
-          << fam << " " << rig.skeleton.joints[j].name;
+      const int bits = part_bits(rig.layout.roles[j].role, ends[j]);
+      EXPECT_EQ(m.cluster_parts[labels[j]] & bits, bits) << fam << " " << rig.skeleton.joints[j].name;
+      bones += ends[j] != LongBone::none;
     }
     ++rigs;
   }
   ASSERT_EQ(rigs, 4);
+  EXPECT_EQ(bones, 4 * 8);  // elbows, wrists, knees and ankles of every family
   const std::vector<fs::path> files = family_files("other-rigs/reallusion-cc-dragonforged");
   const fs::path file = files.front().parent_path() / "007_01.bvh";
   const std::vector<Clip> real = load_clips({file.string()}, m.clip);
@@ -630,6 +639,25 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPart) {
   EXPECT_LT(std::abs(gen_y - real_y), 7.0);
   EXPECT_LT(std::abs(gen_y - real_y), std::abs(old_y - real_y));
   std::printf("[parts] Reallusion shoulder %.1f cm above the hub (real %.1f; with any cluster %.1f)\n", gen_y, real_y, old_y);
+  // the elbow: with the parts alone, a cluster of CMU's wrists; with the long bones, its elbows
+  const int elbow = c.rig.skeleton.find("CC_Base_L_Forearm");
+  ASSERT_GE(elbow, 0);
+  std::vector<int> parts_labels;
+  predict_curves(parts_only, c.rig, &parts_labels);
+  const int upper_bit = part_bits(BodyRole::arm, LongBone::upper) & ~(1 << static_cast<int>(BodyRole::arm));
+  const int lower_bit = part_bits(BodyRole::arm, LongBone::lower) & ~(1 << static_cast<int>(BodyRole::arm));
+  EXPECT_TRUE(m.cluster_parts[parts_labels[elbow]] & lower_bit);  // the premise
+  EXPECT_FALSE(m.cluster_parts[parts_labels[elbow]] & upper_bit);
+  EXPECT_TRUE(m.cluster_parts[now[elbow]] & upper_bit);
+  // the walk's pose error against the clip's real cycles (evaluate's measure, cm): lower with the elbows
+  auto distance = [&](const Model& model) {
+    const Clip g = motion_as_clip(c.rig, generate_walk(model, c.rig, WalkOptions{}), c.source);
+    return mean_quality(g, truths, QualityOptions{}).pose_error_cm;
+  };
+  const double with_bones = distance(m), parts_alone = distance(parts_only);
+  EXPECT_LT(with_bones, parts_alone - 1.0);
+  std::printf("[parts] Reallusion pose error %.2f cm (with the parts alone %.2f)\n", with_bones,
+              parts_alone);
 }
 
 // Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at

@@ -1,5 +1,6 @@
 #include "learning/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -178,18 +179,33 @@ void spread_over_segments(const Rig& rig, RowMatrix& out, int T) {
   }
 }
 
+int part_bits(BodyRole role, LongBone bone) {
+  int bits = 1 << static_cast<int>(role);
+  if (bone != LongBone::none && (role == BodyRole::arm || role == BodyRole::leg))
+    bits |= 1 << (kBodyRoles + (role == BodyRole::leg ? 2 : 0) + (bone == LongBone::lower ? 1 : 0));
+  return bits;
+}
+
 namespace {
 
 // The nearest centroid to a joint's features among the clusters that hold joints of its body
-// part (Model::cluster_parts); the nearest of all where the model does not know the parts or
-// none holds that part.
-int nearest_cluster(const Model& model, const RigLayout& layout, int j, const double* point, int dims) {
+// part and, at the end of a long bone, of the same bone (Model::cluster_parts), else of its
+// part; the nearest of all where the model does not know the parts or none holds that part.
+int nearest_cluster(const Model& model, const RigLayout& layout, LongBone bone, int j, const double* point,
+                    int dims) {
   if (model.cluster_parts.size() != static_cast<std::size_t>(model.k()) || layout.roles.empty())
     return nearest_centroid(model.centroids, point, dims);
   const int part = 1 << static_cast<int>(layout.roles[j].role);
+  const int same_bone = part_bits(layout.roles[j].role, bone) & ~part;  // the bit names the part too
   std::vector<char> holds(model.k());
-  for (int c = 0; c < model.k(); ++c) holds[c] = (model.cluster_parts[c] & part) != 0;
-  const int best = nearest_centroid(model.centroids, point, dims, &holds);
+  auto among = [&](int bits) {
+    for (int c = 0; c < model.k(); ++c) holds[c] = (model.cluster_parts[c] & bits) == bits;
+    return nearest_centroid(model.centroids, point, dims, &holds);
+  };
+  const bool knows_bones = std::any_of(model.cluster_parts.begin(), model.cluster_parts.end(),
+                                       [](int bits) { return bits >> kBodyRoles != 0; });
+  int best = knows_bones && same_bone != 0 ? among(same_bone) : -1;
+  if (best < 0) best = among(part);
   return best >= 0 ? best : nearest_centroid(model.centroids, point, dims);
 }
 
@@ -206,6 +222,7 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
   RowMatrix out(rig.size(), kChannels * model.frames);
   if (labels) labels->assign(rig.size(), 0);
   const int T = model.frames;
+  const std::vector<LongBone> bones = long_bone_ends(rig);
   for (int j = 0; j < rig.size(); ++j) {
     if (!rig.layout.body(j)) {
       // an extra: no rotation from its rest relation, its bone where the reference pose has it
@@ -217,7 +234,7 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
     }
     // a new rig has no curve: assign on the rig features alone
     const Eigen::RowVectorXd p = X.row(j).head(f);
-    const int c = nearest_cluster(model, rig.layout, j, p.data(), f);
+    const int c = nearest_cluster(model, rig.layout, bones[j], j, p.data(), f);
     out.row(j) = X.row(j) * model.theta[c];
     if (labels) (*labels)[j] = c;
     if (model.peak_gain.size() == 3 * static_cast<std::size_t>(model.k()))
@@ -320,7 +337,7 @@ void read_config(const Reader& rc, Model& m, int& k) {
   if (rc.has("arm_swing")) m.arm_swing = number_in(rc.at("arm_swing"), rc.name("arm_swing"), 0, 2);
   if (rc.has("cluster_parts") && !(rc.at("cluster_parts").is_array() && rc.at("cluster_parts").empty()))
     for (double v : numbers_in(rc.at("cluster_parts"), rc.name("cluster_parts"), static_cast<std::size_t>(k), 0,
-                               (1 << kBodyRoles) - 1)) {
+                               (1 << kPartBits) - 1)) {
       if (v != std::floor(v)) bad_field(rc.name("cluster_parts"), "should hold whole numbers (bit masks of body parts)");
       m.cluster_parts.push_back(static_cast<int>(v));
     }

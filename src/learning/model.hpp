@@ -12,6 +12,8 @@
 #include "learning/features.hpp"
 #include "learning/regression.hpp"
 #include "motion/clip.hpp"
+#include "rig/body.hpp"
+#include "rig/limbs.hpp"
 
 namespace anyrig {
 
@@ -75,16 +77,25 @@ struct Model {
   RowMatrix centroids;             ///< k x (rig features [+ 3T curve]) in standardised units
   std::vector<RowMatrix> theta;    ///< per cluster: (rig features + 1 bias) x 6T
   std::vector<int> sizes;          ///< training joints per cluster
-  /// walk: per cluster, the body parts of its training joints (bit 1 << BodyRole of each, rig/body.hpp):
-  /// a joint of a new rig is assigned to the nearest cluster that holds joints of its own part
-  /// (an arm joint to an arm cluster, never to a leg's), the nearest of all where none does.
-  /// Empty: the nearest of all (the paper's method; a walk model written before it).
+  /// walk: per cluster, the body parts of its training joints (part_bits() of each: its BodyRole,
+  /// rig/body.hpp, and for an elbow, a wrist, a knee or an ankle which long bone of the limb
+  /// ends there, rig/limbs.hpp): a joint of a new rig is assigned to the nearest cluster that
+  /// holds joints of its own part and, at the end of a long bone, of the same bone (an elbow to
+  /// a cluster of elbows, never to a wrist's or a knee's), else of its part (an arm joint to an
+  /// arm cluster), else the nearest of all. Empty: the nearest of all (the paper's method; a
+  /// walk model written before it). A model written before the long bones (no bit above the
+  /// BodyRoles') is matched on the parts alone.
   std::vector<int> cluster_parts;
   int train_clips = 0, train_joints = 0;
   std::vector<std::string> train_sources;
 
   int k() const { return static_cast<int>(theta.size()); }
 };
+
+/// The bits of Model::cluster_parts for a joint of body part `role` at which `bone` ends:
+/// 1 << role, and for an arm's or a leg's long bone one bit more (above kBodyRoles) for the pair.
+int part_bits(BodyRole role, LongBone bone);
+constexpr int kPartBits = kBodyRoles + 4;  ///< bits part_bits() may set
 
 /// X matrix of the regression: standardised rig features and a bias column of ones.
 RowMatrix design_matrix(const Model& model, const RowMatrix& raw_rig_features);

@@ -59,7 +59,7 @@ struct RigTable {
   std::vector<long long> first_row;  ///< clip i's rows are [first_row[i], first_row[i + 1])
   RowMatrix points;                  ///< rows x (rig features [+ 3T curve]), standardised
   std::vector<int> clip_of_row;
-  std::vector<int> part_of_row;      ///< 1 << the row's BodyRole
+  std::vector<int> part_of_row;      ///< part_bits() of the row's joint
   long long rows() const { return first_row.back(); }
 };
 
@@ -81,8 +81,9 @@ RigTable read_rigs(const ClipSource& source, const TrainOptions& options, int wo
     t.body[i] = body_joints(r.rig);
     t.joints[i] = static_cast<int>(t.body[i].size());
     per_clip[i] = select_rows(rig_features(r.rig, options.features), t.body[i]);
+    const std::vector<LongBone> bones = long_bone_ends(r.rig);
     for (int j : t.body[i])
-      parts[i].push_back(r.rig.layout.roles.empty() ? 0 : 1 << static_cast<int>(r.rig.layout.roles[j].role));
+      parts[i].push_back(r.rig.layout.roles.empty() ? 0 : part_bits(r.rig.layout.roles[j].role, bones[j]));
   });
   model.frames = options.frames > 0 ? options.frames : *std::min_element(t.frames.begin(), t.frames.end());
   const int T = model.frames;

@@ -74,7 +74,7 @@ struct TrainReport {
   bool keep_grams = false;
   std::vector<ClusterGram> grams;
   std::vector<RowMatrix> gd_theta;  ///< empty where gradient descent diverged
-  /// Per cluster, the body parts of the training joints k-means put in it (bits 1 << BodyRole;
+  /// Per cluster, the body parts of the training joints k-means put in it (part_bits() of each;
   /// the walk method keeps them as Model::cluster_parts).
   std::vector<int> cluster_parts;
 };

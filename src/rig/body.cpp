@@ -597,13 +597,15 @@ std::size_t limb_end(const Skeleton& s, const std::vector<int>& chain, const std
       len.push_back(l), ends.push_back(k);
     }
   }
-  // of pairs within 5% of the longest the last: a clavicle as long as a forearm (Rigify's shoulder
-  // bone starts at the sternum) does not make the elbow the wrist
+  // of pairs within 15% of the longest the last: a clavicle as long as a forearm (Rigify's shoulder
+  // bone starts at the sternum) does not make the elbow the wrist, nor does a short forearm (CMU
+  // subject 05's: its clavicle and upper arm 13% longer than its upper arm and forearm); the
+  // pairs past the wrist and the ankle, with a hand or a foot bone, are shorter still
   double most = 0;
   for (std::size_t i = 0; i + 1 < len.size(); ++i) most = std::max(most, len[i] + len[i + 1]);
   std::size_t thigh = 0;
   for (std::size_t i = 0; i + 1 < len.size(); ++i)
-    if (len[i] + len[i + 1] >= 0.95 * most) thigh = i;
+    if (len[i] + len[i + 1] >= 0.85 * most) thigh = i;
   return std::min(ends[thigh + 1], chain.size() - 1);
 }
 

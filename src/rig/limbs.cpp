@@ -72,4 +72,18 @@ double arm_length(const Rig& rig, int arm) {
   return bones.found() ? limb_length(rig, bones, rig.layout.arm_tips[arm]) : 0.0;
 }
 
+std::vector<LongBone> long_bone_ends(const Rig& rig) {
+  const RigLayout& L = rig.layout;
+  std::vector<LongBone> out(static_cast<std::size_t>(rig.size()), LongBone::none);
+  auto mark = [&](const LimbBones& bones) {
+    if (!bones.found()) return;
+    out[bones.middle] = LongBone::upper;
+    out[bones.end] = LongBone::lower;
+  };
+  for (std::size_t a = 0; a < std::min(L.arms.size(), L.arm_tips.size()); ++a) mark(arm_bones(rig, static_cast<int>(a)));
+  for (std::size_t l = 0; l < std::min(L.legs.size(), L.leg_tips.size()); ++l)
+    mark(long_bones(rig, L.legs[l], L.leg_tips[l]));
+  return out;
+}
+
 }  // namespace anyrig

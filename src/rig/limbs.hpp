@@ -4,6 +4,9 @@
 // turns the leg's (generation/leg_ik.hpp); the arm swing is measured against the arm's
 // length and scaled on its (generation/arm_swing.hpp).
 #pragma once
+#include <cstdint>
+#include <vector>
+
 #include "rig/rig.hpp"
 
 namespace anyrig {
@@ -35,5 +38,15 @@ double limb_length(const Rig& rig, const LimbBones& bones, int tip);
 /// limb_length(arm_bones(rig, arm), the arm's tip): the arm from the shoulder to the tip the
 /// arm swing is measured at (arm_swing() in motion/gait.hpp); 0 without arm bones.
 double arm_length(const Rig& rig, int arm);
+
+/// Which of its limb's two long bones ends at a joint (the bone from its body parent to it):
+/// the upper one (upper arm, thigh: the joint is the elbow or the knee) or the lower one
+/// (forearm, shin: the wrist or the ankle). `none` elsewhere: above the limb's first long bone
+/// (a shoulder, whose bone is a clavicle on one rig, a sternum bone on another, zero long on
+/// CMU's), below the end (hand, toes), outside the limbs, or on a limb whose bones are not found.
+enum class LongBone : std::uint8_t { none, upper, lower };
+
+/// LongBone of every joint of the rig: each arm's by arm_bones(), each leg's by long_bones().
+std::vector<LongBone> long_bone_ends(const Rig& rig);
 
 }  // namespace anyrig
