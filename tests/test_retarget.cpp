@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "rig/bvh.hpp"
+#include "rig/limbs.hpp"
 #include "motion/clip.hpp"
 #include "compute/compute.hpp"
 #include "core/fileio.hpp"
@@ -598,6 +599,7 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
       const Motion m = walk(r, 2, in_place);
       const std::vector<Pose> P = poses(s, m);
       double deepest = 0, farthest_low = 0;
+      int touching = 0;
       for (const Pose& p : P) {
         double low = 1e300;
         for (int tip : L.leg_tips) {
@@ -606,9 +608,14 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
         }
         deepest = std::min(deepest, low);
         farthest_low = std::max(farthest_low, std::abs(low));
+        touching += std::abs(low) < 1e-9;
       }
-      EXPECT_GT(deepest, -1e-9) << r.name;      // rig units: no foot point below y = 0
-      EXPECT_LT(farthest_low, 1e-9) << r.name;  // the lowest foot point on y = 0 on every frame
+      EXPECT_GT(deepest, -1e-9) << r.name;  // rig units: no foot point below y = 0
+      // the lowest foot point, less its height above the sole in a flat stance, on y = 0 on
+      // every frame: a point on the ground on most, and at a heel strike, the toes up, the
+      // ankle no higher than a foot point stands (under 0.1 of the body)
+      EXPECT_GT(touching, static_cast<int>(P.size()) / 2) << r.name;
+      EXPECT_LT(farthest_low, 0.1 * r.rig.reference.height) << r.name;
     }
     // without planting nothing holds the body to the ground: the lowest foot point moves
     const std::vector<Pose> free = poses(s, walk(r, 1, false, /*plant=*/false));
@@ -619,6 +626,35 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
       lo = std::min(lo, low), hi = std::max(hi, low);
     }
     EXPECT_GT(hi - lo, 1e-6 * r.rig.reference.height) << r.name;
+  }
+}
+
+// A procedural rig's foot is one bone from the ankle to the toe tip (its End Site): no heel
+// joint. At a heel strike, the toes up, the ankle was the lowest foot point and was put on the
+// ground, the heel its height through it: the main job's walk dipped its ankles from 7.5 cm to
+// 1.5 cm at every step (and its foot lift ratio read 1.51). Each foot point now counts less its
+// height above the sole in the foot's fullest stance (retarget.cpp foot_sole): the ankle stays
+// at its standing height, within a fifth, through the whole walk.
+TEST_F(GeneratedWalk, AFootWithoutAHeelJointKeepsItsAnkleAboveTheGroundAtAHeelStrike) {
+  SynthClip sc = synth_clip(777, 0, 4);  // the main job's new rig: legs of hip, knee and ankle
+  WalkRig r{sc.name, sc.bvh, make_rig(sc.bvh.skeleton, &sc.bvh.motion, sc.name, ReferenceMode::canonical)};
+  const Skeleton& s = r.bvh.skeleton;
+  const RigLayout& L = r.rig.layout;
+  ASSERT_EQ(L.leg_tips.size(), 2u);
+  const std::vector<Pose> P = poses(s, walk(r, 2));
+  for (std::size_t l = 0; l < L.leg_tips.size(); ++l) {
+    const int tip = L.leg_tips[l];
+    // the premise: the tip is the ankle, its End Site the toes, no joint below it
+    ASSERT_TRUE(s.joints[tip].has_end_site && s.joints[tip].children.empty()) << s.joints[tip].name;
+    ASSERT_EQ(long_bones(r.rig, L.legs[l], tip).end, tip) << s.joints[tip].name;
+    std::vector<double> y;
+    for (const Pose& p : P) y.push_back(p.position[tip].y());
+    std::sort(y.begin(), y.end());
+    const double standing = y[y.size() / 5];  // the ankle over a flat stance
+    EXPECT_GT(standing, 0.02 * r.rig.reference.height) << s.joints[tip].name;
+    EXPECT_GT(y.front(), 0.8 * standing) << s.joints[tip].name;
+    std::printf("[sole] %s %s: the ankle %.3f at the least, %.3f standing (rig units, height %.3f)\n", r.name.c_str(),
+                s.joints[tip].name.c_str(), y.front(), standing, r.rig.reference.height);
   }
 }
 

@@ -465,9 +465,12 @@ TEST_F(CmuWalks, PeakGainsGiveTheAveragedSwingBackAndOldModelsLoadWithout) {
 
 // The feet on the ground (retarget.cpp ground_feet): the model keeps its training cycles' mean
 // foot clearance; in the generated walk a foot in stance stays on the ground (its lowest joint
-// within 3.5 cm of its stance level wherever the learned schedule has it down, the heel rising
-// late in stance: 2.5 cm; before the leg IK the stance foot of this walk rose 6.5 cm while the
-// other foot's toe, swinging through, was the lowest point) and
+// within 3.5 cm of its stance level wherever the learned schedule has it down, from a tenth of
+// the cycle after the contact; the heel rising late in stance: 2.2 cm; before the leg IK the
+// stance foot of this walk rose 6.5 cm while the other foot's toe, swinging through, was the
+// lowest point; at the heel strike itself, the toes up and the heel down, the ankle is its
+// standing height over the ground, 4.1 cm over the flat foot's lowest joint, where the clip's
+// real cycles rise 5.7) and
 // the swing rises to the learned clearance (within 10%; without it, it rises less).
 TEST_F(CmuWalks, StanceFeetStayFlatAndTheSwingRisesToTheLearnedClearance) {
   const Model m = train_model(*canonical_, walk_options(), *compute_);
@@ -498,19 +501,42 @@ TEST_F(CmuWalks, StanceFeetStayFlatAndTheSwingRisesToTheLearnedClearance) {
   EXPECT_NEAR(lift, m.foot_clearance, 0.1 * m.foot_clearance);
   EXPECT_LT(unlifted_lift, lift);
   const int T = m.frames;
-  double worst = 0;
-  for (int l = 0; l < 2; ++l) {
-    std::vector<double> h(walk.frames);
-    for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, walk.rig.layout.leg_tips[l], f)).y();
-    const double level = *std::min_element(h.begin(), h.end());
-    for (int f = 0; f < walk.frames; ++f) {
-      const int t = static_cast<int>(std::lround(static_cast<double>(f) * T / walk.frames)) % T;
-      if (m.stance[static_cast<std::size_t>(l) * T + t] >= 0.95) worst = std::max(worst, h[f] - level);
+  // phases since leg l's contact (where its stance share rises through a half)
+  auto since_contact = [&](int l, int t) {
+    const double* share = m.stance.data() + static_cast<std::size_t>(l) * T;
+    for (int d = 0; d < T; ++d) {
+      const int p = ((t - d) % T + T) % T;
+      if (share[p] >= 0.5 && share[(p - 1 + T) % T] < 0.5) return d;
     }
-  }
-  EXPECT_LT(worst * 170, 3.5);
-  std::printf("[feet] clearance learned %.1f cm, generated %.1f cm (%.1f cm without the lift); stance foot at most %.2f cm "
-              "over its level\n", 170 * m.foot_clearance, 170 * lift, 170 * unlifted_lift, 170 * worst);
+    return T;
+  };
+  // the most a foot's lowest joint stands over its level wherever the schedule has it down,
+  // from `after` phases past the contact on
+  auto stance_rise = [&](const Clip& k, int after) {
+    double most = 0;
+    for (int l = 0; l < 2; ++l) {
+      std::vector<double> h(k.frames);
+      for (int f = 0; f < k.frames; ++f) h[f] = k.pos(f, lowest_foot_joint(k, k.rig.layout.leg_tips[l], f)).y();
+      const double level = *std::min_element(h.begin(), h.end());
+      for (int f = 0; f < k.frames; ++f) {
+        const int t = static_cast<int>(std::lround(static_cast<double>(f) * T / k.frames)) % T;
+        if (m.stance[static_cast<std::size_t>(l) * T + t] >= 0.95 && since_contact(l, t) >= after)
+          most = std::max(most, h[f] - level);
+      }
+    }
+    return most;
+  };
+  const double worst = stance_rise(walk, 0), settled = stance_rise(walk, T / 10);
+  double real_worst = 0;  // the same over the clip's real cycles
+  for (const Clip& t : true_cycles(c, GaitOptions{})) real_worst = std::max(real_worst, stance_rise(t, 0));
+  // flat once the heel is down; at the heel strike, the toes up, the heel on the ground (the
+  // ankle at its standing height: retarget.cpp foot_sole), no higher than the real walk's
+  EXPECT_LT(settled * 170, 3.5);
+  EXPECT_LT(worst, real_worst);
+  std::printf("[feet] stance foot at most %.2f cm over its level after the heel strike, %.2f at it (real cycles: %.2f)\n",
+              170 * settled, 170 * worst, 170 * real_worst);
+  std::printf("[feet] clearance learned %.1f cm, generated %.1f cm (%.1f cm without the lift)\n", 170 * m.foot_clearance,
+              170 * lift, 170 * unlifted_lift);
 }
 
 // The arms swung to the learned share of the arm (generation/arm_swing.hpp): the model keeps

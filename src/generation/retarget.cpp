@@ -299,11 +299,66 @@ std::array<double, 2> stance_weights(const WalkOptions& o, int T, int i, int per
   return w;
 }
 
-// The lowest of a foot's points (its tip, the tip's End Site, the tip's parent) in a pose.
-double foot_low(const Skeleton& s, const LocalPose& p, int tip) {
-  double low = std::min(p.position[tip].y(), p.end_site(s, tip).y());
-  if (s.joints[tip].parent >= 0) low = std::min(low, p.position[s.joints[tip].parent].y());
-  return low;
+// A foot's points: its tip, the tip's End Site (the tip itself where it has none) and the
+// tip's parent (the tip where it has none), in that order.
+std::array<Vec3, 3> foot_points(const Skeleton& s, const LocalPose& p, int tip) {
+  const int up = s.joints[tip].parent;
+  return {p.position[tip], p.end_site(s, tip), up >= 0 ? p.position[up] : p.position[tip]};
+}
+
+// The output frame of leg l's fullest stance: the centre of the learned schedule's stance
+// weight (the frame whose half cycle around it, weighted by a triangle, holds the most); -1
+// without a schedule.
+int fullest_stance_frame(const WalkOptions& o, int T, int l, int per) {
+  if (o.stance.size() != 2 * static_cast<std::size_t>(T) || per < 1) return -1;
+  std::vector<double> w(per);
+  for (int i = 0; i < per; ++i) w[i] = scheduled_weight(o.stance, T, l, i, per);
+  int best = -1;
+  double most = 0;
+  for (int i = 0; i < per; ++i) {
+    double held = 0;
+    for (int d = -per / 4; d <= per / 4; ++d) held += (per / 4 + 1 - std::abs(d)) * w[((i + d) % per + per) % per];
+    if (held > most + 1e-12) most = held, best = i;
+  }
+  return best;
+}
+
+// Each foot point's height above the foot's lowest point at its fullest stance (the foot flat
+// on the ground): a point's height less its own says how near the sole it is in any other
+// frame. A foot drawn as one bone from the ankle to the toe tip has no heel joint: at a heel
+// strike, the toes up, the ankle is its lowest point and would be put on the ground, the heel
+// its height through it; less its flat-stance height it stands where the heel would. Zero
+// (each point as it is) without a schedule, and for a point higher than kMaxSole of the body
+// there (a knee, where the tip is the ankle: no point of the foot; less its height, a knee
+// bent in a swing would pass for the lowest point of the body).
+constexpr double kMaxSole = 0.1;  ///< heights: a foot point's most height above the sole in a flat stance
+using FootSole = std::array<double, 3>;
+FootSole foot_sole(const std::array<Vec3, 3>& at_fullest_stance, double height) {
+  const double low = std::min({at_fullest_stance[0].y(), at_fullest_stance[1].y(), at_fullest_stance[2].y()});
+  FootSole sole{};
+  for (int q = 0; q < 3; ++q) {
+    const double above = at_fullest_stance[q].y() - low;
+    sole[q] = above <= kMaxSole * height ? above : 0.0;
+  }
+  return sole;
+}
+
+// The lowest of a foot's points, each less its flat-stance height (foot_sole()).
+double foot_low(const std::array<Vec3, 3>& points, const FootSole& sole) {
+  return std::min({points[0].y() - sole[0], points[1].y() - sole[1], points[2].y() - sole[2]});
+}
+double foot_low(const Skeleton& s, const LocalPose& p, int tip, const FootSole& sole) {
+  return foot_low(foot_points(s, p, tip), sole);
+}
+
+// foot_sole() of both legs from their fullest stance frames of `poses`.
+std::array<FootSole, 2> foot_soles(const Rig& rig, const std::vector<LocalPose>& poses, const WalkOptions& o, int T) {
+  std::array<FootSole, 2> soles{};
+  for (int l = 0; l < 2; ++l) {
+    const int i = fullest_stance_frame(o, T, l, static_cast<int>(poses.size()));
+    if (i >= 0) soles[l] = foot_sole(foot_points(rig.skeleton, poses[i], rig.layout.leg_tips[l]), rig.reference.height);
+  }
+  return soles;
 }
 
 constexpr double kSwingClearance = 0.01;  ///< a swinging foot's least clearance, heights
@@ -328,8 +383,9 @@ std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const
   const double lift = o.stance_height * rig.reference.height;
   std::vector<std::array<double, 2>> raw(per), weight(per);
   low.resize(per);
+  const std::array<FootSole, 2> soles = foot_soles(rig, poses, o, T);
   for (int i = 0; i < per; ++i) {
-    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, poses[i], rig.layout.leg_tips[l]);
+    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, poses[i], rig.layout.leg_tips[l], soles[l]);
     raw[i] = stance_weights(o, T, i, per, low[i].data(), lift);
   }
   const int half = std::max(1, static_cast<int>(std::lround(kWeightSmoothing * per)));
@@ -426,9 +482,14 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
     forward_kinematics(s, buf.data(), pose);
     for (int l = 0; l < 2; ++l) {
       const int tip = L.leg_tips[l];
-      pts[l][i] = {pose.position[tip], pose.end_site[tip]};
-      if (s.joints[tip].parent >= 0) pts[l][i].push_back(pose.position[s.joints[tip].parent]);
+      const int up = s.joints[tip].parent;
+      pts[l][i] = {pose.position[tip], pose.end_site[tip], up >= 0 ? pose.position[up] : pose.position[tip]};
     }
+  }
+  std::array<FootSole, 2> soles{};  // as ground_feet() put the stance feet
+  for (int l = 0; l < 2; ++l) {
+    const int i = fullest_stance_frame(o, T, l, per);
+    if (i >= 0) soles[l] = foot_sole({pts[l][i][0], pts[l][i][1], pts[l][i][2]}, rig.reference.height);
   }
   const double lift = o.stance_height * rig.reference.height;
   std::vector<double> dy(per);
@@ -439,9 +500,12 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
     std::size_t lowest[2];
     for (int l = 0; l < 2; ++l) {
       lowest[l] = 0;
-      for (std::size_t q = 1; q < pts[l][i].size(); ++q)
+      std::size_t nearest_sole = 0;
+      for (std::size_t q = 1; q < pts[l][i].size(); ++q) {
         if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
-      foot_low[l] = pts[l][i][lowest[l]].y();
+        if (pts[l][i][q].y() - soles[l][q] < pts[l][i][nearest_sole].y() - soles[l][nearest_sole]) nearest_sole = q;
+      }
+      foot_low[l] = pts[l][i][nearest_sole].y() - soles[l][nearest_sole];
       low = std::min(low, foot_low[l]);
     }
     const std::array<double, 2> w = stance_weights(o, T, i, per, foot_low, lift);
