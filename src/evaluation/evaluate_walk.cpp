@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/mean.hpp"
 #include "generation/generate.hpp"
 #include "generation/retarget.hpp"
 #include "learning/select.hpp"
@@ -18,15 +19,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Mean of the finite values (NaN when none).
-struct Mean {
-  double sum = 0;
-  int n = 0;
-  void add(double v) {
-    if (std::isfinite(v)) sum += v, ++n;
-  }
-  double get() const { return n ? sum / n : kNaN; }
-};
+using Mean = FiniteMean;  // NaN when no value is finite
 
 struct QualityMean {
   Mean pose, stride, skate, pen, true_skate, lift, arms, lift_cm, true_lift_cm, arms_cm, true_arms_cm;

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "evaluation/plot.hpp"
 #include "learning/features.hpp"
+#include "motion/gait.hpp"
 
 namespace anyrig {
 
@@ -33,10 +34,11 @@ std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int coun
 }
 
 std::vector<std::vector<double>> hand_travel(const Clip& c, const QualityOptions& options) {
-  const RigLayout& L = c.rig.layout;
-  std::vector<std::vector<double>> z(L.arm_tips.size());
-  for (std::size_t a = 0; a < L.arm_tips.size(); ++a)
-    for (int f = 0; f < c.frames; ++f) z[a].push_back(options.body_cm * (c.pos(f, L.arm_tips[a]).z() - c.pos(f, L.hub).z()));
+  std::vector<std::vector<double>> z;
+  for (std::size_t a = 0; a < c.rig.layout.arm_tips.size(); ++a) {
+    z.push_back(hand_ahead(c, static_cast<int>(a)));
+    for (double& v : z.back()) v *= options.body_cm;
+  }
   return z;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <stdexcept>
 
+#include "core/mean.hpp"
 #include "rig/limbs.hpp"
 
 namespace anyrig {
@@ -21,14 +22,8 @@ std::vector<Clip> walk_cycles(const std::vector<Clip>& clips, int frames, const 
 
 namespace {
 
-struct Mean {
-  double sum = 0;
-  int n = 0;
-  void add(double v) { sum += v, ++n; }
-  double get() const { return n ? sum / n : 0.0; }
-};
 struct SubjectPeaks {
-  Mean lift, swing;
+  FiniteMean lift, swing;
 };
 
 }  // namespace
@@ -52,13 +47,13 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path, Wal
     for (int t = 0; t < frames; ++t) sum[t] += one[t];
   }
   if (peaks) {
-    Mean lift, swing;  // each subject once, however many cycles it walks
+    FiniteMean lift, swing;  // each subject once, however many cycles it walks
     for (const auto& [subject, p] : by_subject) {
-      if (p.lift.n) lift.add(p.lift.get());
-      if (p.swing.n) swing.add(p.swing.get());
+      lift.add(p.lift.get());  // NaN, left out, for a subject with none
+      swing.add(p.swing.get());
     }
-    peaks->foot_clearance = lift.get();
-    peaks->arm_swing = swing.get();
+    peaks->foot_clearance = lift.get(0.0);
+    peaks->arm_swing = swing.get(0.0);
   }
   if (hub_path) {
     *hub_path = sum;

@@ -70,13 +70,15 @@ double foot_lift(const Clip& walk, int foot) {
   return range_98_2(std::move(h));
 }
 
-double arm_swing(const Clip& walk, int arm) {
+std::vector<double> hand_ahead(const Clip& walk, int arm) {
   const int tip = limb_tip(walk, walk.rig.layout.arm_tips, arm, "arm_swing", "arms");
   const int hub = walk.rig.layout.hub;
   std::vector<double> z(walk.frames);
   for (int f = 0; f < walk.frames; ++f) z[f] = walk.pos(f, tip).z() - walk.pos(f, hub).z();
-  return range_98_2(std::move(z));
+  return z;
 }
+
+double arm_swing(const Clip& walk, int arm) { return range_98_2(hand_ahead(walk, arm)); }
 
 FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {
   o.check();

@@ -34,6 +34,9 @@ double foot_lift(const Clip& walk, int foot);
 /// percentile (the arm swing, peak to peak). Throws std::invalid_argument for a clip of no
 /// frames or no such arm.
 double arm_swing(const Clip& walk, int arm);
+/// Per frame, how far arm tip `arm` is ahead of the hub along Z, in heights: the curve whose
+/// range arm_swing() is. Throws as arm_swing().
+std::vector<double> hand_ahead(const Clip& walk, int arm);
 
 /// Per frame, whether each foot (left, then right, as find_layout orders the legs) is planted.
 struct FootContacts {
