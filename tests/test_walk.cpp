@@ -670,8 +670,8 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPartAndLongBone) {
   ASSERT_GE(elbow, 0);
   std::vector<int> parts_labels;
   predict_curves(parts_only, c.rig, &parts_labels);
-  const int upper_bit = part_bits(BodyRole::arm, LongBone::upper) & ~(1 << static_cast<int>(BodyRole::arm));
-  const int lower_bit = part_bits(BodyRole::arm, LongBone::lower) & ~(1 << static_cast<int>(BodyRole::arm));
+  const int upper_bit = long_bone_bit(BodyRole::arm, LongBone::upper);
+  const int lower_bit = long_bone_bit(BodyRole::arm, LongBone::lower);
   EXPECT_TRUE(m.cluster_parts[parts_labels[elbow]] & lower_bit);  // the premise
   EXPECT_FALSE(m.cluster_parts[parts_labels[elbow]] & upper_bit);
   EXPECT_TRUE(m.cluster_parts[now[elbow]] & upper_bit);

@@ -351,12 +351,14 @@ double foot_low(const Skeleton& s, const LocalPose& p, int tip, const FootSole& 
   return foot_low(foot_points(s, p, tip), sole);
 }
 
-// foot_sole() of both legs from their fullest stance frames of `poses`.
-std::array<FootSole, 2> foot_soles(const Rig& rig, const std::vector<LocalPose>& poses, const WalkOptions& o, int T) {
+// foot_sole() of both legs, each from its fullest stance frame of `per`: `points(l, i)` is leg
+// l's foot_points() in output frame i.
+template <class Points>
+std::array<FootSole, 2> foot_soles(const Rig& rig, const WalkOptions& o, int T, int per, Points points) {
   std::array<FootSole, 2> soles{};
   for (int l = 0; l < 2; ++l) {
-    const int i = fullest_stance_frame(o, T, l, static_cast<int>(poses.size()));
-    if (i >= 0) soles[l] = foot_sole(foot_points(rig.skeleton, poses[i], rig.layout.leg_tips[l]), rig.reference.height);
+    const int i = fullest_stance_frame(o, T, l, per);
+    if (i >= 0) soles[l] = foot_sole(points(l, i), rig.reference.height);
   }
   return soles;
 }
@@ -383,7 +385,8 @@ std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const
   const double lift = o.stance_height * rig.reference.height;
   std::vector<std::array<double, 2>> raw(per), weight(per);
   low.resize(per);
-  const std::array<FootSole, 2> soles = foot_soles(rig, poses, o, T);
+  const std::array<FootSole, 2> soles =
+      foot_soles(rig, o, T, per, [&](int l, int i) { return foot_points(s, poses[i], rig.layout.leg_tips[l]); });
   for (int i = 0; i < per; ++i) {
     for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, poses[i], rig.layout.leg_tips[l], soles[l]);
     raw[i] = stance_weights(o, T, i, per, low[i].data(), lift);
@@ -475,8 +478,8 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
   const int per = static_cast<int>(frames.size());
   std::vector<double> buf(s.channel_count());
   Pose pose;
-  // foot points of each leg: the tip, its End Site and its parent
-  std::vector<std::vector<std::vector<Vec3>>> pts(2, std::vector<std::vector<Vec3>>(per));
+  // foot points of each leg: the tip, its End Site and its parent (foot_points())
+  std::vector<std::vector<std::array<Vec3, 3>>> pts(2, std::vector<std::array<Vec3, 3>>(per));
   for (int i = 0; i < per; ++i) {
     writer.write(frames[i], Vec3(0, frames[i].hub.y(), 0), buf.data(), nullptr);  // hub over the origin
     forward_kinematics(s, buf.data(), pose);
@@ -486,29 +489,23 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
       pts[l][i] = {pose.position[tip], pose.end_site[tip], up >= 0 ? pose.position[up] : pose.position[tip]};
     }
   }
-  std::array<FootSole, 2> soles{};  // as ground_feet() put the stance feet
-  for (int l = 0; l < 2; ++l) {
-    const int i = fullest_stance_frame(o, T, l, per);
-    if (i >= 0) soles[l] = foot_sole({pts[l][i][0], pts[l][i][1], pts[l][i][2]}, rig.reference.height);
-  }
+  // as ground_feet() put the stance feet
+  const std::array<FootSole, 2> soles = foot_soles(rig, o, T, per, [&](int l, int i) { return pts[l][i]; });
   const double lift = o.stance_height * rig.reference.height;
   std::vector<double> dy(per);
   std::vector<Vec3> step(per, Vec3::Zero());
   for (int i = 0; i < per; ++i) {
     double low = 1e300;
-    double foot_low[2];
+    double sole_low[2];
     std::size_t lowest[2];
     for (int l = 0; l < 2; ++l) {
-      lowest[l] = 0;
-      std::size_t nearest_sole = 0;
-      for (std::size_t q = 1; q < pts[l][i].size(); ++q) {
+      lowest[l] = 0;  // the point the root's travel holds still: the lowest as it is
+      for (std::size_t q = 1; q < pts[l][i].size(); ++q)
         if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
-        if (pts[l][i][q].y() - soles[l][q] < pts[l][i][nearest_sole].y() - soles[l][nearest_sole]) nearest_sole = q;
-      }
-      foot_low[l] = pts[l][i][nearest_sole].y() - soles[l][nearest_sole];
-      low = std::min(low, foot_low[l]);
+      sole_low[l] = foot_low(pts[l][i], soles[l]);
+      low = std::min(low, sole_low[l]);
     }
-    const std::array<double, 2> w = stance_weights(o, T, i, per, foot_low, lift);
+    const std::array<double, 2> w = stance_weights(o, T, i, per, sole_low, lift);
     const double wsum = w[0] + w[1];
     // height: the lowest foot point touches y = 0 (ground_feet() has put the stance feet on
     // one level and lifted a swinging foot that dipped below it)

@@ -179,31 +179,30 @@ void spread_over_segments(const Rig& rig, RowMatrix& out, int T) {
   }
 }
 
-int part_bits(BodyRole role, LongBone bone) {
-  int bits = 1 << static_cast<int>(role);
-  if (bone != LongBone::none && (role == BodyRole::arm || role == BodyRole::leg))
-    bits |= 1 << (kBodyRoles + (role == BodyRole::leg ? 2 : 0) + (bone == LongBone::lower ? 1 : 0));
-  return bits;
+int long_bone_bit(BodyRole role, LongBone bone) {
+  if (bone == LongBone::none || (role != BodyRole::arm && role != BodyRole::leg)) return 0;
+  return 1 << (kBodyRoles + (role == BodyRole::leg ? 2 : 0) + (bone == LongBone::lower ? 1 : 0));
 }
+
+int part_bits(BodyRole role, LongBone bone) { return (1 << static_cast<int>(role)) | long_bone_bit(role, bone); }
 
 namespace {
 
 // The nearest centroid to a joint's features among the clusters that hold joints of its body
 // part and, at the end of a long bone, of the same bone (Model::cluster_parts), else of its
 // part; the nearest of all where the model does not know the parts or none holds that part.
-int nearest_cluster(const Model& model, const RigLayout& layout, LongBone bone, int j, const double* point,
-                    int dims) {
+// `knows_bones`: whether the model's cluster_parts hold long-bone bits at all.
+int nearest_cluster(const Model& model, bool knows_bones, const RigLayout& layout, LongBone bone, int j,
+                    const double* point, int dims) {
   if (model.cluster_parts.size() != static_cast<std::size_t>(model.k()) || layout.roles.empty())
     return nearest_centroid(model.centroids, point, dims);
   const int part = 1 << static_cast<int>(layout.roles[j].role);
-  const int same_bone = part_bits(layout.roles[j].role, bone) & ~part;  // the bit names the part too
+  const int same_bone = long_bone_bit(layout.roles[j].role, bone);  // the bit names the part too
   std::vector<char> holds(model.k());
   auto among = [&](int bits) {
     for (int c = 0; c < model.k(); ++c) holds[c] = (model.cluster_parts[c] & bits) == bits;
     return nearest_centroid(model.centroids, point, dims, &holds);
   };
-  const bool knows_bones = std::any_of(model.cluster_parts.begin(), model.cluster_parts.end(),
-                                       [](int bits) { return bits >> kBodyRoles != 0; });
   int best = knows_bones && same_bone != 0 ? among(same_bone) : -1;
   if (best < 0) best = among(part);
   return best >= 0 ? best : nearest_centroid(model.centroids, point, dims);
@@ -223,6 +222,8 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
   if (labels) labels->assign(rig.size(), 0);
   const int T = model.frames;
   const std::vector<LongBone> bones = long_bone_ends(rig);
+  const bool knows_bones = std::any_of(model.cluster_parts.begin(), model.cluster_parts.end(),
+                                       [](int bits) { return bits >> kBodyRoles != 0; });
   for (int j = 0; j < rig.size(); ++j) {
     if (!rig.layout.body(j)) {
       // an extra: no rotation from its rest relation, its bone where the reference pose has it
@@ -234,7 +235,7 @@ RowMatrix predict_curves(const Model& model, const Rig& rig, std::vector<int>* l
     }
     // a new rig has no curve: assign on the rig features alone
     const Eigen::RowVectorXd p = X.row(j).head(f);
-    const int c = nearest_cluster(model, rig.layout, bones[j], j, p.data(), f);
+    const int c = nearest_cluster(model, knows_bones, rig.layout, bones[j], j, p.data(), f);
     out.row(j) = X.row(j) * model.theta[c];
     if (labels) (*labels)[j] = c;
     if (model.peak_gain.size() == 3 * static_cast<std::size_t>(model.k()))

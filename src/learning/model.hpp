@@ -92,8 +92,11 @@ struct Model {
   int k() const { return static_cast<int>(theta.size()); }
 };
 
+/// The bit of Model::cluster_parts (above kBodyRoles) for the pair of an arm's or a leg's long
+/// bone `bone`, which names the part too; 0 for LongBone::none or another part.
+int long_bone_bit(BodyRole role, LongBone bone);
 /// The bits of Model::cluster_parts for a joint of body part `role` at which `bone` ends:
-/// 1 << role, and for an arm's or a leg's long bone one bit more (above kBodyRoles) for the pair.
+/// 1 << role and long_bone_bit().
 int part_bits(BodyRole role, LongBone bone);
 constexpr int kPartBits = kBodyRoles + 4;  ///< bits part_bits() may set
 
