@@ -31,9 +31,11 @@ run_suite() { ctest --test-dir "$1" --output-on-failure -j"$jobs" --timeout 900 
 # use no Vulkan and take minutes
 long_no_vulkan='^(BlenderImport|GltfClients|CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
 # Not in the sanitize leg: the two of those that only compute (the five-seed table, the paper's
-# tables from the command line: 85 and 120 s under ASan), whose code the rest of the suite runs
-# under the sanitizers too; the clients stay, as they drive the writers end to end
-long_computation='^(CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.CommandLineWritesJsonAndPlots)$'
+# tables from the command line: 85 and 120 s under ASan), and three of the paper's tables in
+# process (39 s each under ASan; Reproduce.FiguresArePngs stays and runs the same experiments and
+# plots under the sanitizers), whose code the rest of the suite runs under the sanitizers too;
+# the clients stay, as they drive the writers end to end
+long_computation='^(CmuWalks\.SplitBySubjectMeanPoseErrorOverFiveSeeds|Reproduce\.(CommandLineWritesJsonAndPlots|EveryTableIsCompleteAndFinite|ClustersWithoutTheCurveFitBetterThanAllPoints|ThePapersOtherOrderings))$'
 
 
 for l in "${legs[@]}"; do
