@@ -432,6 +432,34 @@ TEST(HostileModel, EveryFieldIsRangeCheckedAndNamed) {
   EXPECT_NE(load_with("clips.json", [](json& j) { j["training"]["clips"] = 1e20; }).find("\"training.clips\""), std::string::npos);
 }
 
+// The peaks' slopes on speed (WalkPace): written and read back as they were, absent in a model
+// written before them (0: the mean pace's peaks at every speed), and range-checked by name.
+TEST(HostileModel, PeakSlopesOnSpeedRoundTripAndAreRangeChecked) {
+  Model m = tiny_model();
+  m.pace.mean = 1, m.pace.min = 0.5, m.pace.max = 1.5;
+  m.pace.cadence_a = 90, m.pace.cadence_b = 20, m.pace.cadence_min = 80, m.pace.cadence_max = 130;
+  m.pace.slope.assign(3 * static_cast<std::size_t>(m.k()) * m.frames, 0.0);
+  m.pace.foot_clearance_slope = 0.026, m.pace.arm_swing_slope = 0.38;
+  const fs::path p = scratch() / "paced.json";
+  write(p, format_model(m));
+  const Model back = load_model(p);
+  EXPECT_EQ(back.pace.foot_clearance_slope, 0.026);
+  EXPECT_EQ(back.pace.arm_swing_slope, 0.38);
+  json j = json::parse(format_model(m));
+  j["config"]["pace"].erase("foot_clearance_slope");
+  j["config"]["pace"].erase("arm_swing_slope");
+  write(p, j.dump());
+  const Model old = load_model(p);
+  EXPECT_EQ(old.pace.foot_clearance_slope, 0.0);
+  EXPECT_EQ(old.pace.arm_swing_slope, 0.0);
+  j["config"]["pace"]["arm_swing_slope"] = 20;
+  write(p, j.dump());
+  const std::string e = input_error([&] { load_model(p); });
+  EXPECT_NE(e.find("paced.json: corrupt anyrig model: \"config.pace.arm_swing_slope\" is 20, outside [-10, 10]"),
+            std::string::npos)
+      << e;
+}
+
 TEST(HostileModel, VersionsOverflowsAndShortArraysAreRefused) {
   EXPECT_NE(load_with("version.json", [](json& j) { j["version"] = 4294967297ull; })
                 .find("version.json: anyrig model format version 4294967297; this anyrig reads version 1"),

@@ -690,11 +690,18 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPartAndLongBone) {
 // either end of the range), the model trained on the others: generated at each held-out walk's
 // speed, the stride is the held-out walk's within 10% on the mean and for two in three walks
 // (some subjects take longer strides than others at the same speed: CMU 07 and 08 by a fifth
-// and more), and nearer than the mean walk's.
-TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStride) {
+// and more), and nearer than the mean walk's. The feet lift and the arms swing as the held-out
+// walks do (ratio of means within 0.85-1.15), a brisk walk more than a slow one, as the real
+// walks do, and nearer than with the mean pace's peaks at every speed.
+TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStrideLiftAndSwing) {
   struct Walk {
     double speed = 0, stride = 0;  // heights per second, heights
+    double lift = 0, swing = 0;    // foot_lift (heights), arm swing over the arm's length
     std::size_t clip = 0;
+  };
+  auto peaks = [](const Clip& k, double& lift, double& swing) {
+    lift = 0.5 * (foot_lift(k, 0) + foot_lift(k, 1));
+    swing = 0.5 * (arm_swing(k, 0) / arm_length(k.rig, 0) + arm_swing(k, 1) / arm_length(k.rig, 1));
   };
   std::vector<Walk> walks;
   for (std::size_t i = 0; i < canonical_->size(); ++i) {
@@ -704,6 +711,12 @@ TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStride) {
     w.clip = i;
     for (const GaitCycle& g : cycles)
       w.speed += g.stride / g.seconds / cycles.size(), w.stride += g.stride / cycles.size();
+    const std::vector<Clip> truths = true_cycles((*canonical_)[i], GaitOptions{});
+    for (const Clip& t : truths) {
+      double lift = 0, swing = 0;
+      peaks(t, lift, swing);
+      w.lift += lift / truths.size(), w.swing += swing / truths.size();
+    }
     walks.push_back(w);
   }
   std::sort(walks.begin(), walks.end(), [](const Walk& a, const Walk& b) { return a.speed < b.speed; });
@@ -717,15 +730,36 @@ TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStride) {
       train.push_back((*canonical_)[walks[r].clip]);
   const Model m = train_model(train, walk_options(), *compute_);
   ASSERT_TRUE(m.pace.known());
+  ASSERT_GT(m.pace.arm_swing_slope, 0.0);  // within a walker, a brisker walk swings further
+  ASSERT_GT(m.pace.foot_clearance_slope, 0.0);
+  Model flat = m;  // the mean pace's peaks at every speed
+  flat.pace.foot_clearance_slope = flat.pace.arm_swing_slope = 0;
   double worst = 0, sum = 0, mean_walk = 0;
   std::size_t within = 0;
-  for (const Walk& w : held) {
+  // sums of real and generated peaks, over the held-out walks and the slow and brisk halves
+  double real_lift = 0, real_swing = 0, gen_lift = 0, gen_swing = 0, flat_lift_err = 0, flat_swing_err = 0;
+  double lift_err = 0, swing_err = 0;  // mean absolute errors, generated and with the mean pace's peaks
+  double half[2][4] = {};  // slow, brisk: real lift, generated lift, real swing, generated swing
+  for (std::size_t h = 0; h < held.size(); ++h) {
+    const Walk& w = held[h];
     const Clip& c = (*canonical_)[w.clip];
     Pace pace;
     pace.speed = w.speed * kBodyMetres;
     PaceResult got, plain;
-    generate_walk(m, c.rig, WalkOptions{}, pace, &got);
+    const Motion walk = generate_walk(m, c.rig, WalkOptions{}, pace, &got);
     generate_walk(m, c.rig, WalkOptions{}, Pace{}, &plain);
+    double lift = 0, swing = 0, flat_lift = 0, flat_swing = 0;
+    peaks(motion_as_clip(c.rig, walk, c.source), lift, swing);
+    peaks(motion_as_clip(c.rig, generate_walk(flat, c.rig, WalkOptions{}, pace), c.source), flat_lift, flat_swing);
+    std::printf("[pace] %-12s %.2f m/s: foot lift %.1f cm (true %.1f, mean pace's %.1f), arm swing %.2f (true %.2f, "
+                "mean pace's %.2f)\n",
+                c.source.substr(c.source.find_last_of('/') + 1).c_str(), pace.speed, 170 * lift, 170 * w.lift,
+                170 * flat_lift, swing, w.swing, flat_swing);
+    real_lift += w.lift, real_swing += w.swing, gen_lift += lift, gen_swing += swing;
+    lift_err += std::abs(lift - w.lift), swing_err += std::abs(swing - w.swing);
+    flat_lift_err += std::abs(flat_lift - w.lift), flat_swing_err += std::abs(flat_swing - w.swing);
+    double* q = half[2 * h >= held.size()];
+    q[0] += w.lift, q[1] += lift, q[2] += w.swing, q[3] += swing;
     const double err = std::abs(got.stride / w.stride - 1), plain_err = std::abs(plain.stride / w.stride - 1);
     std::printf("[pace] %-12s %.2f m/s: stride %.3f (true %.3f, %+.1f%%), mean walk %.3f (%+.1f%%), cadence %.1f\n",
                 c.source.substr(c.source.find_last_of('/') + 1).c_str(), pace.speed, got.stride, w.stride,
@@ -740,6 +774,46 @@ TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStride) {
   EXPECT_LT(sum, 0.10);
   EXPECT_GE(3 * within, 2 * held.size());
   EXPECT_LT(sum, mean_walk);
+  std::printf("[pace] foot lift ratio of means %.3f, arm swing %.3f; mean error %.2f cm and %.3f (mean pace's peaks "
+              "%.2f cm and %.3f); slow and brisk halves: real lift %.1f %.1f cm, generated %.1f %.1f; real swing "
+              "%.2f %.2f, generated %.2f %.2f\n",
+              gen_lift / real_lift, gen_swing / real_swing, 170 * lift_err / held.size(), swing_err / held.size(),
+              170 * flat_lift_err / held.size(), flat_swing_err / held.size(), 170 * half[0][0] / ((held.size() + 1) / 2),
+              170 * half[1][0] / (held.size() / 2), 170 * half[0][1] / ((held.size() + 1) / 2),
+              170 * half[1][1] / (held.size() / 2), half[0][2] / ((held.size() + 1) / 2), half[1][2] / (held.size() / 2),
+              half[0][3] / ((held.size() + 1) / 2), half[1][3] / (held.size() / 2));
+  EXPECT_NEAR(gen_lift / real_lift, 1.0, 0.15);
+  EXPECT_NEAR(gen_swing / real_swing, 1.0, 0.15);
+  // the brisk half lifts its feet higher than the slow half, in the real walks and generated,
+  // nearer each walk than the mean pace's clearance; the arms swing further in the brisk half
+  // generated (the within-walker slope), which across these performers the real walks do not
+  // show (their swings differ more from one person to the next: 0.37 to 1.06 of the arm)
+  const double slow = static_cast<double>((held.size() + 1) / 2), brisk = static_cast<double>(held.size() / 2);
+  ASSERT_GT(half[1][0] / brisk, half[0][0] / slow);  // the premise: the real walks do
+  EXPECT_GT(half[1][1] / brisk, half[0][1] / slow);
+  EXPECT_LT(lift_err, flat_lift_err);
+  EXPECT_GT(half[1][3] / brisk, half[0][3] / slow);
+  // at every speed of the training walks' range the walk reaches the peaks asked of it, where a
+  // slow walk's pose (predicted for its speed) swings and lifts least
+  const Clip& c = (*canonical_)[held.front().clip];
+  for (int s = 0; s <= 4; ++s) {
+    const double v = m.pace.min + (0.1 + 0.2 * s) * (m.pace.max - m.pace.min);
+    Pace pace;
+    pace.speed = v * kBodyMetres;
+    PaceResult got;
+    const Motion walk = generate_walk(m, c.rig, WalkOptions{}, pace, &got);
+    double lift = 0, swing = 0;
+    peaks(motion_as_clip(c.rig, walk, c.source), lift, swing);
+    const double want_lift = foot_clearance_at(m, got.speed / kBodyMetres), want_swing = arm_swing_at(m, got.speed / kBodyMetres);
+    std::printf("[pace] %.2f m/s: foot lift %.1f cm (asked %.1f), arm swing %.3f (asked %.3f)\n", got.speed,
+                170 * lift, 170 * want_lift, swing, want_swing);
+    EXPECT_NEAR(lift / want_lift, 1.0, 0.05) << got.speed;
+    EXPECT_NEAR(swing / want_swing, 1.0, 0.05) << got.speed;
+  }
+  EXPECT_LT(foot_clearance_at(m, m.pace.min), m.foot_clearance);
+  EXPECT_GT(arm_swing_at(m, m.pace.max), m.arm_swing);
+  EXPECT_EQ(arm_swing_at(m, m.pace.mean), m.arm_swing);
+  EXPECT_EQ(foot_clearance_at(m, 10 * m.pace.max), foot_clearance_at(m, m.pace.max));  // held to the range
   // a speed outside the training walks' is refused with their range
   Pace fast;
   fast.speed = 2 * m.pace.max * kBodyMetres;

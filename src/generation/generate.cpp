@@ -209,6 +209,10 @@ Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& opti
     }
   }
   o.cycle_seconds = plan.cycle_seconds > 0 ? plan.cycle_seconds : stride / (pace.speed / kBodyMetres);
+  // the peaks of a walk at the speed it goes (not the pose's, which is moved to plant the stride)
+  const double speed = stride / o.cycle_seconds;
+  if (options.foot_clearance == 0) o.foot_clearance = foot_clearance_at(model, speed);
+  if (options.arm_swing == 0) o.arm_swing = arm_swing_at(model, speed);
   o.check();
   if (result) {
     result->stride = stride;

@@ -364,7 +364,7 @@ std::array<FootSole, 2> foot_soles(const Rig& rig, const WalkOptions& o, int T, 
 }
 
 constexpr double kSwingClearance = 0.01;  ///< a swinging foot's least clearance, heights
-constexpr double kMaxSwingLift = 2;        ///< the learned clearance lifts a swing at most this many times
+constexpr double kMaxSwingLift = 3;        ///< the learned clearance scales a swing within [1/this, this]
 constexpr double kWeightSmoothing = 0.05;  ///< stance weights smoothed over this share of a cycle either side
 
 // The lowest of a foot's joints (the tip or its parent, lowest_foot_joint()'s rule) in a pose.
@@ -404,9 +404,10 @@ std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const
   return weight;
 }
 
-// The swing lifted to the learned clearance (WalkOptions::foot_clearance, heights): where the
-// feet's lowest joints rise less above the ground (`ground`, per frame) than that, each foot's
-// height above its stance level is scaled by the ratio (at most kMaxSwingLift), in proportion
+// The swing brought to the learned clearance (WalkOptions::foot_clearance, heights): where the
+// feet's lowest joints rise less or more above the ground (`ground`, per frame) than that, each
+// foot's height above its stance level is scaled by the ratio (within 1 / kMaxSwingLift and
+// kMaxSwingLift: a slow walk's pose lifts its feet least, a brisk one's most), in proportion
 // to its swing share (1 - stance weight), by moving the ankle.
 void lift_to_clearance(const Rig& rig, const std::vector<LegBones>& legs, const std::vector<double>& ground,
                        const std::vector<std::array<double, 2>>& weight, double foot_clearance,
@@ -420,15 +421,15 @@ void lift_to_clearance(const Rig& rig, const std::vector<LegBones>& legs, const 
   }
   const double solved = 0.5 * (range_98_2(above[0]) + range_98_2(above[1]));
   const double want = foot_clearance * rig.reference.height;
-  if (!(solved > 0) || solved >= want) return;
-  const double k = std::min(want / solved, kMaxSwingLift);
+  if (!(solved > 0) || solved == want) return;
+  const double k = std::clamp(want / solved, 1 / kMaxSwingLift, kMaxSwingLift);
   for (int l = 0; l < 2; ++l) {
     std::vector<double> sorted = above[l];
     std::sort(sorted.begin(), sorted.end());
     const double stance_level = percentile(sorted, 0.02);
     for (int i = 0; i < per; ++i) {
       const double dy = (k - 1) * std::max(0.0, above[l][i] - stance_level) * (1 - weight[i][l]);
-      if (dy > 0) move_ankle(s, legs[l], local_pose(s, frames[i].local), Vec3(0, dy, 0), frames[i].local);
+      if (dy != 0) move_ankle(s, legs[l], local_pose(s, frames[i].local), Vec3(0, dy, 0), frames[i].local);
     }
   }
 }
@@ -441,7 +442,7 @@ void lift_to_clearance(const Rig& rig, const std::vector<LegBones>& legs, const 
 // ground plus a clearance (kSwingClearance of the height, in full as the stance weight reaches
 // 0), and between the two the rule blends by the weight. The hip and knee turn; the foot keeps
 // its world rotation, so a flat stance stays flat. Then, where the model knows its training
-// walks' clearance and the feet rise less, the swing is lifted to it (lift_to_clearance).
+// walks' clearance and the feet rise less or more, the swing is brought to it (lift_to_clearance).
 void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOptions& o, int T) {
   const Skeleton& s = rig.skeleton;
   const std::vector<LegBones> legs = leg_bones(rig);

@@ -29,13 +29,14 @@ struct WalkOptions {
   /// gives the model's).
   std::vector<double> stance;
   /// The clearance a swinging foot should have (Model::foot_clearance, heights): where the
-  /// solved walk's feet rise less (foot_lift()), their swing is lifted to it by leg IK, at most
-  /// twice as high. 0: as solved (generate_walk gives the model's).
+  /// solved walk's feet rise less or more (foot_lift()), their swing is lifted or lowered to it
+  /// by leg IK, at most three times as high or a third as high. 0: as solved (generate_walk
+  /// gives the model's, at a pace asked for foot_clearance_at() its speed).
   double foot_clearance = 0;
   /// How far the hands should swing, as a share of the arm's length (Model::arm_swing): each
   /// arm's shoulder and elbow turn from their mean by as much more (or less) as brings the
-  /// hand's travel there, at most twice (or half) as far (swing_arms()). 0: as solved
-  /// (generate_walk gives the model's).
+  /// hand's travel there, at most three times (or a third) as far (swing_arms()). 0: as solved
+  /// (generate_walk gives the model's, at a pace asked for arm_swing_at() its speed).
   double arm_swing = 0;
   void check() const;          ///< throws std::invalid_argument
   /// Frames of one written cycle: cycle_seconds at fps, at least 2 (both must be set).

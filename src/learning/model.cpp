@@ -279,6 +279,9 @@ std::string format_model(const Model& m) {
                            {"cadence_a", m.pace.cadence_a}, {"cadence_b", m.pace.cadence_b},
                            {"cadence_min", m.pace.cadence_min}, {"cadence_max", m.pace.cadence_max},
                            {"slope", m.pace.slope}};
+  if (m.pace.known() && m.pace.foot_clearance_slope != 0)
+    j["config"]["pace"]["foot_clearance_slope"] = m.pace.foot_clearance_slope;
+  if (m.pace.known() && m.pace.arm_swing_slope != 0) j["config"]["pace"]["arm_swing_slope"] = m.pace.arm_swing_slope;
   j["feature_mean"] = vector_json(m.rig_std.mean);
   j["feature_sd"] = vector_json(m.rig_std.sd);
   if (m.features.curve) {
@@ -353,6 +356,12 @@ void read_config(const Reader& rc, Model& m, int& k) {
     m.pace.cadence_min = number_in(p.at("cadence_min"), p.name("cadence_min"), 0, big);
     m.pace.cadence_max = number_in(p.at("cadence_max"), p.name("cadence_max"), 0, big);
     m.pace.slope = numbers_in(p.at("slope"), p.name("slope"), 3 * static_cast<std::size_t>(k) * T, -big, big);
+    // per height per second: a peak (a share of the body or of the arm) that moves more than
+    // ten times itself over a speed of one height a second is no walk's
+    if (p.has("foot_clearance_slope"))
+      m.pace.foot_clearance_slope = number_in(p.at("foot_clearance_slope"), p.name("foot_clearance_slope"), -10, 10);
+    if (p.has("arm_swing_slope"))
+      m.pace.arm_swing_slope = number_in(p.at("arm_swing_slope"), p.name("arm_swing_slope"), -10, 10);
     if (!(m.pace.min <= m.pace.mean && m.pace.mean <= m.pace.max && m.pace.max > 0))
       bad_field(p.name("speed_mean"), "should lie between speed_min and speed_max");
   }

@@ -39,6 +39,12 @@ struct WalkPace {
   /// Per cluster (k x 3T, x y z blocks of T frames): how the predicted position curves change
   /// per unit of speed above the mean (least squares over the training cycles).
   std::vector<double> slope;
+  /// How the peaks follow speed within a walker (per unit of speed, heights per second): the
+  /// least-squares slope over the training cycles of Model::foot_clearance's and
+  /// Model::arm_swing's per-cycle measures on the cycle's speed, each taken about its subject's
+  /// means, so a walker who walks faster is compared with itself, not with another performer.
+  /// 0 in a model written before them.
+  double foot_clearance_slope = 0, arm_swing_slope = 0;
   bool known() const { return max > 0 && !slope.empty(); }
 };
 

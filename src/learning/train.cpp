@@ -351,7 +351,7 @@ Model train_model(const std::vector<Clip>& clips, const TrainOptions& options, C
     m.foot_clearance = peaks.foot_clearance;
     m.arm_swing = peaks.arm_swing;
     m.peak_gain = peak_gains(m, cycles);
-    m.pace = fit_pace(m, cycles, cut);
+    m.pace = fit_pace(m, cycles, cut, &peaks);
     return m;
   }
   if (options.alignment != Alignment::first_frames) {

@@ -1,6 +1,7 @@
 #include "learning/walk_targets.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <string>
@@ -37,11 +38,20 @@ void to_walk_targets(std::vector<Clip>& cycles, std::vector<Vec3>* hub_path, Wal
     if (peaks) {  // before the positions turn parent-relative
       const RigLayout& L = c.rig.layout;
       SubjectPeaks& p = by_subject[c.subject];
-      for (int l = 0; l < static_cast<int>(L.leg_tips.size()); ++l) p.lift.add(foot_lift(c, l));
+      FiniteMean lift, swing;  // this cycle's
+      for (int l = 0; l < static_cast<int>(L.leg_tips.size()); ++l) {
+        const double y = foot_lift(c, l);
+        p.lift.add(y), lift.add(y);
+      }
       for (int a = 0; a < static_cast<int>(std::min(L.arm_tips.size(), L.arms.size())); ++a) {
         const double length = arm_length(c.rig, a);
-        if (length > 0) p.swing.add(arm_swing(c, a) / length);
+        if (length > 0) {
+          const double y = arm_swing(c, a) / length;
+          p.swing.add(y), swing.add(y);
+        }
       }
+      peaks->cycle_clearance.push_back(lift.get());
+      peaks->cycle_swing.push_back(swing.get());
     }
     to_parent_relative(c.rig, c.position, c.frames, &one);
     for (int t = 0; t < frames; ++t) sum[t] += one[t];
@@ -93,8 +103,48 @@ std::vector<double> peak_gains(const Model& model, const std::vector<Clip>& cycl
   return gain;
 }
 
-WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std::vector<GaitCycle>& cut) {
+namespace {
+
+// The least-squares slope of y on v within groups: each taken about its group's means (pairs
+// where y is not finite left out); 0 where the speeds do not vary within any group.
+double slope_within(const std::vector<double>& v, const std::vector<double>& y, const std::vector<Clip>& cycles) {
+  std::map<std::string, std::array<double, 3>> group;  // sum v, sum y, count
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::isfinite(y[i])) {
+      std::array<double, 3>& g = group[cycles[i].subject];
+      g[0] += v[i], g[1] += y[i], g[2] += 1;
+    }
+  double svv = 0, svy = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::isfinite(y[i])) {
+      const std::array<double, 3>& g = group[cycles[i].subject];
+      const double dv = v[i] - g[0] / g[2], dy = y[i] - g[1] / g[2];
+      svv += dv * dv, svy += dv * dy;
+    }
+  return svv > 0 ? svy / svv : 0.0;
+}
+
+double peak_at(double peak, double slope, const WalkPace& pace, double speed) {
+  if (!(peak > 0) || !pace.known()) return peak;
+  const double v = std::clamp(speed, pace.min, pace.max);
+  return std::max(0.5 * peak, peak + slope * (v - pace.mean));
+}
+
+}  // namespace
+
+double foot_clearance_at(const Model& model, double speed) {
+  return peak_at(model.foot_clearance, model.pace.foot_clearance_slope, model.pace, speed);
+}
+
+double arm_swing_at(const Model& model, double speed) {
+  return peak_at(model.arm_swing, model.pace.arm_swing_slope, model.pace, speed);
+}
+
+WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std::vector<GaitCycle>& cut,
+                  const WalkPeaks* peaks) {
   if (cycles.size() != cut.size() || cycles.empty()) throw std::invalid_argument("fit_pace: one gait cycle per training cycle");
+  if (peaks && (peaks->cycle_clearance.size() != cycles.size() || peaks->cycle_swing.size() != cycles.size()))
+    throw std::invalid_argument("fit_pace: the peaks of other cycles");
   const int k = model.k(), T = model.frames;
   WalkPace p;
   std::vector<double> v(cut.size()), cadence(cut.size());
@@ -111,6 +161,10 @@ WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std
   for (std::size_t i = 0; i < v.size(); ++i)
     svv += (v[i] - p.mean) * (v[i] - p.mean), svc += (v[i] - p.mean) * (cadence[i] - cadence_mean);
   p.cadence_b = svv > 0 ? svc / svv : 0;
+  if (peaks) {
+    p.foot_clearance_slope = slope_within(v, peaks->cycle_clearance, cycles);
+    p.arm_swing_slope = slope_within(v, peaks->cycle_swing, cycles);
+  }
   p.cadence_a = cadence_mean - p.cadence_b * p.mean;
   // per cluster: sum over its rows of (v - mean) * residual, over sum of (v - mean)^2
   const Eigen::Index cols = 3 * static_cast<Eigen::Index>(T);

@@ -20,6 +20,9 @@ namespace anyrig {
 struct WalkPeaks {
   double foot_clearance = 0;  ///< of foot_lift() (heights)
   double arm_swing = 0;       ///< of arm_swing() / arm_length() (0: no arms)
+  /// Each cycle's own measures, in the cycles' order (mean over its legs, its arms; NaN where
+  /// it has none): what fit_pace() learns the peaks' slopes on speed from.
+  std::vector<double> cycle_clearance, cycle_swing;
 };
 
 /// The walk method's training clips: every straight walking cycle, time-warped onto common
@@ -50,8 +53,18 @@ constexpr double kMaxPeakGain = 2;
 /// Model::pace for a walk model trained on `cycles` (walk_cycles' targets) cut from the gait
 /// cycles `cut` (one each): their speeds (hub travel over duration, heights per second), the
 /// least-squares line of cadence on speed, and per cluster the least-squares slope, on speed,
-/// of what the model's prediction misses of each training cycle's position curves.
-WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std::vector<GaitCycle>& cut);
+/// of what the model's prediction misses of each training cycle's position curves; with `peaks`
+/// (walk_cycles' for the same cycles), the peaks' slopes on speed within a subject
+/// (WalkPace::foot_clearance_slope, arm_swing_slope).
+WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std::vector<GaitCycle>& cut,
+                  const WalkPeaks* peaks = nullptr);
+
+/// The peaks a walk model asks of a walk at `speed` (heights per second, held to the training
+/// walks' range): Model::foot_clearance and Model::arm_swing moved along their slopes on speed
+/// (WalkPace), at least half of what they are at the mean pace. The model's own where it has
+/// no pace or the peak is 0.
+double foot_clearance_at(const Model& model, double speed);
+double arm_swing_at(const Model& model, double speed);
 
 /// predict_curves() of a walk model for a walk at `speed` (heights per second): the position
 /// curves moved by (speed - pace.mean) times the joint's cluster's pace slope. Throws
