@@ -20,6 +20,8 @@
 #include "motion/clip.hpp"
 #include "compute/compute.hpp"
 #include "core/fileio.hpp"
+#include "evaluation/evaluate_walk.hpp"
+#include "evaluation/quality.hpp"
 #include "generation/generate.hpp"
 #include "rig/kinematics.hpp"
 #include "learning/model.hpp"
@@ -626,6 +628,25 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
       lo = std::min(lo, low), hi = std::max(hi, low);
     }
     EXPECT_GT(hi - lo, 1e-6 * r.rig.reference.height) << r.name;
+  }
+}
+
+// The stance feet held where they stand (WalkOptions::lock_feet): the root follows the stance
+// feet's mean push, and where the two feet of a double support, or a foot's points, do not move
+// alike relative to the body, a planted foot slid. On every rig, the foot skate (evaluate's
+// measure: the lowest foot joint's speed while it is down) is at most 0.7 of what it is without
+// the lock (LaFAN1's and Bandai Namco's near 0), and under 5 cm/s, where real walks skate 7 to
+// 12 cm/s by this measure (the heel and the toe roll).
+TEST_F(GeneratedWalk, StanceFeetHoldTheirPlace) {
+  for (const WalkRig& r : *rigs_) {
+    WalkOptions w;
+    w.cycles = 2;
+    const double held = foot_skate_cm_per_s(motion_as_clip(r.rig, generate_walk(*model_, r.rig, w), r.name), QualityOptions{});
+    w.lock_feet = false;
+    const double free = foot_skate_cm_per_s(motion_as_clip(r.rig, generate_walk(*model_, r.rig, w), r.name), QualityOptions{});
+    std::printf("[lock] %-14s foot skate %.2f cm/s (%.2f without the lock)\n", r.name.c_str(), held, free);
+    EXPECT_LE(held, 0.7 * free) << r.name;
+    EXPECT_LT(held, 5.0) << r.name;
   }
 }
 

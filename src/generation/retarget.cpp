@@ -531,6 +531,72 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
   return tr;
 }
 
+// Stance feet held where they stand (foot locking), after the root's travel: the root follows
+// the stance feet's mean push, and where the two feet of a double support, or one foot's
+// points, do not move alike relative to the body (a pose predicted for a slow pace most), a
+// planted foot slides. Each run of frames where a foot's smoothed stance weight is at least
+// kLockFrom holds the foot point lowest at the run's fullest frame at its weighted mean place
+// over the run (in the world, the travel included; a run across the cycle's end a cycle's
+// travel on), the ankle moved there horizontally by the leg IK, in full from kLockFull of the
+// weight, blended below it, so a foot lands, holds and leaves without a jump.
+constexpr double kLockFrom = 0.25, kLockFull = 0.6;
+
+void lock_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const Travel& travel, const WalkOptions& o, int T) {
+  const Skeleton& s = rig.skeleton;
+  const std::vector<LegBones> legs = leg_bones(rig);
+  if (legs.size() != 2 || !legs[0].found() || !legs[1].found()) return;
+  const int per = static_cast<int>(frames.size());
+  if (per < 2) return;
+  std::vector<LocalPose> poses;
+  poses.reserve(per);
+  for (const SolvedFrame& f : frames) poses.push_back(local_pose(s, f.local));
+  std::vector<std::array<double, 2>> low;
+  const std::vector<std::array<double, 2>> weight = smoothed_stance_weights(rig, poses, o, T, low);
+  const int hub = rig.layout.hub;
+  for (int l = 0; l < 2; ++l) {
+    const int tip = rig.layout.leg_tips[l];
+    // a run starts where the weight rises to kLockFrom; none: nothing to hold
+    int start = -1;
+    for (int i = 0; i < per && start < 0; ++i)
+      if (weight[i][l] >= kLockFrom && weight[(i + per - 1) % per][l] < kLockFrom) start = i;
+    if (start < 0) continue;
+    // world place of point q of the foot in frame i of the unrolled cycle (k >= per: the next cycle)
+    auto place = [&](int k, std::size_t q) {
+      const int i = k % per;
+      Vec3 x = foot_points(s, poses[i], tip)[q] - poses[i].position[hub];
+      x += Vec3(travel.hub_at[i].x(), 0, travel.hub_at[i].z()) + static_cast<double>(k / per) * travel.per_cycle;
+      x.y() = 0;
+      return x;
+    };
+    for (int k = start; k < start + per;) {
+      if (weight[k % per][l] < kLockFrom) {
+        ++k;
+        continue;
+      }
+      int end = k;  // the run [k, end)
+      while (end < start + per && weight[end % per][l] >= kLockFrom) ++end;
+      int fullest = k;
+      for (int j = k; j < end; ++j)
+        if (weight[j % per][l] > weight[fullest % per][l]) fullest = j;
+      const std::array<Vec3, 3> pts = foot_points(s, poses[fullest % per], tip);
+      std::size_t q = 0;
+      for (std::size_t c = 1; c < pts.size(); ++c)
+        if (pts[c].y() < pts[q].y()) q = c;
+      Vec3 held = Vec3::Zero();
+      double sum = 0;
+      for (int j = k; j < end; ++j) held += weight[j % per][l] * place(j, q), sum += weight[j % per][l];
+      held /= sum;
+      for (int j = k; j < end; ++j) {
+        const int i = j % per;
+        const double a = std::clamp((weight[i][l] - kLockFrom) / (kLockFull - kLockFrom), 0.0, 1.0);
+        const Vec3 d = a * (held - place(j, q));
+        move_ankle(s, legs[l], poses[i], Vec3(d.x(), 0, d.z()), frames[i].local);
+      }
+      k = end;
+    }
+  }
+}
+
 }  // namespace
 
 // IK helpers that follow a body joint (JointRole::follows) written into one frame of channels:
@@ -590,6 +656,7 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
   if (o.plant_feet && rig.layout.leg_tips.size() == 2) {
     ground_feet(rig, frames, o, T);
     travel = planted_travel(rig, frames, writer, o, T);
+    if (o.lock_feet) lock_feet(rig, frames, travel, o, T);
   } else {
     for (const SolvedFrame& f : frames) travel.hub_at.push_back(f.hub);
     travel.per_cycle = cycle.drift * (1.0 / rig.reference.scale);  // rig units, as solve_frames()

@@ -19,6 +19,9 @@ struct WalkOptions {
   /// Which joint carries the travel (travel_joint()); none is in_place.
   RootMotion root_motion = RootMotion::automatic;
   bool plant_feet = true;      ///< ground the lowest foot each frame, root travel from the stance feet
+  /// With plant_feet: after the root's travel, hold each stance foot where it stands (the leg
+  /// IK moves the ankle to it) through each run of its stance.
+  bool lock_feet = true;
   double cycle_seconds = 0;    ///< duration of one cycle; 0: the model's (generate_walk)
   double fps = 0;              ///< rate of the written motion; 0: the model's (generate_walk)
   /// Stance weight falls from 1 to 0 as a foot rises this far (heights) above the lower one
