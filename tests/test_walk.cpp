@@ -693,6 +693,18 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPartAndLongBone) {
 // and more), and nearer than the mean walk's. The feet lift and the arms swing as the held-out
 // walks do (ratio of means within 0.85-1.15), a brisk walk more than a slow one, as the real
 // walks do, and nearer than with the mean pace's peaks at every speed.
+namespace {
+
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / a.size(), mb += b[i] / b.size();
+  double ab = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ab += (a[i] - ma) * (b[i] - mb), aa += (a[i] - ma) * (a[i] - ma), bb += (b[i] - mb) * (b[i] - mb);
+  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
+}
+
+}  // namespace
+
 TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStrideLiftAndSwing) {
   struct Walk {
     double speed = 0, stride = 0;  // heights per second, heights
@@ -803,8 +815,21 @@ TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStrideLiftAndSwing) {
     PaceResult got;
     const Motion walk = generate_walk(m, c.rig, WalkOptions{}, pace, &got);
     double lift = 0, swing = 0;
-    peaks(motion_as_clip(c.rig, walk, c.source), lift, swing);
+    const Clip g = motion_as_clip(c.rig, walk, c.source);
+    peaks(g, lift, swing);
     const double want_lift = foot_clearance_at(m, got.speed / kBodyMetres), want_swing = arm_swing_at(m, got.speed / kBodyMetres);
+    // each hand swings with the other side's foot: its travel along the walk, relative to the
+    // hub, correlates with that foot's (a pose whose arms followed a line in speed turned their
+    // swing through zero below 0.7 m/s, the hands then going with their own side's foot)
+    const RigLayout& L = g.rig.layout;
+    for (int a = 0; a < 2; ++a) {
+      std::vector<double> hand, foot;
+      for (int f = 0; f < g.frames; ++f) {
+        hand.push_back((g.pos(f, L.arm_tips[a]) - g.pos(f, L.hub)).z());
+        foot.push_back((g.pos(f, L.leg_tips[1 - a]) - g.pos(f, L.hub)).z());
+      }
+      EXPECT_GT(correlation(hand, foot), 0.5) << got.speed << " m/s, arm " << a;
+    }
     std::printf("[pace] %.2f m/s: foot lift %.1f cm (asked %.1f), arm swing %.3f (asked %.3f)\n", got.speed,
                 170 * lift, 170 * want_lift, swing, want_swing);
     EXPECT_NEAR(lift / want_lift, 1.0, 0.05) << got.speed;

@@ -159,6 +159,13 @@ double cycle_stride(const Rig& rig, const Motion& m, int per) {
 
 }  // namespace
 
+namespace {
+
+constexpr int kPaceSteps = 6;             ///< secant steps at most on the pose's speed for a stride
+constexpr double kPaceTolerance = 0.005;  ///< a stride within this share of the one wanted is it
+
+}  // namespace
+
 Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& options, const Pace& pace,
                      PaceResult* result) {
   if (model.method != Method::walk) throw std::invalid_argument("generate_walk needs a model trained with the walk method");
@@ -195,17 +202,26 @@ Motion generate_walk(const Model& model, const Rig& rig, const WalkOptions& opti
   std::vector<Vec3> positions = pose_at(pose_speed);
   double stride = stride_of(positions);
   // The pose's stride follows its speed less steeply than the training walks' strides do (an
-  // average again): move the pose's speed along its own stride line until it plants the
-  // stride the learned cadence line gives the pace, at most half the speed range beyond it.
+  // average again): move the pose's speed until it plants the stride the learned cadence line
+  // gives the pace, within the training walks' speeds (beyond them the poses are no walk's).
+  // The stride is not a line in the pose's speed (it bends, and flattens where the legs reach
+  // their length): secant steps, each through the last two tried, up to kPaceSteps, the
+  // nearest kept.
   const double want = (pace.speed > 0 ? pace.speed / kBodyMetres : plan.pose_speed) * probe.cycle_seconds;
   const double span = law.max - law.min, dv = 0.25 * span;
   if (span > 0) {
-    const double other = pose_speed + (pose_speed + dv <= law.max ? dv : -dv);
-    const double per_speed = (stride_of(pose_at(other)) - stride) / (other - pose_speed);
-    if (per_speed > 1e-6) {
-      pose_speed = std::clamp(pose_speed + (want - stride) / per_speed, law.min - 0.5 * span, law.max + 0.5 * span);
-      positions = pose_at(pose_speed);
-      stride = stride_of(positions);
+    const double lo = law.min, hi = law.max;
+    double v0 = pose_speed + (pose_speed + dv <= law.max ? dv : -dv), s0 = stride_of(pose_at(v0));
+    double v1 = pose_speed, s1 = stride;
+    for (int step = 0; step < kPaceSteps && std::abs(s1 - want) > kPaceTolerance * want; ++step) {
+      const double per_speed = (s1 - s0) / (v1 - v0);
+      if (!(per_speed > 1e-6)) break;
+      const double v2 = std::clamp(v1 + (want - s1) / per_speed, lo, hi);
+      if (v2 == v1) break;  // at a limit of the range
+      std::vector<Vec3> p2 = pose_at(v2);
+      const double s2 = stride_of(p2);
+      if (std::abs(s2 - want) < std::abs(stride - want)) pose_speed = v2, positions = std::move(p2), stride = s2;
+      v0 = v1, s0 = s1, v1 = v2, s1 = s2;
     }
   }
   o.cycle_seconds = plan.cycle_seconds > 0 ? plan.cycle_seconds : stride / (pace.speed / kBodyMetres);

@@ -65,6 +65,9 @@ struct PaceResult {
 ///   lasting two steps at the cadence;
 /// - both: the cycle two steps at the cadence, the pose for the speed whose learned stride at
 ///   that pace covers speed x cycle.
+/// The pose's speed is moved within the training walks' range until it plants that stride; its
+/// peaks are those of the walk's speed (foot_clearance_at, arm_swing_at: walk_targets.hpp),
+/// where the options leave them 0.
 /// A speed or cadence outside the training walks' range (Model::pace), or any pace with a
 /// model that has none, is an InputError naming the range. `result` (when given) receives the
 /// pace the walk came out at.

@@ -193,8 +193,12 @@ RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
   RowMatrix curves = predict_curves(model, rig, &labels);
   const Eigen::Index cols = 3 * static_cast<Eigen::Index>(model.frames);
   const double dv = speed - model.pace.mean;
-  for (int j = 0; j < rig.size(); ++j)  // extras keep their rest bone; segments their share, below
-    if (rig.layout.body(j))
+  // extras keep their rest bone; segments their share, below; the arms their mean pace's pose
+  // (the line turned the hands' swing through zero below 0.4 heights a second, the arms then
+  // swinging with the leg of their own side; how far they swing at a speed is arm_swing_at's)
+  const std::vector<JointRole>& roles = rig.layout.roles;
+  for (int j = 0; j < rig.size(); ++j)
+    if (rig.layout.body(j) && (roles.empty() || roles[j].role != BodyRole::arm))
       curves.row(j).head(cols) +=
           dv * Eigen::Map<const Eigen::RowVectorXd>(model.pace.slope.data() + static_cast<std::size_t>(labels[j]) * cols, cols);
   spread_over_segments(rig, curves, model.frames);

@@ -67,7 +67,9 @@ double foot_clearance_at(const Model& model, double speed);
 double arm_swing_at(const Model& model, double speed);
 
 /// predict_curves() of a walk model for a walk at `speed` (heights per second): the position
-/// curves moved by (speed - pace.mean) times the joint's cluster's pace slope. Throws
+/// curves moved by (speed - pace.mean) times the joint's cluster's pace slope, but the arms'
+/// (BodyRole::arm), which keep the mean pace's (their swing's size follows speed through
+/// arm_swing_at(): the line had turned the hands' swing through zero in slow walks). Throws
 /// std::invalid_argument for a model without a pace.
 RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed);
 
