@@ -58,6 +58,18 @@ sk_bones=$(field "$work/gen_sk.json" "d['joints']")
 run_blender gltf_blender_import.py "$work/skeleton.glb" "$sk_bones" "$sk_keys" 30 0 0.05 0
 "$node" "$here/gltf_three_check.js" "$three" "$work/skeleton.glb" "$sk_keys" "$sk_bones"
 
+# The title of preview page PAGE once it holds PATTERN (grep's): a loaded machine can end the
+# browser's virtual time before the page has loaded its walk and drawn it, so the page is read
+# up to three times; the last title read either way.
+title_with() {
+  local t=""
+  for _ in 1 2 3; do
+    t=$(browser --dump-dom "file://$work/$1" | grep -o "<title>[^<]*</title>" || true)
+    echo "$t" | grep -q "$2" && break
+  done
+  echo "$t"
+}
+
 # The preview page in a browser: the figure drawn, no error; and a page comparing two walks.
 # A loaded machine can end the browser's virtual time before the page has loaded its walk and
 # drawn it, so each page is looked at up to three times: a page that never draws fails.
@@ -71,10 +83,7 @@ done
 "$anyrig" preview "$work/walk.glb" --compare "$rig" -o "$work/compare.html" >/dev/null 2>&1
 for check in "walk.html:1 figure(s), $bones bones, 1 skinned mesh" "compare.html:2 figure(s)"; do
   page=${check%%:*} want=${check#*:}
-  for _ in 1 2 3; do
-    title=$(browser --dump-dom "file://$work/$page" | grep -o "<title>[^<]*</title>" || true)
-    case "$title" in *"anyrig preview: ok"* | *"anyrig preview: error"*) break ;; esac
-  done
+  title=$(title_with "$page" "anyrig preview: \(ok\|error\)")
   echo "$page: $title"
   case "$title" in
     *"anyrig preview: ok: $want"*) ;;
@@ -87,19 +96,31 @@ $python "$here/bvh_position_channels.py" "$rig" "$work/rig6.bvh"
 high() {  # RIG NAME: the figure's height in the title of a preview page of RIG's walk
   "$anyrig" generate --model "$work/model.json" --rig "$1" -o "$work/$2.bvh" --preview "$work/$2.html" --backend cpu \
     >"$work/$2.log" 2>&1 || { cat "$work/$2.log"; echo "FAILED: generate for $1"; exit 1; }
-  # a loaded machine can end the browser's virtual time before the page has drawn and named
-  # its figure: then the title has no height yet, and the page is read again (three tries)
-  local h=""
-  for _ in 1 2 3; do
-    h=$(browser --dump-dom "file://$work/$2.html" | grep -o "<title>[^<]*</title>" | grep -o "[0-9.]* high" | cut -d' ' -f1 || true)
-    [ -n "$h" ] && break
-  done
-  echo "$h"
+  title_with "$2.html" "[0-9.]* high" | grep -o "[0-9.]* high" | cut -d' ' -f1 || true
 }
 h3=$(high "$rig" high3)
 h6=$(high "$work/rig6.bvh" high6)
 echo "preview height: 3-channel rig $h3, 6-channel rig $h6"
 $python -c "import sys; a, b = float(sys.argv[1]), float(sys.argv[2]); sys.exit(0 if a > 0 and abs(b - a) <= 0.02 * a else 1)" "$h3" "$h6" ||
   { echo "FAILED: the preview draws the 6-channel rig at another size"; exit 1; }
+# A rig whose root joint is named "root" (a game engine's ground bone), in centimetres: three.js
+# binds a track of a node named root to the animation's own root object, outside the glTF
+# scene's scale to metres, and the page's figure walked a hundred times too far. The page walks
+# it from glTF as far as from BVH.
+"$anyrig" info "$rig" --json "$work/rig_info.json" >/dev/null 2>&1
+to_cm=$(field "$work/rig_info.json" "170 / d['rest_height']")  # a 170 cm body
+$python "$here/bvh_root_cm.py" "$rig" "$work/rig_cm.bvh" "$to_cm"
+"$anyrig" info "$work/rig_cm.bvh" | grep -q "units guess *centimetres" || { echo "FAILED: the rewritten rig is not in centimetres"; exit 1; }
+"$anyrig" generate --model "$work/model.json" --rig "$work/rig_cm.bvh" -o "$work/cm.glb" --cycles 3 --backend cpu >/dev/null 2>&1
+"$anyrig" generate --model "$work/model.json" --rig "$work/rig_cm.bvh" -o "$work/cm.bvh" --cycles 3 --backend cpu >/dev/null 2>&1
+walks() {  # WALK PAGE: how far the page's figure walks, metres, from its title
+  "$anyrig" preview "$work/$1" -o "$work/$2" >/dev/null 2>&1
+  title_with "$2" "walks [0-9.]* m" | grep -o "walks [0-9.]* m" | cut -d' ' -f2 || true
+}
+d_glb=$(walks cm.glb cm_glb.html)
+d_bvh=$(walks cm.bvh cm_bvh.html)
+echo "preview travel, root named root, centimetres: glTF $d_glb m, BVH $d_bvh m"
+$python -c "import sys; a, b = float(sys.argv[1]), float(sys.argv[2]); sys.exit(0 if b > 0.5 and abs(a - b) <= 0.05 * b else 1)" "$d_glb" "$d_bvh" ||
+  { echo "FAILED: the preview walks the glTF rig another distance than the BVH rig"; exit 1; }
 if [ -n "${ANYRIG_PREVIEW_PNG:-}" ]; then cp "$work/walk.png" "$ANYRIG_PREVIEW_PNG"; fi
 echo "GLTF CLIENTS OK"
