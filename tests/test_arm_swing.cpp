@@ -196,13 +196,12 @@ TEST(SwingArms, TheSwingAskedForIsTheSwingMadeAndOnlyShouldersAndElbowsTurn) {
       EXPECT_EQ(kept, 0.0) << sc.name;
       EXPECT_GT(moved, 1e-3) << sc.name;
     }
-    // a swing far beyond the solved one: the gain stops at kMaxArmGain (the hand's travel a
-    // little less than in proportion at such angles: 2.1 to 2.6 times on these rigs)
+    // a swing far beyond the solved one: the gain stops at kMaxArmGain
     std::vector<std::vector<Mat3>> far = solved;
     const double before = share(rig, solved, 0);
     swing_arms(rig, 10 * before, far);
-    EXPECT_GT(share(rig, far, 0), 0.65 * kMaxArmGain * before) << sc.name;
-    EXPECT_LT(share(rig, far, 0), 1.1 * kMaxArmGain * before) << sc.name;
+    EXPECT_GT(share(rig, far, 0), 1.5 * before) << sc.name;
+    EXPECT_LT(share(rig, far, 0), 2.5 * before) << sc.name;
     // no swing asked for: as solved
     std::vector<std::vector<Mat3>> same = solved;
     swing_arms(rig, 0, same);

@@ -24,8 +24,6 @@ double solved_arm_swing(const Rig& rig, const std::vector<std::vector<Mat3>>& lo
 /// joints (clavicle, hand, fingers, twist segments) keep their local rotations. An arm whose
 /// long bones are not found, or that does not swing at all, is left as solved.
 void swing_arms(const Rig& rig, double arm_swing, std::vector<std::vector<Mat3>>& locals);
-/// 3: a slow walk's pose, predicted for its speed, swings its hands a third of the arm and less,
-/// where the walkers of the training clips swing theirs half of it (arm_swing_at()).
-constexpr double kMaxArmGain = 3;
+constexpr double kMaxArmGain = 2;
 
 }  // namespace anyrig

@@ -157,10 +157,6 @@ double cycle_stride(const Rig& rig, const Motion& m, int per) {
   return d.norm() * rig.reference.scale;
 }
 
-}  // namespace
-
-namespace {
-
 constexpr int kPaceSteps = 6;             ///< secant steps at most on the pose's speed for a stride
 constexpr double kPaceTolerance = 0.005;  ///< a stride within this share of the one wanted is it
 

@@ -38,7 +38,7 @@ struct WalkOptions {
   double foot_clearance = 0;
   /// How far the hands should swing, as a share of the arm's length (Model::arm_swing): each
   /// arm's shoulder and elbow turn from their mean by as much more (or less) as brings the
-  /// hand's travel there, at most three times (or a third) as far (swing_arms()). 0: as solved
+  /// hand's travel there, at most twice (or half) as far (swing_arms()). 0: as solved
   /// (generate_walk gives the model's, at a pace asked for arm_swing_at() its speed).
   double arm_swing = 0;
   void check() const;          ///< throws std::invalid_argument
