@@ -686,15 +686,9 @@ TEST_F(CmuWalks, EveryJointWalksWithAClusterOfItsOwnBodyPartAndLongBone) {
               parts_alone);
 }
 
-// Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at
-// either end of the range), the model trained on the others: generated at each held-out walk's
-// speed, the stride is the held-out walk's within 10% on the mean and for two in three walks
-// (some subjects take longer strides than others at the same speed: CMU 07 and 08 by a fifth
-// and more), and nearer than the mean walk's. The feet lift and the arms swing as the held-out
-// walks do (ratio of means within 0.85-1.15), a brisk walk more than a slow one, as the real
-// walks do, and nearer than with the mean pace's peaks at every speed.
 namespace {
 
+// Pearson's correlation of two series of one length (0 where either is constant).
 double correlation(const std::vector<double>& a, const std::vector<double>& b) {
   double ma = 0, mb = 0;
   for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / a.size(), mb += b[i] / b.size();
@@ -705,6 +699,15 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 
 }  // namespace
 
+// Walks held out by speed (every fifth clip in order of speed, from slow to brisk, none at
+// either end of the range), the model trained on the others: generated at each held-out walk's
+// speed, the stride is the held-out walk's within 10% on the mean and for two in three walks
+// (some subjects take longer strides than others at the same speed: CMU 07 and 08 by a fifth
+// and more), and nearer than the mean walk's. The feet lift and the arms swing as the held-out
+// walks do on the mean (ratio of means within 0.85-1.15); a brisk walk's feet higher than a slow
+// one's, as in the real walks, each nearer its own than with the mean pace's clearance; and at
+// five speeds the walk reaches the peaks asked of it, each hand swinging with the other side's
+// foot.
 TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStrideLiftAndSwing) {
   struct Walk {
     double speed = 0, stride = 0;  // heights per second, heights
@@ -806,7 +809,7 @@ TEST_F(CmuWalks, GeneratingAtAHeldOutWalksSpeedGivesItsStrideLiftAndSwing) {
   EXPECT_LT(lift_err, flat_lift_err);
   EXPECT_GT(half[1][3] / brisk, half[0][3] / slow);
   // at every speed of the training walks' range the walk reaches the peaks asked of it, where a
-  // slow walk's pose (predicted for its speed) swings and lifts least
+  // slow walk's pose (its legs predicted for its speed) lifts its feet least
   const Clip& c = (*canonical_)[held.front().clip];
   for (int s = 0; s <= 4; ++s) {
     const double v = m.pace.min + (0.1 + 0.2 * s) * (m.pace.max - m.pace.min);
