@@ -6,34 +6,34 @@ preview page draws such a rig at its own size.
 Usage: bvh_position_channels.py IN.bvh OUT.bvh"""
 import sys
 
+from bvh_text import indent_of, rewrite
+
 src, dst = sys.argv[1], sys.argv[2]
-lines = open(src).read().split("\n")
-motion = next(i for i, l in enumerate(lines) if l.strip() == "MOTION")
-out, joints, offset = [], [], None  # joints: (old channel count, offset or None when it has positions)
-for line in lines[:motion]:
+joints, offset = [], [None]  # joints: (old channel names, offset or None when it has positions)
+
+
+def header(line):
     t = line.split()
     if t and t[0] == "OFFSET":
-        offset = t[1:4]
+        offset[0] = t[1:4]
     if t and t[0] == "CHANNELS":
         names = t[2:]
         rotations = [n for n in names if n.endswith("rotation")]
         has_positions = len(rotations) < len(names)
-        joints.append((names, None if has_positions else offset))
-        indent = line[: len(line) - len(line.lstrip())]
-        out.append(indent + "CHANNELS " + str(3 + len(rotations)) + " " +
-                   " ".join(names if has_positions else ["Xposition", "Yposition", "Zposition"] + rotations))
-        continue
-    out.append(line)
-out += lines[motion:motion + 3]
-for line in lines[motion + 3:]:
-    values = line.split()
-    if not values:
-        continue
+        joints.append((names, None if has_positions else offset[0]))
+        return indent_of(line) + "CHANNELS " + str(3 + len(rotations)) + " " + \
+            " ".join(names if has_positions else ["Xposition", "Yposition", "Zposition"] + rotations)
+    return line
+
+
+def frame(values):
     row, k = [], 0
     for names, add in joints:
         if add is not None:
             row += add
         row += values[k:k + len(names)]
         k += len(names)
-    out.append(" ".join(row))
-open(dst, "w").write("\n".join(out) + "\n")
+    return row
+
+
+rewrite(src, dst, header, frame)

@@ -306,6 +306,14 @@ std::array<Vec3, 3> foot_points(const Skeleton& s, const LocalPose& p, int tip) 
   return {p.position[tip], p.end_site(s, tip), up >= 0 ? p.position[up] : p.position[tip]};
 }
 
+// Which of foot_points() is lowest (the first of equals).
+std::size_t lowest_point(const std::array<Vec3, 3>& pts) {
+  std::size_t q = 0;
+  for (std::size_t c = 1; c < pts.size(); ++c)
+    if (pts[c].y() < pts[q].y()) q = c;
+  return q;
+}
+
 // The output frame of leg l's fullest stance: the centre of the learned schedule's stance
 // weight (the frame whose half cycle around it, weighted by a triangle, holds the most); -1
 // without a schedule.
@@ -500,9 +508,7 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
     double sole_low[2];
     std::size_t lowest[2];
     for (int l = 0; l < 2; ++l) {
-      lowest[l] = 0;  // the point the root's travel holds still: the lowest as it is
-      for (std::size_t q = 1; q < pts[l][i].size(); ++q)
-        if (pts[l][i][q].y() < pts[l][i][lowest[l]].y()) lowest[l] = q;
+      lowest[l] = lowest_point(pts[l][i]);  // the point the root's travel holds still: the lowest as it is
       sole_low[l] = foot_low(pts[l][i], soles[l]);
       low = std::min(low, sole_low[l]);
     }
@@ -578,10 +584,7 @@ void lock_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const Travel& t
       int fullest = k;
       for (int j = k; j < end; ++j)
         if (weight[j % per][l] > weight[fullest % per][l]) fullest = j;
-      const std::array<Vec3, 3> pts = foot_points(s, poses[fullest % per], tip);
-      std::size_t q = 0;
-      for (std::size_t c = 1; c < pts.size(); ++c)
-        if (pts[c].y() < pts[q].y()) q = c;
+      const std::size_t q = lowest_point(foot_points(s, poses[fullest % per], tip));
       Vec3 held = Vec3::Zero();
       double sum = 0;
       for (int j = k; j < end; ++j) held += weight[j % per][l] * place(j, q), sum += weight[j % per][l];
