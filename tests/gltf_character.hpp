@@ -69,10 +69,23 @@ inline Eigen::Matrix4d trs(const Vec3& t, const Quat& r, double s) {
 }
 
 // A box around each bone (its near half on the parent joint, its far half on the child), the skin
-// and a material with an extension, added to the character.
-inline void add_skinned_boxes(Character& c, const Skeleton& sk, const Pose& rest, double metres, const Vec3& origin) {
+// and a material with an extension, added to the character. `sole` (metres, 0: none): the
+// corners at the lowest joints (within 2% of the body's height of the lowest: the toes) and at
+// their parents (the ankles) reach down to one plane that far below the lowest joint, a flat
+// sole under each foot from the heel to the toes.
+inline void add_skinned_boxes(Character& c, const Skeleton& sk, const Pose& rest, double metres, const Vec3& origin,
+                              double sole = 0.0) {
   std::vector<double> pos, joints, weights, ibm;
   std::vector<double> index;
+  double lowest = 1e300, highest = -1e300;
+  for (const Vec3& x : rest.position) lowest = std::min(lowest, x.y()), highest = std::max(highest, x.y());
+  std::vector<bool> foot(sk.size(), false);
+  for (int j = 0; j < sk.size() && sole > 0; ++j)
+    if (rest.position[j].y() <= lowest + 0.02 * (highest - lowest)) {
+      foot[j] = true;
+      if (sk.joints[j].parent >= 0) foot[sk.joints[j].parent] = true;
+    }
+  auto drop = [&](int j) { return foot[j] ? (rest.position[j].y() - lowest) * metres + sole : 0.0; };
   for (int j = 0; j < sk.size(); ++j) {
     const int p = sk.joints[j].parent;
     if (p < 0) continue;
@@ -80,7 +93,7 @@ inline void add_skinned_boxes(Character& c, const Skeleton& sk, const Pose& rest
     const double r = 0.03;
     const int base = static_cast<int>(pos.size() / 3);
     for (int k = 0; k < 8; ++k) {
-      const Vec3 v = (k & 4 ? b : a) + Vec3(k & 1 ? r : -r, 0, k & 2 ? r : -r);
+      const Vec3 v = (k & 4 ? b : a) + Vec3(k & 1 ? r : -r, -drop(k & 4 ? j : p), k & 2 ? r : -r);
       pos.insert(pos.end(), {v.x(), v.y(), v.z()});
       joints.insert(joints.end(), {static_cast<double>(k & 4 ? j : p), 0, 0, 0});
       weights.insert(weights.end(), {1, 0, 0, 0});
@@ -151,9 +164,9 @@ inline void add_mocap(Character& c, const Skeleton& sk, const Motion* motion, do
 
 /// The character of `sk` (and, where `motion` has frames, its animation). `roll` draws the
 /// rest rotations (0: none); `scaled_joint` >= 0 gets a uniform rest scale of 2 on its node
-/// (its children's translations halved to keep the pose).
+/// (its children's translations halved to keep the pose). `sole`: add_skinned_boxes'.
 inline Character make_character(const Skeleton& sk, const Motion* motion, double metres, unsigned roll,
-                                int scaled_joint = -1, const std::string& prefix = "mixamorig:") {
+                                int scaled_joint = -1, const std::string& prefix = "mixamorig:", double sole = 0.0) {
   Character c;
   c.doc = {{"scene", 0}, {"nodes", nlohmann::json::array()}, {"bufferViews", nlohmann::json::array()},
            {"accessors", nlohmann::json::array()}};
@@ -190,7 +203,7 @@ inline Character make_character(const Skeleton& sk, const Motion* motion, double
     c.joint_nodes.push_back(j + 2);
     c.world.push_back(trs(at, W[j], S[j]));
   }
-  add_skinned_boxes(c, sk, rest, metres, origin);
+  add_skinned_boxes(c, sk, rest, metres, origin, sole);
   if (motion && motion->frames > 0) add_mocap(c, sk, motion, metres, up, cm, W);
   while (c.bin.size() % 4) c.bin += '\0';
   c.doc["buffers"] = nlohmann::json::array({nlohmann::json{{"byteLength", c.bin.size()}}});

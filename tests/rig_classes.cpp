@@ -238,6 +238,7 @@ struct Plan {
   std::vector<char> placed;    ///< whether the joint's place comes from the source each frame
   Mat3 up = Mat3::Identity();  ///< the world turn (Z-up)
   double scale = 1;
+  double floor = 0;  ///< RigClassOptions::floor
 };
 
 int source_joint(const Skeleton& s, const std::string& name) {
@@ -253,8 +254,8 @@ Vec3 source_place(const Plan& p, std::size_t k, const Pose& pose, const std::vec
   switch (s.kind) {
     case Kind::end: return pose.end_site[p.a[k]];
     case Kind::segment: return pose.position[p.a[k]] + s.t * (pose.position[p.b[k]] - pose.position[p.a[k]]);
-    case Kind::ground: return Vec3(pose.position[p.a[k]].x(), 0, pose.position[p.a[k]].z());
-    case Kind::still: return Vec3::Zero();
+    case Kind::ground: return Vec3(pose.position[p.a[k]].x(), -p.floor, pose.position[p.a[k]].z());
+    case Kind::still: return Vec3(0, -p.floor, 0);
     case Kind::extra: return rest_places[k];
     default: return pose.position[p.a[k]];
   }
@@ -264,6 +265,7 @@ Plan make_plan(const Skeleton& src, RigClass c, const RigClassOptions& o) {
   Plan p;
   p.specs = specs_of(c, src);
   p.scale = o.scale;
+  p.floor = o.floor;
   if (o.z_up) p.up = axis_rotation(0, 90);
   const int n = static_cast<int>(p.specs.size());
   std::map<std::string, int> index;

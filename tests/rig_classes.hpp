@@ -28,6 +28,10 @@ struct RigClassOptions {
   /// the body's height above the top of the head (0: at the head's top, where the joint is).
   double head_tail = 0.0;
   double scale = 1.0;   ///< units of the rewritten rig per source unit
+  /// A root on the ground (unreal's root, vroid's Root) this far (source units) below the
+  /// source's floor: the rig's own walk keeps its foot joints that much higher above its root,
+  /// as a game character's toe joints stand inside its feet, above the soles.
+  double floor = 0.0;
 };
 
 /// `source` (the CMU joint names: Hips, LHipJoint, LeftUpLeg, ..., LowerBack, Spine, Spine1,

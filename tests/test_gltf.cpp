@@ -281,6 +281,20 @@ TEST(GltfRead, BadFilesAreRefusedInOneLineNamingTheFile) {
     c.doc["animations"][0]["samplers"][0]["interpolation"] = "BOUNCY";
     EXPECT_REFUSED(c.glb(), "interpolation");
   }
+  {
+    Character c = good;  // the mesh's first vertex moved by skin joint 999 (the mesh is posed for its soles)
+    const int a = c.doc["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"].get<int>();
+    const json& view = c.doc["bufferViews"][c.doc["accessors"][a]["bufferView"].get<int>()];
+    const std::uint16_t far = 999;
+    std::memcpy(c.bin.data() + view.value("byteOffset", std::size_t{0}), &far, 2);
+    EXPECT_REFUSED(c.glb(), "names skin joint 999, out of range");
+  }
+  {
+    Character c = good;
+    const int a = c.doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"].get<int>();
+    c.doc["accessors"][a]["count"] = 8;  // weights for one box's corners only
+    EXPECT_REFUSED(c.glb(), "one element per vertex");
+  }
   for (const float last : {1e7f, 3e38f}) {  // a sampler's last key moved a season (or 1e31 years) on
     Character c = good;
     const json& acc = c.doc["accessors"][c.doc["animations"][0]["samplers"][0]["input"].get<int>()];
@@ -306,6 +320,25 @@ TEST(GltfRead, ReadRigFileAndListFilesTakeBothFormats) {
   EXPECT_TRUE(is_gltf_path("X.GLB"));
   EXPECT_FALSE(is_gltf_path("x.bvh"));
   fs::remove_all(dir);
+}
+
+// A character's feet: its joints stand inside them, the mesh's soles below. The reader poses
+// the skinned mesh at rest (GltfRig::mesh_lows) and make_rig finds the soles 4 cm under the toe
+// joints (the test character's toe corners reach that far down), 0 where the boxes end at the
+// joints, whatever the rest rotations and a scaled joint; without the mesh nothing tells.
+TEST(GltfRead, TheSolesOfASkinnedMeshAreFoundUnderTheFootJoints) {
+  const BvhFile& b = synth_rig();
+  for (double sole : {0.0, 0.04}) {
+    const Character c = make_character(b.skeleton, nullptr, kMetres, 9, branching_joint(b.skeleton), "mixamorig:", sole);
+    const GltfRig g = parse_gltf(c.glb(), "char.glb", ".");
+    ASSERT_EQ(g.mesh_lows.size(), static_cast<std::size_t>(g.file.skeleton.size()));
+    const Rig rig = make_rig(g.file.skeleton, &g.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &g.mesh_lows);
+    EXPECT_EQ(rig.sole.from, "mesh") << sole;
+    EXPECT_NEAR(rig.sole.depth, sole, 1e-5);  // metres
+    const std::vector<Vec3> none(g.mesh_lows.size(), Vec3::Constant(std::nan("")));
+    EXPECT_NE(make_rig(g.file.skeleton, &g.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &none).sole.from,
+              "mesh");
+  }
 }
 
 namespace {
@@ -345,6 +378,46 @@ TEST(GltfCli, AGltfCharacterWalksOutAsALoopingGlbAndAsBvh) {
   // The same character written as BVH: its rest-baked skeleton in metres.
   ASSERT_EQ(anyrig_cli(generate_args(d / "char.glb", d / "walk.bvh"), d).code, 0);
   EXPECT_EQ(read_bvh(d / "walk.bvh").skeleton.size(), b.skeleton.size());
+}
+
+// The soles on the floor as the character walks: generate stands the toe joints the mesh's
+// 4 cm of sole above the floor (`floor:` on stdout, sole_depth in the JSON), so that in every
+// frame where a foot's lowest joint stands on its ground, the mesh's lowest point (each joint's
+// lowest rest vertex moved with it) touches y = 0, and no frame puts it more than 2 cm through
+// (a toe box's front corner as the foot pitches at toe-off); before, those joints stood on the
+// floor and the soles 4 cm below it. (A 1.67 m character: the synth rig's centimetres.)
+TEST(GltfCli, ASkinnedCharactersSolesStandOnTheFloorAsItWalks) {
+  const fs::path& d = cli_dir();
+  const BvhFile& b = synth_rig();
+  write_file_atomic(d / "soled.glb", make_character(b.skeleton, nullptr, 0.01, 5, -1, "mixamorig:", 0.04).glb());
+  const Ran r = anyrig_cli(generate_args(d / "soled.glb", d / "soled_walk.glb", "--cycles 2 --json " + (d / "s.json").string()), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("floor: the lowest foot joints stand 0.04 rig units"), std::string::npos) << r.out;
+  const json g = json::parse(read_file(d / "s.json"));
+  EXPECT_EQ(g["sole_from"], "mesh");
+  EXPECT_NEAR(g["sole_depth"].get<double>(), 0.04, 1e-5);
+  const GltfRig walk = read_gltf(d / "soled_walk.glb");
+  const Skeleton& sk = walk.file.skeleton;
+  const Rig rig = make_rig(sk, nullptr, "walk", ReferenceMode::canonical, nullptr, &walk.mesh_lows);
+  const Pose rest = forward_kinematics(sk, nullptr);
+  int standing = 0, touching = 0;
+  double deepest = 1e300;
+  Pose p;
+  for (int f = 0; f < walk.file.motion.frames; ++f) {
+    forward_kinematics(sk, walk.file.motion.frame(f), p);
+    double mesh = 1e300, foot = 1e300;
+    for (int j = 0; j < sk.size(); ++j)  // the rest-baked skeleton: a joint's world rotation is its turn from rest
+      if (!std::isnan(walk.mesh_lows[j].y()))
+        mesh = std::min(mesh, (p.position[j] + p.rotation[j] * (walk.mesh_lows[j] - rest.position[j])).y());
+    for (int tip : rig.layout.leg_tips) foot = std::min({foot, p.position[tip].y(), p.position[sk.joints[tip].parent].y()});
+    deepest = std::min(deepest, mesh);
+    if (std::abs(foot - 0.04) < 1e-6) ++standing, touching += std::abs(mesh) < 0.01;
+  }
+  std::printf("[gltf] a foot joint on its ground in %d of %d frames, the mesh on the floor in %d of them, deepest %.2f cm\n",
+              standing, walk.file.motion.frames, touching, deepest * 100);
+  EXPECT_GT(standing, walk.file.motion.frames / 3);
+  EXPECT_EQ(touching, standing);
+  EXPECT_GT(deepest, -0.02);
 }
 
 TEST(GltfCli, FpsSetsTheWrittenRateAndOnlyTheRatesGamesUse) {

@@ -602,18 +602,22 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
       const std::vector<Pose> P = poses(s, m);
       double deepest = 0, farthest_low = 0;
       int touching = 0;
+      // the floor is y = 0; the foot joints' ground is the rig's sole depth above it (Bandai
+      // Namco's and Reallusion's toe joints stand 4 to 7 cm above their ground roots)
+      const double ground = r.rig.sole.depth;
       for (const Pose& p : P) {
         double low = 1e300;
         for (int tip : L.leg_tips) {
           // the foot points: the leg tip, its End Site and its parent
           low = std::min({low, p.position[tip].y(), p.end_site[tip].y(), p.position[s.joints[tip].parent].y()});
         }
+        low -= ground;
         deepest = std::min(deepest, low);
         farthest_low = std::max(farthest_low, std::abs(low));
         touching += std::abs(low) < 1e-9;
       }
-      EXPECT_GT(deepest, -1e-9) << r.name;  // rig units: no foot point below y = 0
-      // the lowest foot point, less its height above the sole in a flat stance, on y = 0 on
+      EXPECT_GT(deepest, -1e-9) << r.name;  // rig units: no foot point below its ground
+      // the lowest foot point, less its height above the sole in a flat stance, on the ground on
       // every frame: a point on the ground on most, and at a heel strike, the toes up, the
       // ankle no higher than a foot point stands (under 0.1 of the body)
       EXPECT_GT(touching, static_cast<int>(P.size()) / 2) << r.name;

@@ -334,12 +334,18 @@ TEST_F(RigWalks, RealRootHelpersStayWhereTheSourceKeepsThem) {
         const std::string what = f.filename().string() + " " + root_motion_name(mode);
         std::printf("[rigs] %-34s root height: source %6.2f to %6.2f, generated %6.2f to %6.2f (file units)\n", what.c_str(),
                     src.low, src.high, gen.low, gen.high);
-        EXPECT_NEAR(gen.mean, src.mean, 3.0) << what;  // both rigs are in centimetres
-        if (hub_moves) {  // the hips carry the bob: the root stays level
+        if (hub_moves) {  // the hips carry the bob: the root stays level, where the source keeps it
+          EXPECT_NEAR(gen.mean, src.mean, 3.0) << what;  // both rigs are in centimetres
           EXPECT_GT(gen.low, src.low - 0.5) << what;
           EXPECT_LT(gen.high, src.high + 0.5) << what;
-        } else {  // the root carries the hips' bob (a walk's is under 15 cm)
+        } else {
+          // The root carries the hips' bob (a walk's is under 15 cm), as far under the hips as
+          // their rest offset: the source's (Reallusion's 105 cm, its hips never bob) held its
+          // toe joints 5 to 7 cm above the root on more bent legs; the walk stands its toes as
+          // high (the rig's sole) on its own legs, so the root bobs above the floor, not at hip height.
           EXPECT_LT(gen.high - gen.low, 15.0) << what;
+          EXPECT_GT(gen.low, src.low - 3.0) << what;
+          EXPECT_LT(gen.mean, src.mean + rig.sole.depth + 3.0) << what;
         }
         EXPECT_LT(angle_deg(gen.rotation, rig.reference.root.rotation), 1e-6) << what;
       }
@@ -370,6 +376,61 @@ TEST_F(RigWalks, BandaiKeepsJointRootAtTheOriginAsItsClipsDo) {
     EXPECT_LT(p.position[0].norm(), 1e-9) << fr;
   }
   EXPECT_GT(p.position[rig.layout.hub].z(), 100.0);  // the hips walked on
+  // Its toe joints stand 4 cm above joint_Root, the floor, in its clips (inside the feet, the
+  // soles under them): the walk stands them as high (the 5th percentile of each frame's lowest
+  // foot point over joint_Root, the rule of find_sole), not on the floor.
+  EXPECT_EQ(rig.sole.from, "ground root");
+  auto low_feet = [&](const Motion& motion) {
+    std::vector<double> low;
+    for (int fr = 0; fr < motion.frames; ++fr) {
+      forward_kinematics(b.skeleton, motion.frame(fr), p);
+      double y = 1e300;
+      for (int tip : rig.layout.leg_tips)
+        y = std::min({y, p.position[tip].y(), p.end_site[tip].y(), p.position[b.skeleton.joints[tip].parent].y()});
+      low.push_back(y - p.position[0].y());
+    }
+    std::sort(low.begin(), low.end());
+    return low[low.size() / 20];
+  };
+  const double own = low_feet(b.motion), walk = low_feet(m);
+  std::printf("[rigs] Bandai Namco toe joints over joint_Root: its clip %.2f cm, the walk %.2f cm\n", own, walk);
+  EXPECT_GT(own, 3.0);
+  EXPECT_NEAR(walk, own, 0.5);
+}
+
+// A ground root below the feet (rig_classes' floor option): the rig's own walk keeps its foot
+// joints 1 CMU unit (7 cm of a 170 cm body) higher above its root than the source's floor. The
+// rig's sole (find_sole) is that much deeper, and the walk is the same walk lifted by it: the
+// root stays on the floor, the hips and feet stand that much higher, frame by frame.
+TEST_F(RigWalks, AGroundRootBelowTheFeetLiftsTheWalkByTheSole) {
+  for (RigClass c : {RigClass::unreal, RigClass::vroid}) {
+    const BvhFile flat = anyrig::testing::rewrite_as(*source_, c, {.scale = 5.64});
+    const BvhFile raised = anyrig::testing::rewrite_as(*source_, c, {.scale = 5.64, .floor = 1.0});
+    const Rig r0 = rig_of(flat), r1 = rig_of(raised);
+    EXPECT_EQ(r1.sole.from, "ground root") << rig_class_name(c);
+    EXPECT_NEAR(r1.sole.depth - r0.sole.depth, 5.64, 0.05) << rig_class_name(c);
+    WalkOptions w;
+    w.cycles = 2;
+    const Motion m0 = generate_walk(*model_, r0, w), m1 = generate_walk(*model_, r1, w);
+    ASSERT_EQ(m0.frames, m1.frames);
+    const int hub = r1.layout.hub;
+    Pose p0, p1;
+    int touching = 0;
+    double deepest = 1e300;
+    for (int f = 0; f < m1.frames; ++f) {
+      forward_kinematics(flat.skeleton, m0.frame(f), p0);
+      forward_kinematics(raised.skeleton, m1.frame(f), p1);
+      EXPECT_NEAR(p1.position[0].y(), 0.0, 1e-9) << rig_class_name(c) << " frame " << f;  // the root on the floor
+      EXPECT_NEAR(p1.position[hub].y() - p0.position[hub].y(), r1.sole.depth - r0.sole.depth, 1e-6) << f;
+      double low = 1e300;
+      for (int tip : r1.layout.leg_tips)
+        low = std::min({low, p1.position[tip].y(), p1.end_site[tip].y(), p1.position[raised.skeleton.joints[tip].parent].y()});
+      deepest = std::min(deepest, low);
+      touching += std::abs(low - r1.sole.depth) < 1e-6;
+    }
+    EXPECT_GT(deepest, r1.sole.depth - 1e-6) << rig_class_name(c);
+    EXPECT_GT(touching, m1.frames / 2) << rig_class_name(c);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -290,6 +290,13 @@ json generate_walk_file(const GenerateArgs& a, const Model& model, const Rig& ri
             {"method", "walk"}, {"cycles", cycles}, {"in_place", in_place}, {"speed_m_per_s", pace.speed},
             {"cadence_steps_per_min", pace.cadence}, {"stride_heights", pace.stride}};
   if (rig.reference.root.present) j.update({{"root_motion", root_motion_name(w.root_motion)}, {"travel_joint", carrier}});
+  if (!rig.sole.from.empty()) {
+    std::printf("floor: the lowest foot joints stand %.4g rig units (%.3f of the body's height) above it: %s\n",
+                rig.sole.depth, rig.sole.depth / rig.reference.height,
+                rig.sole.from == "mesh" ? "the mesh's soles are under them"
+                                        : "as in the rig's own motion over its ground root");
+    j.update({{"sole_depth", rig.sole.depth}, {"sole_from", rig.sole.from}});
+  }
   std::printf("pace: %.2f m/s (1.70 m body), %.1f steps/min, stride %.3f body heights\n", pace.speed, pace.cadence,
               pace.stride);
   if (a.pace.speed > 0 && std::abs(pace.speed / a.pace.speed - 1) > 0.05)
@@ -333,7 +340,8 @@ int cmd_generate(const GenerateArgs& a, const Globals& g) {
   auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
   const RigInput input = read_rig_input(a.rig);
   const std::shared_ptr<const RoleOverrides> map = read_map(a.map);
-  const Rig rig = make_rig(input.file.skeleton, &input.file.motion, input.file.source, model.clip.reference, map.get());
+  const Rig rig = make_rig(input.file.skeleton, &input.file.motion, input.file.source, model.clip.reference, map.get(),
+                           input.gltf ? &input.gltf->mesh_lows : nullptr);
   progress(body_map_summary(rig));
   if (!rig.layout.missing().empty()) throw InputError(a.rig, 0, "no walk for this rig: " + rig.layout.missing());
   json j = model.method == Method::walk ? generate_walk_file(a, model, rig, input, outputs)

@@ -677,6 +677,7 @@ Motion solve_walk(const Rig& rig, const std::vector<Vec3>& P, int T, const WalkO
     const int i = f % per, c = f / per;
     Vec3 at = travel.hub_at[i] - start + static_cast<double>(c) * travel.per_cycle;
     if (o.in_place || o.root_motion == RootMotion::none) at.x() = at.z() = 0;
+    at.y() += rig.sole.depth;  // the soles on the floor, the lowest foot joints above it
     writer.write(frames[i], at, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
     if (followers) write_followers(rig.skeleton, rig.layout, m.frame(f), f > 0 ? m.frame(f - 1) : nullptr);
   }

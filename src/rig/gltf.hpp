@@ -31,6 +31,10 @@ struct GltfRig {
   std::vector<Quat> rest_world;  ///< each joint's rest rotation in world space (identity for a BVH rig)
   std::vector<double> rest_scale;  ///< each joint's world scale at rest (uniform)
   std::string animation;       ///< name of the animation sampled into file.motion ("" if none)
+  /// For each joint, the lowest point (least y) at rest of the skinned mesh vertices that joint
+  /// moves most (the skin's meshes posed by the skinning formula, in world space); NaN where no
+  /// vertex follows it most, or the character has no mesh. make_rig reads the soles from it.
+  std::vector<Vec3> mesh_lows;
   std::shared_ptr<const GltfAsset> asset;
 };
 

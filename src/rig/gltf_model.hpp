@@ -20,9 +20,10 @@ Eigen::Matrix4d gltf_rest_local(const tinygltf::Model& m, int node, const std::s
 
 /// The values of accessor `index` as doubles (normalised integers mapped to [-1, 1] or [0, 1]),
 /// `components` per element. Throws InputError naming `source` and `what` for an index, type or
-/// range outside the file, a sparse accessor, or a non-finite value.
+/// range outside the file, a sparse accessor, or a non-finite value. With `integers`, bytes and
+/// shorts that are not normalised are read as they are (JOINTS_0, a quantized POSITION).
 std::vector<double> gltf_accessor(const tinygltf::Model& m, int index, int components, const std::string& source,
-                                  const std::string& what);
+                                  const std::string& what, bool integers = false);
 
 /// Animation `animation` sampled at a constant rate into the channels of rig.file.skeleton
 /// (rig.nodes, rig.rest_world set): the rate from its keys (docs/GLTF.md), each joint's

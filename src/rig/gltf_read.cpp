@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -186,8 +187,9 @@ void end_site_of(const nlohmann::ordered_json& doc, int n, const Mat4& world, Jo
   if (e.contains("name") && e["name"].is_string()) jt.end_site_name = e["name"].get<std::string>();
 }
 
-// The rest pose: world transforms, the skeleton's offsets, each joint's world rotation.
-void build_skeleton(const tinygltf::Model& m, const std::vector<int>& parent, GltfRig& rig, GltfAsset& asset) {
+// The rest pose: world transforms, the skeleton's offsets, each joint's world rotation. Returns
+// the world rest transform of every skeleton node.
+std::map<int, Mat4> build_skeleton(const tinygltf::Model& m, const std::vector<int>& parent, GltfRig& rig, GltfAsset& asset) {
   const std::string& source = rig.file.source;
   const std::vector<int>& nodes = rig.nodes;
   std::map<int, Mat4> world;
@@ -236,6 +238,72 @@ void build_skeleton(const tinygltf::Model& m, const std::vector<int>& parent, Gl
     if (pj >= 0) sk.joints[pj].children.push_back(static_cast<int>(j));
     sk.joints.push_back(std::move(jt));
   }
+  return world;
+}
+
+// GltfRig::mesh_lows: the skin's meshes posed at rest (each vertex by its joints' world rest
+// transforms times their inverse bind matrices, the glTF skinning formula), and for each joint
+// the lowest of the vertices it moves most. Primitives with a sparse or missing POSITION,
+// JOINTS_0 or WEIGHTS_0 are left out (morph targets are not applied).
+std::vector<Vec3> mesh_lows(const tinygltf::Model& m, int skin, const GltfRig& rig, const std::map<int, Mat4>& world) {
+  const std::string& source = rig.file.source;
+  const tinygltf::Skin& sk = m.skins[skin];
+  std::map<int, int> joint_of;
+  for (std::size_t j = 0; j < rig.nodes.size(); ++j) joint_of[rig.nodes[j]] = static_cast<int>(j);
+  const std::size_t K = sk.joints.size();
+  std::vector<double> ibm;
+  if (sk.inverseBindMatrices >= 0) {
+    ibm = gltf_accessor(m, sk.inverseBindMatrices, 16, source, "skin " + std::to_string(skin) + " inverse bind matrices");
+    if (ibm.size() < 16 * K) fail(source, "skin " + std::to_string(skin) + ": fewer inverse bind matrices than joints");
+  }
+  std::vector<Mat4> pose(K);  // skin joint k: world rest times inverse bind
+  for (std::size_t k = 0; k < K; ++k)
+    pose[k] = world.at(sk.joints[k]) * (ibm.empty() ? Mat4::Identity() : Mat4(Eigen::Map<const Mat4>(ibm.data() + 16 * k)));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Vec3> low(rig.nodes.size(), Vec3::Constant(nan));
+  auto attribute = [](const tinygltf::Primitive& p, const char* name) {
+    const auto it = p.attributes.find(name);
+    return it == p.attributes.end() ? -1 : it->second;
+  };
+  auto dense = [&](int a) { return a >= 0 && a < static_cast<int>(m.accessors.size()) && !m.accessors[a].sparse.isSparse; };
+  for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+    const tinygltf::Node& node = m.nodes[n];
+    if (node.skin != skin || node.mesh < 0 || node.mesh >= static_cast<int>(m.meshes.size())) continue;
+    for (const tinygltf::Primitive& prim : m.meshes[node.mesh].primitives) {
+      const int P = attribute(prim, "POSITION"), J = attribute(prim, "JOINTS_0"), W = attribute(prim, "WEIGHTS_0");
+      if (!dense(P) || !dense(J) || !dense(W)) continue;
+      const std::string what = "mesh " + std::to_string(node.mesh);
+      const std::vector<double> pos = gltf_accessor(m, P, 3, source, what + " POSITION", true);
+      const std::vector<double> js = gltf_accessor(m, J, 4, source, what + " JOINTS_0", true);
+      const std::vector<double> ws = gltf_accessor(m, W, 4, source, what + " WEIGHTS_0");
+      const std::size_t count = pos.size() / 3;
+      if (js.size() != 4 * count || ws.size() != 4 * count)
+        fail(source, what + ": JOINTS_0 and WEIGHTS_0 do not have one element per vertex");
+      for (std::size_t v = 0; v < count; ++v) {
+        const Eigen::Vector4d x(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 1.0);
+        Eigen::Vector4d at = Eigen::Vector4d::Zero();
+        double sum = 0, most = 0;
+        int main = -1;
+        for (int i = 0; i < 4; ++i) {
+          const double w = ws[4 * v + i];
+          if (!(w > 0)) continue;
+          const double k = js[4 * v + i];
+          if (k < 0 || k >= static_cast<double>(K))
+            fail(source, what + ": vertex " + std::to_string(v) + " names skin joint " + std::to_string(static_cast<long long>(k)) + ", out of range");
+          at += w * (pose[static_cast<std::size_t>(k)] * x);
+          sum += w;
+          if (w > most) most = w, main = static_cast<int>(k);
+        }
+        if (main < 0) continue;
+        const Vec3 p = at.head<3>() / sum;
+        const auto j = joint_of.find(sk.joints[static_cast<std::size_t>(main)]);
+        if (j == joint_of.end()) continue;
+        Vec3& l = low[static_cast<std::size_t>(j->second)];
+        if (std::isnan(l.y()) || p.y() < l.y()) l = p;
+      }
+    }
+  }
+  return low;
 }
 
 }  // namespace
@@ -271,8 +339,10 @@ GltfRig parse_gltf(std::string_view bytes, const std::string& source, const fs::
   GltfRig rig;
   rig.file.source = source;
   const std::vector<int> parent = node_parents(m, source);
-  rig.nodes = skeleton_nodes(m, parent, pick_skin(m, source), source);
-  build_skeleton(m, parent, rig, *asset);
+  const int skin = pick_skin(m, source);
+  rig.nodes = skeleton_nodes(m, parent, skin, source);
+  const std::map<int, Mat4> world = build_skeleton(m, parent, rig, *asset);
+  rig.mesh_lows = mesh_lows(m, skin, rig, world);
   rig.file.motion.channels = rig.file.skeleton.channel_count();
   if (!m.animations.empty()) {
     rig.file.motion = gltf_sample_animation(m, 0, parent, rig, source);

@@ -142,7 +142,7 @@ Mat4 posed_local(const Mat4& rest, const NodeTracks& nt, double t) {
 }  // namespace
 
 std::vector<double> gltf_accessor(const tinygltf::Model& m, int index, int components, const std::string& source,
-                                  const std::string& what) {
+                                  const std::string& what, bool integers) {
   const std::string name = what + " (accessor " + std::to_string(index) + ")";
   if (index < 0 || index >= static_cast<int>(m.accessors.size())) fail(source, name + " out of range");
   const tinygltf::Accessor& a = m.accessors[index];
@@ -152,7 +152,7 @@ std::vector<double> gltf_accessor(const tinygltf::Model& m, int index, int compo
   const int csize = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
   if (csize <= 0 || a.componentType == TINYGLTF_COMPONENT_TYPE_INT ||
       a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || a.componentType == TINYGLTF_COMPONENT_TYPE_DOUBLE ||
-      (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized))
+      (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized && !integers))
     fail(source, name + ": component type " + std::to_string(a.componentType) + " is not float or normalised");
   std::vector<double> out;
   if (a.bufferView < 0) {  // no data: zeros (glTF 2.0 §5.1)

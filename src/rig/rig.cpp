@@ -8,7 +8,7 @@
 namespace anyrig {
 
 Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source, ReferenceMode mode,
-             const RoleOverrides* overrides) {
+             const RoleOverrides* overrides, const std::vector<Vec3>* mesh_lows) {
   Rig rig;
   rig.skeleton = std::move(skeleton);
   rig.skeleton.index_topology();
@@ -18,6 +18,7 @@ Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source,
     throw InputError(source, 0, e.what());
   }
   rig.reference = reference_pose(rig.skeleton, rig.layout, motion, source, mode);
+  rig.sole = find_sole(rig, motion, mesh_lows);
   return rig;
 }
 

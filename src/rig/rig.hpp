@@ -6,6 +6,7 @@
 #include <string>
 
 #include "rig/body.hpp"
+#include "rig/floor.hpp"
 #include "rig/reference.hpp"
 #include "rig/skeleton.hpp"
 
@@ -15,6 +16,7 @@ struct Rig {
   Skeleton skeleton;
   RigLayout layout;     ///< the body's parts and every joint's role in it (find_layout)
   Reference reference;  ///< the upright reference pose and the map to normalised units
+  Sole sole;            ///< how far above the floor its lowest foot joints stand (find_sole)
 
   int size() const { return skeleton.size(); }
 };
@@ -22,8 +24,10 @@ struct Rig {
 /// The rig of `skeleton`: its layout, then its reference pose in `mode` (the first frame of
 /// `motion`, which may be null or empty, helps where the rest pose does not stand). Throws
 /// InputError naming `source` for a rig reference_pose() refuses, or for `overrides` (the body
-/// map given by hand, by joint name) naming a joint the rig does not have.
+/// map given by hand, by joint name) naming a joint the rig does not have. Its sole from
+/// `mesh_lows` (a glTF character's, GltfRig::mesh_lows) or its own motion (find_sole).
 Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source,
-             ReferenceMode mode = ReferenceMode::paper, const RoleOverrides* overrides = nullptr);
+             ReferenceMode mode = ReferenceMode::paper, const RoleOverrides* overrides = nullptr,
+             const std::vector<Vec3>* mesh_lows = nullptr);
 
 }  // namespace anyrig

@@ -1,0 +1,84 @@
+#include "rig/floor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "rig/limbs.hpp"
+#include "rig/rig.hpp"
+
+namespace anyrig {
+
+namespace {
+
+// The lowest of a pose's foot points (each leg's tip, its End Site, its parent) along the
+// direction `U` stands up as +Y.
+double lowest_foot_point(const Rig& rig, const Pose& pose, const Mat3& U) {
+  double low = 1e300;
+  for (const int tip : rig.layout.leg_tips) {
+    const int parent = rig.skeleton.joints[tip].parent;
+    low = std::min({low, (U * pose.position[tip]).y(), (U * pose.end_site[tip]).y()});
+    if (parent >= 0) low = std::min(low, (U * pose.position[parent]).y());
+  }
+  return low;
+}
+
+// The turn that stands `pose` upright (identity where it stands within 30 degrees of +Y or has
+// no body axes); `upright` says whether it already did.
+Mat3 stand_up(const Rig& rig, const Pose& pose, bool* upright) {
+  Vec3 up, forward;
+  *upright = true;
+  if (!body_axes(rig.skeleton, rig.layout, pose.position, pose.end_site, up, forward)) return Mat3::Identity();
+  if (up.normalized().dot(Vec3::UnitY()) >= kUprightCos) return Mat3::Identity();
+  *upright = false;
+  return rotation_between(up.normalized(), Vec3::UnitY());
+}
+
+Sole from_mesh(const Rig& rig, const std::vector<Vec3>& lows) {
+  const Skeleton& s = rig.skeleton;
+  if (lows.size() != static_cast<std::size_t>(s.size())) return {};
+  const Pose rest = forward_kinematics(s, nullptr);
+  bool upright = false;
+  stand_up(rig, rest, &upright);
+  if (!upright) return {};
+  double vertex = 1e300;
+  for (std::size_t l = 0; l < rig.layout.legs.size() && l < rig.layout.leg_tips.size(); ++l) {
+    const int tip = rig.layout.leg_tips[l];
+    const LimbBones b = long_bones(rig, rig.layout.legs[l], tip);
+    const int ankle = b.found() ? b.end : std::max(s.joints[tip].parent, 0);
+    for (int j = 0; j < s.size(); ++j)
+      if (s.in_subtree(ankle, j) && !std::isnan(lows[j].y())) vertex = std::min(vertex, lows[j].y());
+  }
+  if (vertex > 1e299) return {};
+  return {lowest_foot_point(rig, rest, Mat3::Identity()) - vertex, "mesh"};
+}
+
+Sole from_ground_root(const Rig& rig, const Motion& motion) {
+  const Skeleton& s = rig.skeleton;
+  const RootHelper& root = rig.reference.root;
+  if (!root.present || !root.on_ground || motion.frames <= 0 || motion.channels != s.channel_count()) return {};
+  bool upright = false;
+  const Mat3 U = stand_up(rig, forward_kinematics(s, motion.frame(0)), &upright);
+  std::vector<double> above;
+  above.reserve(static_cast<std::size_t>(motion.frames));
+  for (int f = 0; f < motion.frames; ++f) {
+    const Pose p = forward_kinematics(s, motion.frame(f));
+    above.push_back(lowest_foot_point(rig, p, U) - (U * p.position[0]).y());
+  }
+  const std::size_t k = above.size() / 20;
+  std::nth_element(above.begin(), above.begin() + static_cast<std::ptrdiff_t>(k), above.end());
+  return {above[k], "ground root"};
+}
+
+}  // namespace
+
+Sole find_sole(const Rig& rig, const Motion* motion, const std::vector<Vec3>* mesh_lows) {
+  if (rig.layout.leg_tips.empty()) return {};
+  Sole sole = mesh_lows ? from_mesh(rig, *mesh_lows) : Sole{};
+  if (sole.from.empty() && motion) sole = from_ground_root(rig, *motion);
+  if (sole.from.empty() || !std::isfinite(sole.depth)) return {};
+  if (sole.depth > 0.1 * rig.reference.height) return {};
+  sole.depth = std::max(sole.depth, 0.0);
+  return sole;
+}
+
+}  // namespace anyrig
