@@ -338,6 +338,15 @@ TEST(GltfRead, TheSolesOfASkinnedMeshAreFoundUnderTheFootJoints) {
     const std::vector<Vec3> none(g.mesh_lows.size(), Vec3::Constant(std::nan("")));
     EXPECT_NE(make_rig(g.file.skeleton, &g.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &none).sole.from,
               "mesh");
+    // the mesh on a skin of its own over the same joints (as exporters give clothes and shoes):
+    // the rig is the first skin's, the soles still the mesh's
+    Character two = c;
+    two.doc["skins"].push_back(two.doc["skins"][0]);
+    two.doc["nodes"][1]["skin"] = 1;
+    const GltfRig g2 = parse_gltf(two.glb(), "char.glb", ".");
+    const Rig rig2 = make_rig(g2.file.skeleton, &g2.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &g2.mesh_lows);
+    EXPECT_EQ(rig2.sole.from, "mesh");
+    EXPECT_NEAR(rig2.sole.depth, sole, 1e-5);
   }
 }
 

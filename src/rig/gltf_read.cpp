@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -241,24 +242,45 @@ std::map<int, Mat4> build_skeleton(const tinygltf::Model& m, const std::vector<i
   return world;
 }
 
-// GltfRig::mesh_lows: the skin's meshes posed at rest (each vertex by its joints' world rest
-// transforms times their inverse bind matrices, the glTF skinning formula), and for each joint
-// the lowest of the vertices it moves most. Primitives with a sparse or missing POSITION,
-// JOINTS_0 or WEIGHTS_0 are left out (morph targets are not applied).
-std::vector<Vec3> mesh_lows(const tinygltf::Model& m, int skin, const GltfRig& rig, const std::map<int, Mat4>& world) {
+// GltfRig::mesh_lows: the character's skinned meshes posed at rest (each vertex by its joints'
+// world rest transforms times their inverse bind matrices, the glTF skinning formula), and for
+// each joint of the skeleton the lowest of the vertices it moves most. Every mesh node with a
+// skin counts, whichever skin (exporters give clothes and shoes skins of their own over the same
+// joints); a vertex moved most by a node outside the skeleton counts for none. Primitives with a
+// sparse or missing POSITION, JOINTS_0 or WEIGHTS_0 are left out (morph targets not applied).
+std::vector<Vec3> mesh_lows(const tinygltf::Model& m, const std::vector<int>& parent, const GltfRig& rig,
+                            std::map<int, Mat4> world) {
   const std::string& source = rig.file.source;
-  const tinygltf::Skin& sk = m.skins[skin];
   std::map<int, int> joint_of;
   for (std::size_t j = 0; j < rig.nodes.size(); ++j) joint_of[rig.nodes[j]] = static_cast<int>(j);
-  const std::size_t K = sk.joints.size();
-  std::vector<double> ibm;
-  if (sk.inverseBindMatrices >= 0) {
-    ibm = gltf_accessor(m, sk.inverseBindMatrices, 16, source, "skin " + std::to_string(skin) + " inverse bind matrices");
-    if (ibm.size() < 16 * K) fail(source, "skin " + std::to_string(skin) + ": fewer inverse bind matrices than joints");
-  }
-  std::vector<Mat4> pose(K);  // skin joint k: world rest times inverse bind
-  for (std::size_t k = 0; k < K; ++k)
-    pose[k] = world.at(sk.joints[k]) * (ibm.empty() ? Mat4::Identity() : Mat4(Eigen::Map<const Mat4>(ibm.data() + 16 * k)));
+  // any node's world rest transform (the skeleton's are known; the node tree has no cycle)
+  std::function<Mat4(int)> world_of = [&](int n) -> Mat4 {
+    const auto it = world.find(n);
+    if (it != world.end()) return it->second;
+    const Mat4 w = (parent[n] >= 0 ? world_of(parent[n]) : Mat4::Identity()) * rest_local(m, n, source);
+    world[n] = w;
+    return w;
+  };
+  std::map<int, std::vector<Mat4>> posed;  // skin: each skin joint's world rest times its inverse bind
+  auto skin_pose = [&](int s) -> const std::vector<Mat4>& {
+    auto it = posed.find(s);
+    if (it != posed.end()) return it->second;
+    const tinygltf::Skin& sk = m.skins[s];
+    const std::string what = "skin " + std::to_string(s);
+    std::vector<double> ibm;
+    if (sk.inverseBindMatrices >= 0) {
+      ibm = gltf_accessor(m, sk.inverseBindMatrices, 16, source, what + " inverse bind matrices");
+      if (ibm.size() < 16 * sk.joints.size()) fail(source, what + ": fewer inverse bind matrices than joints");
+    }
+    std::vector<Mat4> pose;
+    for (std::size_t k = 0; k < sk.joints.size(); ++k) {
+      const int n = sk.joints[k];
+      if (n < 0 || n >= static_cast<int>(m.nodes.size()))
+        fail(source, what + " names joint node " + std::to_string(n) + ", out of range");
+      pose.push_back(world_of(n) * (ibm.empty() ? Mat4::Identity() : Mat4(Eigen::Map<const Mat4>(ibm.data() + 16 * k))));
+    }
+    return posed[s] = std::move(pose);
+  };
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Vec3> low(rig.nodes.size(), Vec3::Constant(nan));
   auto attribute = [](const tinygltf::Primitive& p, const char* name) {
@@ -268,7 +290,12 @@ std::vector<Vec3> mesh_lows(const tinygltf::Model& m, int skin, const GltfRig& r
   auto dense = [&](int a) { return a >= 0 && a < static_cast<int>(m.accessors.size()) && !m.accessors[a].sparse.isSparse; };
   for (std::size_t n = 0; n < m.nodes.size(); ++n) {
     const tinygltf::Node& node = m.nodes[n];
-    if (node.skin != skin || node.mesh < 0 || node.mesh >= static_cast<int>(m.meshes.size())) continue;
+    if (node.skin < 0 || node.skin >= static_cast<int>(m.skins.size()) || node.mesh < 0 ||
+        node.mesh >= static_cast<int>(m.meshes.size()))
+      continue;
+    const std::vector<Mat4>& pose = skin_pose(node.skin);
+    const std::vector<int>& skin_joints = m.skins[node.skin].joints;
+    const std::size_t K = pose.size();
     for (const tinygltf::Primitive& prim : m.meshes[node.mesh].primitives) {
       const int P = attribute(prim, "POSITION"), J = attribute(prim, "JOINTS_0"), W = attribute(prim, "WEIGHTS_0");
       if (!dense(P) || !dense(J) || !dense(W)) continue;
@@ -296,7 +323,7 @@ std::vector<Vec3> mesh_lows(const tinygltf::Model& m, int skin, const GltfRig& r
         }
         if (main < 0) continue;
         const Vec3 p = at.head<3>() / sum;
-        const auto j = joint_of.find(sk.joints[static_cast<std::size_t>(main)]);
+        const auto j = joint_of.find(skin_joints[static_cast<std::size_t>(main)]);
         if (j == joint_of.end()) continue;
         Vec3& l = low[static_cast<std::size_t>(j->second)];
         if (std::isnan(l.y()) || p.y() < l.y()) l = p;
@@ -342,7 +369,7 @@ GltfRig parse_gltf(std::string_view bytes, const std::string& source, const fs::
   const int skin = pick_skin(m, source);
   rig.nodes = skeleton_nodes(m, parent, skin, source);
   const std::map<int, Mat4> world = build_skeleton(m, parent, rig, *asset);
-  rig.mesh_lows = mesh_lows(m, skin, rig, world);
+  rig.mesh_lows = mesh_lows(m, parent, rig, world);
   rig.file.motion.channels = rig.file.skeleton.channel_count();
   if (!m.animations.empty()) {
     rig.file.motion = gltf_sample_animation(m, 0, parent, rig, source);
