@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -253,12 +252,14 @@ std::vector<Vec3> mesh_lows(const tinygltf::Model& m, const std::vector<int>& pa
   const std::string& source = rig.file.source;
   std::map<int, int> joint_of;
   for (std::size_t j = 0; j < rig.nodes.size(); ++j) joint_of[rig.nodes[j]] = static_cast<int>(j);
-  // any node's world rest transform (the skeleton's are known; the node tree has no cycle)
-  std::function<Mat4(int)> world_of = [&](int n) -> Mat4 {
-    const auto it = world.find(n);
-    if (it != world.end()) return it->second;
-    const Mat4 w = (parent[n] >= 0 ? world_of(parent[n]) : Mat4::Identity()) * rest_local(m, n, source);
-    world[n] = w;
+  // any node's world rest transform (the skeleton's are known; the node tree has no cycle),
+  // up the tree to a known one and back down, without recursion
+  auto world_of = [&](int n) -> Mat4 {
+    std::vector<int> down;
+    for (int a = n; a >= 0 && !world.count(a); a = parent[a]) down.push_back(a);
+    const int top = down.empty() ? n : parent[down.back()];
+    Mat4 w = down.empty() || top >= 0 ? world.at(down.empty() ? n : top) : Mat4::Identity();
+    for (auto it = down.rbegin(); it != down.rend(); ++it) world[*it] = w = w * rest_local(m, *it, source);
     return w;
   };
   std::map<int, std::vector<Mat4>> posed;  // skin: each skin joint's world rest times its inverse bind
