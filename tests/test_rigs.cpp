@@ -26,6 +26,7 @@
 #include "learning/train.hpp"
 #include "rig/bvh.hpp"
 #include "rig/kinematics.hpp"
+#include "rig/limbs.hpp"
 #include "held_out.hpp"
 #include "rig_classes.hpp"
 #include "test_support.hpp"
@@ -396,6 +397,46 @@ TEST_F(RigWalks, BandaiKeepsJointRootAtTheOriginAsItsClipsDo) {
   std::printf("[rigs] Bandai Namco toe joints over joint_Root: its clip %.2f cm, the walk %.2f cm\n", own, walk);
   EXPECT_GT(own, 3.0);
   EXPECT_NEAR(walk, own, 0.5);
+}
+
+// A slow walk's stance foot stands flat, as at the mean pace: the pose of a pace below the
+// mean keeps each foot's shape in its stance (predict_at_speed), where the line of every joint
+// over speed stood a 0.6 m/s walk on its toes (CMU 07_01's rig: the ankle never below 17.6 cm,
+// 7.1 at the mean pace, the foot spinning about its toe tip). On the CMU rig and a rig class,
+// the ankle's lowest height over the walk (5th percentile, above the rig's sole) at 0.6 m/s is
+// within 2 cm of the mean pace's, and the walk goes at the speed asked.
+TEST_F(RigWalks, ASlowWalksStanceFootStandsFlatAsAtTheMeanPace) {
+  ASSERT_TRUE(model_->pace.known());
+  for (const BvhFile& b : {*source_, anyrig::testing::rewrite_as(*source_, RigClass::vroid, {.scale = 0.0564})}) {
+    const Rig rig = rig_of(b);
+    const double cm = kBodyCm / rig.reference.height;
+    auto ankle_low = [&](const Pace& pace) {
+      WalkOptions w;
+      w.cycles = 2;
+      PaceResult got;
+      const Motion m = generate_walk(*model_, rig, w, pace, &got);
+      if (pace.speed > 0) {
+        EXPECT_NEAR(got.speed, pace.speed, 0.05 * pace.speed) << b.source;
+      }
+      std::vector<double> y;
+      Pose p;
+      for (int f = 0; f < m.frames; ++f) {
+        forward_kinematics(b.skeleton, m.frame(f), p);
+        for (int l = 0; l < 2; ++l) {
+          const LimbBones leg = long_bones(rig, rig.layout.legs[l], rig.layout.leg_tips[l]);
+          y.push_back((p.position[leg.end].y() - rig.sole.depth) * cm);
+        }
+      }
+      std::sort(y.begin(), y.end());
+      return y[y.size() / 20];
+    };
+    Pace slow;
+    slow.speed = 0.6;
+    const double at_mean = ankle_low(Pace{}), at_slow = ankle_low(slow);
+    std::printf("[rigs] %-28s the ankle's low over the walk: %.1f cm at the mean pace, %.1f cm at 0.6 m/s\n",
+                fs::path(b.source).filename().string().c_str(), at_mean, at_slow);
+    EXPECT_NEAR(at_slow, at_mean, 2.0) << b.source;
+  }
 }
 
 // A ground root below the feet (rig_classes' floor option): the rig's own walk keeps its foot

@@ -187,6 +187,23 @@ WalkPace fit_pace(const Model& model, const std::vector<Clip>& cycles, const std
   return p;
 }
 
+namespace {
+
+// For each joint below a leg's ankle (the end of its long bones: the foot and the toes), that
+// leg; -1 for the others.
+std::vector<int> foot_of(const Rig& rig) {
+  std::vector<int> foot(static_cast<std::size_t>(rig.size()), -1);
+  for (std::size_t l = 0; l < rig.layout.legs.size() && l < rig.layout.leg_tips.size() && l < 2; ++l) {
+    const LimbBones b = long_bones(rig, rig.layout.legs[l], rig.layout.leg_tips[l]);
+    if (!b.found()) continue;
+    for (int j = 0; j < rig.size(); ++j)
+      if (j != b.end && rig.skeleton.in_subtree(b.end, j)) foot[static_cast<std::size_t>(j)] = static_cast<int>(l);
+  }
+  return foot;
+}
+
+}  // namespace
+
 RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
   if (!model.pace.known()) throw std::invalid_argument("predict_at_speed: the model has no pace (train it again)");
   std::vector<int> labels;
@@ -197,10 +214,27 @@ RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
   // (the line turned the hands' swing through zero below 0.4 heights a second, the arms then
   // swinging with the leg of their own side; how far they swing at a speed is arm_swing_at's)
   const std::vector<JointRole>& roles = rig.layout.roles;
-  for (int j = 0; j < rig.size(); ++j)
-    if (rig.layout.body(j) && (roles.empty() || roles[j].role != BodyRole::arm))
-      curves.row(j).head(cols) +=
-          dv * Eigen::Map<const Eigen::RowVectorXd>(model.pace.slope.data() + static_cast<std::size_t>(labels[j]) * cols, cols);
+  // Below the mean pace a foot in stance keeps its mean pace's shape, flat on the ground: the
+  // line, pooled over walkers, stood a slow walk's stance foot on its toes (CMU 07_01's rig at
+  // 0.6 m/s: the ankle never below 17.6 cm, the foot spinning about its toe tip); in swing it
+  // follows the line (each phase by the share of the learned stance schedule's swing). Above
+  // the mean the line's feet are kept: there they planted better (the same rig at 1.9 m/s
+  // skated 7.0 cm/s with them, 13.3 with the mean pace's).
+  const std::vector<int> foot = foot_of(rig);
+  const int T = model.frames;
+  const bool scheduled = model.stance.size() == 2 * static_cast<std::size_t>(T);
+  for (int j = 0; j < rig.size(); ++j) {
+    if (!rig.layout.body(j) || (!roles.empty() && roles[j].role == BodyRole::arm)) continue;
+    Eigen::RowVectorXd step =
+        dv * Eigen::Map<const Eigen::RowVectorXd>(model.pace.slope.data() + static_cast<std::size_t>(labels[j]) * cols, cols);
+    if (foot[j] >= 0 && dv < 0)
+      for (int t = 0; t < T; ++t) {
+        const double share = scheduled ? model.stance[static_cast<std::size_t>(foot[j]) * T + t] : 1.0;
+        const double swing = 1.0 - std::clamp((share - 0.25) / 0.5, 0.0, 1.0);
+        for (int a = 0; a < 3; ++a) step(target_index(a, t, T)) *= swing;
+      }
+    curves.row(j).head(cols) += step;
+  }
   spread_over_segments(rig, curves, model.frames);
   return curves;
 }
