@@ -2,6 +2,7 @@
 // builds the skeleton from the node tree and samples the first animation.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -241,6 +242,13 @@ std::map<int, Mat4> build_skeleton(const tinygltf::Model& m, const std::vector<i
   return world;
 }
 
+// A skin joint index as read (a float accessor may hold any number), for a message.
+std::string joint_number(double k) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.15g", k);
+  return text;
+}
+
 // GltfRig::mesh_lows: the character's skinned meshes posed at rest (each vertex by its joints'
 // world rest transforms times their inverse bind matrices, the glTF skinning formula), and for
 // each joint of the skeleton the lowest of the vertices it moves most. Every mesh node with a
@@ -317,7 +325,7 @@ std::vector<Vec3> mesh_lows(const tinygltf::Model& m, const std::vector<int>& pa
           if (!(w > 0)) continue;
           const double k = js[4 * v + i];
           if (k < 0 || k >= static_cast<double>(K))
-            fail(source, what + ": vertex " + std::to_string(v) + " names skin joint " + std::to_string(static_cast<long long>(k)) + ", out of range");
+            fail(source, what + ": vertex " + std::to_string(v) + " names skin joint " + joint_number(k) + ", out of range");
           at += w * (pose[static_cast<std::size_t>(k)] * x);
           sum += w;
           if (w > most) most = w, main = static_cast<int>(k);
