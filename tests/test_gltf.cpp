@@ -405,6 +405,12 @@ TEST(GltfCli, ASkinnedCharactersSolesStandOnTheFloorAsItWalks) {
   const json g = json::parse(read_file(d / "s.json"));
   EXPECT_EQ(g["sole_from"], "mesh");
   EXPECT_NEAR(g["sole_depth"].get<double>(), 0.04, 1e-5);
+  // `info` says it of the rig too, before any walk
+  const Ran info = anyrig_cli("info " + (d / "soled.glb").string() + " --json " + (d / "si.json").string(), d);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("floor         the lowest foot joints stand 0.04 above it (the mesh's soles)"), std::string::npos)
+      << info.out;
+  EXPECT_NEAR(json::parse(read_file(d / "si.json"))["sole_depth"].get<double>(), 0.04, 1e-5);
   const GltfRig walk = read_gltf(d / "soled_walk.glb");
   const Skeleton& sk = walk.file.skeleton;
   const Rig rig = make_rig(sk, nullptr, "walk", ReferenceMode::canonical, nullptr, &walk.mesh_lows);

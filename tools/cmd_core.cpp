@@ -82,8 +82,10 @@ void print_map(const Rig& rig) {
 }
 
 int cmd_info(const std::string& file, const std::string& json_path, bool map) {
-  const BvhFile b = read_rig_file(file);
-  const Rig rig = make_rig(b.skeleton, &b.motion, b.source);
+  const RigInput in = read_rig_input(file);
+  const BvhFile& b = in.file;
+  const Rig rig = make_rig(b.skeleton, &b.motion, b.source, ReferenceMode::paper, nullptr,
+                           in.gltf ? &in.gltf->mesh_lows : nullptr);
   const Reference& ref = rig.reference;
   std::printf("%s\n", file.c_str());
   std::printf("  joints        %d\n", b.skeleton.size());
@@ -92,6 +94,9 @@ int cmd_info(const std::string& file, const std::string& json_path, bool map) {
   std::printf("  frame rate    %.4g fps (frame time %.7g s)\n", b.motion.fps(), b.motion.frame_time);
   std::printf("  rest height   %.6g (reference: %s)\n", ref.height, ref.source.c_str());
   std::printf("  units guess   %s\n", units_guess(ref.height).c_str());
+  if (!rig.sole.from.empty())
+    std::printf("  floor         the lowest foot joints stand %.4g above it (%s)\n", rig.sole.depth,
+                rig.sole.from == "mesh" ? "the mesh's soles" : "its own motion over its ground root");
   if (map) {
     print_map(rig);
     write_json(json_path, {{"file", file}, {"joint_count", b.skeleton.size()}, {"rest_height", ref.height},
@@ -116,7 +121,8 @@ int cmd_info(const std::string& file, const std::string& json_path, bool map) {
   }
   write_json(json_path, {{"file", file}, {"joints", joints}, {"joint_count", b.skeleton.size()},
                          {"frames", b.motion.frames}, {"fps", b.motion.fps()}, {"rest_height", ref.height},
-                         {"reference", ref.source}, {"units_guess", units_guess(ref.height)}});
+                         {"reference", ref.source}, {"units_guess", units_guess(ref.height)},
+                         {"sole_depth", rig.sole.depth}, {"sole_from", rig.sole.from}});
   return 0;
 }
 
