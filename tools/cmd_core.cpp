@@ -84,8 +84,7 @@ void print_map(const Rig& rig) {
 int cmd_info(const std::string& file, const std::string& json_path, bool map) {
   const RigInput in = read_rig_input(file);
   const BvhFile& b = in.file;
-  const Rig rig = make_rig(b.skeleton, &b.motion, b.source, ReferenceMode::paper, nullptr,
-                           in.gltf ? &in.gltf->mesh_lows : nullptr);
+  const Rig rig = make_rig(in, ReferenceMode::paper);
   const Reference& ref = rig.reference;
   std::printf("%s\n", file.c_str());
   std::printf("  joints        %d\n", b.skeleton.size());
@@ -346,8 +345,7 @@ int cmd_generate(const GenerateArgs& a, const Globals& g) {
   auto compute = make_compute(g.backend, g.device);  // refuses a backend or device that cannot run
   const RigInput input = read_rig_input(a.rig);
   const std::shared_ptr<const RoleOverrides> map = read_map(a.map);
-  const Rig rig = make_rig(input.file.skeleton, &input.file.motion, input.file.source, model.clip.reference, map.get(),
-                           input.gltf ? &input.gltf->mesh_lows : nullptr);
+  const Rig rig = make_rig(input, model.clip.reference, map.get());
   progress(body_map_summary(rig));
   if (!rig.layout.missing().empty()) throw InputError(a.rig, 0, "no walk for this rig: " + rig.layout.missing());
   json j = model.method == Method::walk ? generate_walk_file(a, model, rig, input, outputs)

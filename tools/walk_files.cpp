@@ -24,6 +24,11 @@ RigInput read_rig_input(const std::string& path) {
   return in;
 }
 
+Rig make_rig(const RigInput& input, ReferenceMode mode, const RoleOverrides* overrides) {
+  return anyrig::make_rig(input.file.skeleton, &input.file.motion, input.file.source, mode, overrides,
+                          input.gltf ? &input.gltf->mesh_lows : nullptr);
+}
+
 bool writes_gltf(const std::string& path) { return is_gltf_path(path); }
 
 void write_walk(OutputSet& outputs, const std::string& path, const RigInput& input, const Rig& rig, const Motion& motion) {

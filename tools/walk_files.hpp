@@ -22,6 +22,9 @@ struct RigInput {
 /// Reads a .bvh, .gltf or .glb rig (by extension).
 RigInput read_rig_input(const std::string& path);
 
+/// make_rig of the input's skeleton and own motion, a glTF character's soles from its mesh.
+Rig make_rig(const RigInput& input, ReferenceMode mode, const RoleOverrides* overrides = nullptr);
+
 /// Whether a walk written to `path` is glTF (.glb, .gltf): its animation ends on a closing key,
 /// the first pose again, so that players loop it seamlessly.
 bool writes_gltf(const std::string& path);

@@ -12,6 +12,7 @@
 #include "core/percentile.hpp"
 #include "generation/arm_swing.hpp"
 #include "generation/leg_ik.hpp"
+#include "motion/gait.hpp"
 
 namespace anyrig {
 
@@ -284,7 +285,7 @@ struct Travel {
 double scheduled_weight(const std::vector<double>& stance, int T, int l, int i, int per) {
   const Bracket b = bracket_periodic(static_cast<double>(i) * T / per, T);
   const double* share = stance.data() + static_cast<std::size_t>(l) * T;
-  return std::clamp((lerp(share[b.i0], share[b.i1], b.t) - 0.25) / 0.5, 0.0, 1.0);
+  return stance_weight(lerp(share[b.i0], share[b.i1], b.t));
 }
 
 // Stance weights of the two legs at output frame i: the learned schedule, else how near the

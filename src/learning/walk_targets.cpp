@@ -230,7 +230,7 @@ RowMatrix predict_at_speed(const Model& model, const Rig& rig, double speed) {
     if (foot[j] >= 0 && dv < 0)
       for (int t = 0; t < T; ++t) {
         const double share = scheduled ? model.stance[static_cast<std::size_t>(foot[j]) * T + t] : 1.0;
-        const double swing = 1.0 - std::clamp((share - 0.25) / 0.5, 0.0, 1.0);
+        const double swing = 1.0 - stance_weight(share);
         for (int a = 0; a < 3; ++a) step(target_index(a, t, T)) *= swing;
       }
     curves.row(j).head(cols) += step;

@@ -4,6 +4,7 @@
 // at the left foot's contact, so that the regression averages aligned steps instead of
 // cancelling the swing of walks whose phases differ.
 #pragma once
+#include <algorithm>
 #include <vector>
 
 #include "motion/clip.hpp"
@@ -109,6 +110,10 @@ namespace anyrig {
 /// With `phases`, each cycle's phases are those of cycle_clip's warp onto them.
 std::vector<double> stance_schedule(const std::vector<Clip>& clips, int frames, const GaitOptions& options,
                                     const std::vector<double>* phases = nullptr);
+
+/// How planted a foot counts at a share of stance_schedule(): 0 at 0.25 or less (swing), 1 at
+/// 0.75 or more (stance), linear between.
+inline double stance_weight(double share) { return std::clamp((share - 0.25) / 0.5, 0.0, 1.0); }
 
 }  // namespace anyrig
 

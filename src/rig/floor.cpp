@@ -22,23 +22,12 @@ double lowest_foot_point(const Rig& rig, const Pose& pose, const Mat3& U) {
   return low;
 }
 
-// The turn that stands `pose` upright (identity where it stands within 30 degrees of +Y or has
-// no body axes); `upright` says whether it already did.
-Mat3 stand_up(const Rig& rig, const Pose& pose, bool* upright) {
-  Vec3 up, forward;
-  *upright = true;
-  if (!body_axes(rig.skeleton, rig.layout, pose.position, pose.end_site, up, forward)) return Mat3::Identity();
-  if (up.normalized().dot(Vec3::UnitY()) >= kUprightCos) return Mat3::Identity();
-  *upright = false;
-  return rotation_between(up.normalized(), Vec3::UnitY());
-}
-
 Sole from_mesh(const Rig& rig, const std::vector<Vec3>& lows) {
   const Skeleton& s = rig.skeleton;
   if (lows.size() != static_cast<std::size_t>(s.size())) return {};
   const Pose rest = forward_kinematics(s, nullptr);
   bool upright = false;
-  stand_up(rig, rest, &upright);
+  upright_turn(s, rig.layout, rest, &upright);
   if (!upright) return {};
   double vertex = 1e300;
   for (std::size_t l = 0; l < rig.layout.legs.size() && l < rig.layout.leg_tips.size(); ++l) {
@@ -56,8 +45,7 @@ Sole from_ground_root(const Rig& rig, const Motion& motion) {
   const Skeleton& s = rig.skeleton;
   const RootHelper& root = rig.reference.root;
   if (!root.present || !root.on_ground || motion.frames <= 0 || motion.channels != s.channel_count()) return {};
-  bool upright = false;
-  const Mat3 U = stand_up(rig, forward_kinematics(s, motion.frame(0)), &upright);
+  const Mat3 U = upright_turn(s, rig.layout, forward_kinematics(s, motion.frame(0)));
   std::vector<double> above;
   above.reserve(static_cast<std::size_t>(motion.frames));
   for (int f = 0; f < motion.frames; ++f) {

@@ -254,17 +254,20 @@ bool has_position_channels(const Joint& j) {
 
 }  // namespace
 
+Mat3 upright_turn(const Skeleton& s, const RigLayout& L, const Pose& pose, bool* already) {
+  Vec3 up, forward;
+  const bool turn = body_axes(s, L, pose.position, pose.end_site, up, forward) && up.dot(Vec3::UnitY()) < kUprightCos;
+  if (already) *already = !turn;
+  return turn ? rotation_between(up.normalized(), Vec3::UnitY()) : Mat3::Identity();
+}
+
 RootHelper find_root_helper(const Skeleton& s, const RigLayout& L, const Motion* motion) {
   RootHelper h;
   if (L.hub <= 0 || L.hub >= s.size()) return h;
   h.present = true;
   const bool moves = motion && motion->frames > 0 && motion->channels == s.channel_count();
   const Pose pose = forward_kinematics(s, moves ? motion->frame(0) : nullptr);
-  // the pose stood upright (a Z-up file's world, a rest pose lying down)
-  Mat3 U = Mat3::Identity();
-  Vec3 up, forward;
-  if (body_axes(s, L, pose.position, pose.end_site, up, forward) && up.dot(Vec3::UnitY()) < kUprightCos)
-    U = rotation_between(up.normalized(), Vec3::UnitY());
+  const Mat3 U = upright_turn(s, L, pose);
   double lo = 1e300, hi = -1e300;
   for (int j = 0; j < s.size(); ++j) {
     lo = std::min({lo, (U * pose.position[j]).y(), (U * pose.end_site[j]).y()});

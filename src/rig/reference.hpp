@@ -35,6 +35,11 @@ struct RootHelper {
   int root_travels = -1;
 };
 
+/// The turn that stands `pose` upright (its body's up, body_axes(), onto +Y): the identity where
+/// that up is within 30 degrees of +Y (kUprightCos) or the body has no axes; `already` (when
+/// given) says whether it stood so. A Z-up file's world, a rest pose lying down.
+Mat3 upright_turn(const Skeleton& skeleton, const RigLayout& layout, const Pose& pose, bool* already = nullptr);
+
 /// The root helper of a rig whose body is `layout` (`motion` may be null or empty).
 RootHelper find_root_helper(const Skeleton& skeleton, const RigLayout& layout, const Motion* motion);
 
