@@ -328,6 +328,30 @@ TEST(BodyMap, AnEndSiteBeyondAnEndJointCountsInNoHeight) {
   const Rig rig = make_rig(b.skeleton, nullptr, "b.bvh");
   EXPECT_DOUBLE_EQ(rig.reference.height, plain);  // the head top, not its End Site
   EXPECT_FALSE(rig.layout.roles[rig.skeleton.find("HeadTop_End")].end_site_counts);
+  EXPECT_TRUE(rig.layout.marks_end(rig.skeleton.find("HeadTop_End")));
+}
+
+// A leaf named ..._End or ...Nub marks the end of its parent's bone, with an End Site (a BVH
+// file) or without one (a glTF node); a joint so named with a child, or a leaf named otherwise,
+// does not.
+TEST(BodyMap, AnEndJointMarksTheEndOfItsParentsBone) {
+  BvhFile b = humanoid();
+  edit::add_chain(b, "Head", "HeadTop_End", 1, Vec3(0, 15, 0));
+  b.skeleton.joints[b.skeleton.find("HeadTop_End1")].name = "HeadTop_End";
+  b.skeleton.joints[b.skeleton.find("HeadTop_End")].has_end_site = false;
+  edit::add_chain(b, "LeftHand", "LeftHandNub", 1, Vec3(0, -3, 0));
+  edit::add_chain(b, "RightHand", "RightHand_end_bone", 2, Vec3(0, -3, 0));
+  const Rig rig = make_rig(b.skeleton, nullptr, "b.bvh");
+  auto marks = [&](const std::string& n) {
+    const int j = rig.skeleton.find(n);
+    EXPECT_GE(j, 0) << n;
+    return j >= 0 && rig.layout.marks_end(j);
+  };
+  EXPECT_TRUE(marks("HeadTop_End"));
+  EXPECT_TRUE(marks("LeftHandNub1"));
+  EXPECT_FALSE(marks("RightHand_end_bone1"));  // a child below it
+  EXPECT_FALSE(marks("RightHand_end_bone2"));  // ends in "bone2"
+  EXPECT_FALSE(marks("Head"));
 }
 
 TEST(BodyMap, OverridesSetRolesByNameAndRebuildTheLayout) {

@@ -606,12 +606,7 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
       // Namco's and Reallusion's toe joints stand 4 to 7 cm above their ground roots)
       const double ground = r.rig.sole.depth;
       for (const Pose& p : P) {
-        double low = 1e300;
-        for (int tip : L.leg_tips) {
-          // the foot points: the leg tip, its End Site and its parent
-          low = std::min({low, p.position[tip].y(), p.end_site[tip].y(), p.position[s.joints[tip].parent].y()});
-        }
-        low -= ground;
+        const double low = anyrig::testing::lowest_foot_point(r.rig, p) - ground;  // foot_points()
         deepest = std::min(deepest, low);
         farthest_low = std::max(farthest_low, std::abs(low));
         touching += std::abs(low) < 1e-9;
@@ -627,8 +622,7 @@ TEST_F(GeneratedWalk, PlantedFeetNeverGoBelowTheGroundAndOneTouchesItEveryFrame)
     const std::vector<Pose> free = poses(s, walk(r, 1, false, /*plant=*/false));
     double lo = 1e300, hi = -1e300;
     for (const Pose& p : free) {
-      double low = 1e300;
-      for (int tip : L.leg_tips) low = std::min({low, p.position[tip].y(), p.end_site[tip].y()});
+      const double low = anyrig::testing::lowest_foot_point(r.rig, p);
       lo = std::min(lo, low), hi = std::max(hi, low);
     }
     EXPECT_GT(hi - lo, 1e-6 * r.rig.reference.height) << r.name;

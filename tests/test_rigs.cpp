@@ -385,10 +385,7 @@ TEST_F(RigWalks, BandaiKeepsJointRootAtTheOriginAsItsClipsDo) {
     std::vector<double> low;
     for (int fr = 0; fr < motion.frames; ++fr) {
       forward_kinematics(b.skeleton, motion.frame(fr), p);
-      double y = 1e300;
-      for (int tip : rig.layout.leg_tips)
-        y = std::min({y, p.position[tip].y(), p.end_site[tip].y(), p.position[b.skeleton.joints[tip].parent].y()});
-      low.push_back(y - p.position[0].y());
+      low.push_back(anyrig::testing::lowest_foot_point(rig, p) - p.position[0].y());
     }
     std::sort(low.begin(), low.end());
     return low[low.size() / 20];
@@ -397,6 +394,51 @@ TEST_F(RigWalks, BandaiKeepsJointRootAtTheOriginAsItsClipsDo) {
   std::printf("[rigs] Bandai Namco toe joints over joint_Root: its clip %.2f cm, the walk %.2f cm\n", own, walk);
   EXPECT_GT(own, 3.0);
   EXPECT_NEAR(walk, own, 0.5);
+}
+
+// A leg that ends in a joint marking the end of the toe (Mixamo's LeftToe_End, where CMU's
+// LeftToeBase ends in an End Site: the class puts the joint where the End Site is): the joint
+// is posed as the End Site is (its parent not aimed at its prediction, which no training rig
+// has), and the foot is measured and stood on at the same points, ball and ankle, so the walk
+// is the plain rig's at every pace. Before, the toe was aimed at the joint's prediction, pitched
+// down, and the foot stood on the End Site past it: at 0.8 m/s the ankle's low over the walk
+// was 7.1 cm (the plain rig's 4.3) and the feet skated 16.1 cm/s (5.2), with the model of
+// every CMU walk.
+TEST_F(RigWalks, AToeEndJointStandsWhereTheToesEndSiteWouldAtEveryPace) {
+  const BvhFile b = anyrig::testing::rewrite_as(*source_, RigClass::mixamo, {.scale = 5.64});
+  const Rig mine = rig_of(b), theirs = rig_of(*source_);
+  for (const char* side : {"Left", "Right"}) {
+    const int end = b.skeleton.find("mixamorig:" + std::string(side) + "Toe_End");
+    ASSERT_GE(end, 0);
+    EXPECT_TRUE(mine.layout.marks_end(end)) << side;
+  }
+  // the ankle's low over the walk (5th percentile of both ankles' heights over the frames) in
+  // cm, and the foot skate
+  auto measure = [&](const BvhFile& file, const Rig& rig, double speed) {
+    Pace pace;
+    pace.speed = speed;
+    WalkOptions w;
+    w.cycles = 2;
+    const Motion m = generate_walk(*model_, rig, w, pace);
+    const double cm = kBodyCm / rig.reference.height;
+    std::vector<double> y;
+    Pose p;
+    for (int f = 0; f < m.frames; ++f) {
+      forward_kinematics(file.skeleton, m.frame(f), p);
+      for (int l = 0; l < 2; ++l) y.push_back(p.position[foot_points(rig, l)[2].joint].y() * cm);
+    }
+    std::sort(y.begin(), y.end());
+    return std::pair{y[y.size() / 20], foot_skate_cm_per_s(motion_as_clip(rig, m, file.source), QualityOptions{})};
+  };
+  for (double speed : {0.6, 0.8, 0.0}) {
+    const auto [my_ankle, my_skate] = measure(b, mine, speed);
+    const auto [their_ankle, their_skate] = measure(*source_, theirs, speed);
+    std::printf("[rigs] mixamo at %s: the ankle's low %.2f cm (the plain rig's %.2f), foot skate %.2f cm/s (%.2f)\n",
+                speed > 0 ? (std::to_string(speed).substr(0, 3) + " m/s").c_str() : "the mean pace", my_ankle, their_ankle,
+                my_skate, their_skate);
+    EXPECT_NEAR(my_ankle, their_ankle, 0.5) << speed;
+    EXPECT_NEAR(my_skate, their_skate, 1.0) << speed;
+  }
 }
 
 // A slow walk's stance foot stands flat, as at the mean pace: the pose of a pace below the
@@ -463,9 +505,7 @@ TEST_F(RigWalks, AGroundRootBelowTheFeetLiftsTheWalkByTheSole) {
       forward_kinematics(raised.skeleton, m1.frame(f), p1);
       EXPECT_NEAR(p1.position[0].y(), 0.0, 1e-9) << rig_class_name(c) << " frame " << f;  // the root on the floor
       EXPECT_NEAR(p1.position[hub].y() - p0.position[hub].y(), r1.sole.depth - r0.sole.depth, 1e-6) << f;
-      double low = 1e300;
-      for (int tip : r1.layout.leg_tips)
-        low = std::min({low, p1.position[tip].y(), p1.end_site[tip].y(), p1.position[raised.skeleton.joints[tip].parent].y()});
+      const double low = anyrig::testing::lowest_foot_point(r1, p1);
       deepest = std::min(deepest, low);
       touching += std::abs(low - r1.sole.depth) < 1e-6;
     }

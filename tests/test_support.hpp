@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,8 +15,19 @@
 
 #include "compute/compute.hpp"
 #include "core/environment.hpp"
+#include "rig/kinematics.hpp"
+#include "rig/limbs.hpp"
 
 namespace anyrig::testing {
+
+/// The lowest of a pose's foot points (every leg's foot_points(): ball, toe tip, ankle), its height.
+inline double lowest_foot_point(const Rig& rig, const Pose& p) {
+  double low = 1e300;
+  for (int l = 0; l < static_cast<int>(rig.layout.leg_tips.size()); ++l)
+    for (const FootPoint& q : foot_points(rig, l))
+      low = std::min(low, (q.end_site ? p.end_site[q.joint] : p.position[q.joint]).y());
+  return low;
+}
 
 /// The real data folder: $ANYRIG_DATA where set and not empty, else ../shared/data beside the
 /// project (ANYRIG_DEFAULT_DATA, from CMake).

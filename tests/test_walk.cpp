@@ -516,7 +516,8 @@ TEST_F(CmuWalks, StanceFeetStayFlatAndTheSwingRisesToTheLearnedClearance) {
     double most = 0;
     for (int l = 0; l < 2; ++l) {
       std::vector<double> h(k.frames);
-      for (int f = 0; f < k.frames; ++f) h[f] = k.pos(f, lowest_foot_joint(k, k.rig.layout.leg_tips[l], f)).y();
+      const FootPoints points = foot_points(k.rig, l);
+      for (int f = 0; f < k.frames; ++f) h[f] = k.pos(f, lowest_foot_joint(k, points, f)).y();
       const double level = *std::min_element(h.begin(), h.end());
       for (int f = 0; f < k.frames; ++f) {
         const int t = static_cast<int>(std::lround(static_cast<double>(f) * T / k.frames)) % T;

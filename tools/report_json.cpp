@@ -39,7 +39,7 @@ nlohmann::json body_map_json(const Rig& rig) {
   for (int j = 0; j < rig.size(); ++j) {
     const JointRole& r = rig.layout.roles.at(j);
     out.push_back({{"name", rig.skeleton.joints[j].name}, {"role", role_name(r.role)}, {"side", side_name(r.side)},
-                   {"reason", r.reason}, {"end_site_counts", r.end_site_counts}});
+                   {"reason", r.reason}, {"end_site_counts", r.end_site_counts}, {"marks_end", r.marks_end}});
     if (r.follows >= 0) out.back()["follows"] = rig.skeleton.joints[r.follows].name;
   }
   return out;

@@ -1,6 +1,7 @@
 #include "evaluation/quality.hpp"
 
 #include "core/percentile.hpp"
+#include "rig/limbs.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -71,9 +72,10 @@ double foot_skate_cm_per_s(const Clip& walk, const QualityOptions& options) {
   int pairs = 0;
   for (std::size_t foot = 0; foot < L.leg_tips.size(); ++foot) {
     const auto& planted = fc.planted[foot];
+    const FootPoints points = foot_points(walk.rig, static_cast<int>(foot));
     for (int f = 1; f < walk.frames; ++f) {
       if (!planted[f] || !planted[f - 1]) continue;
-      const int j = lowest_foot_joint(walk, L.leg_tips[foot], f);
+      const int j = lowest_foot_joint(walk, points, f);
       Vec3 d = walk.pos(f, j) - walk.pos(f - 1, j);
       d.y() = 0;
       sum += d.norm() * walk.fps;
@@ -87,8 +89,10 @@ double penetration_cm(const Clip& walk, const QualityOptions& options) {
   options.check();
   const RigLayout& L = walk.rig.layout;
   double deepest = 0;
-  for (int tip : L.leg_tips)
-    for (int f = 0; f < walk.frames; ++f) deepest = std::max(deepest, -walk.pos(f, lowest_foot_joint(walk, tip, f)).y());
+  for (int l = 0; l < static_cast<int>(L.leg_tips.size()); ++l) {
+    const FootPoints points = foot_points(walk.rig, l);
+    for (int f = 0; f < walk.frames; ++f) deepest = std::max(deepest, -walk.pos(f, lowest_foot_joint(walk, points, f)).y());
+  }
   return deepest * options.body_cm;
 }
 

@@ -8,6 +8,7 @@
 #include "evaluation/plot.hpp"
 #include "learning/features.hpp"
 #include "motion/gait.hpp"
+#include "rig/limbs.hpp"
 
 namespace anyrig {
 
@@ -27,9 +28,11 @@ RowMatrix phase_curves(const Clip& c, int T) {
 std::vector<std::vector<double>> foot_heights(const Clip& c, int first, int count, const QualityOptions& options) {
   const RigLayout& L = c.rig.layout;
   std::vector<std::vector<double>> h(L.leg_tips.size());
-  for (std::size_t l = 0; l < L.leg_tips.size(); ++l)
+  for (std::size_t l = 0; l < L.leg_tips.size(); ++l) {
+    const FootPoints points = foot_points(c.rig, static_cast<int>(l));
     for (int f = first; f < std::min(c.frames, first + count); ++f)
-      h[l].push_back(options.body_cm * c.pos(f, lowest_foot_joint(c, L.leg_tips[l], f)).y());
+      h[l].push_back(options.body_cm * c.pos(f, lowest_foot_joint(c, points, f)).y());
+  }
   return h;
 }
 

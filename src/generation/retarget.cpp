@@ -12,6 +12,7 @@
 #include "core/percentile.hpp"
 #include "generation/arm_swing.hpp"
 #include "generation/leg_ik.hpp"
+#include "rig/limbs.hpp"
 #include "motion/gait.hpp"
 
 namespace anyrig {
@@ -86,15 +87,17 @@ std::vector<Mat3> solve_carried(const Skeleton& s, const RigLayout& L, const std
   // through zero-length bones.
   // (extras point no bone of their parent; a segment is posed as a body joint, its target on
   // the line of the bone it cuts)
+  // (a joint that marks the end of the bone, as Mixamo's LeftToe_End, aims none: it stands
+  // where an End Site would, its parent posed as a joint with only an End Site)
   auto bones = [&](int j, auto&& visit) {
     for (int c : s.joints[j].children) {
-      if (!L.posed(c)) continue;
+      if (!L.posed(c) || L.marks_end(c)) continue;
       const Vec3& o = s.joints[c].offset;
       if (o.norm() >= eps) {
         visit(o, c);
       } else {
         for (int g : s.joints[c].children)
-          if (L.posed(g)) visit(o + s.joints[g].offset, g);
+          if (L.posed(g) && !L.marks_end(g)) visit(o + s.joints[g].offset, g);
       }
     }
   };
@@ -300,14 +303,25 @@ std::array<double, 2> stance_weights(const WalkOptions& o, int T, int i, int per
   return w;
 }
 
-// A foot's points: its tip, the tip's End Site (the tip itself where it has none) and the
-// tip's parent (the tip where it has none), in that order.
-std::array<Vec3, 3> foot_points(const Skeleton& s, const LocalPose& p, int tip) {
-  const int up = s.joints[tip].parent;
-  return {p.position[tip], p.end_site(s, tip), up >= 0 ? p.position[up] : p.position[tip]};
+// Both legs' foot_points() (ball, toe tip, ankle).
+using Feet = std::array<FootPoints, 2>;
+Feet feet_of(const Rig& rig) { return {foot_points(rig, 0), foot_points(rig, 1)}; }
+
+// Where a foot's points stand in a pose.
+std::array<Vec3, 3> foot_at(const Skeleton& s, const LocalPose& p, const FootPoints& foot) {
+  std::array<Vec3, 3> at;
+  for (std::size_t q = 0; q < at.size(); ++q)
+    at[q] = foot[q].end_site ? p.end_site(s, foot[q].joint) : p.position[foot[q].joint];
+  return at;
+}
+std::array<Vec3, 3> foot_at(const Pose& p, const FootPoints& foot) {
+  std::array<Vec3, 3> at;
+  for (std::size_t q = 0; q < at.size(); ++q)
+    at[q] = foot[q].end_site ? p.end_site[foot[q].joint] : p.position[foot[q].joint];
+  return at;
 }
 
-// Which of foot_points() is lowest (the first of equals).
+// Which of a foot's points (foot_at()) is lowest (the first of equals).
 std::size_t lowest_point(const std::array<Vec3, 3>& pts) {
   std::size_t q = 0;
   for (std::size_t c = 1; c < pts.size(); ++c)
@@ -356,12 +370,12 @@ FootSole foot_sole(const std::array<Vec3, 3>& at_fullest_stance, double height) 
 double foot_low(const std::array<Vec3, 3>& points, const FootSole& sole) {
   return std::min({points[0].y() - sole[0], points[1].y() - sole[1], points[2].y() - sole[2]});
 }
-double foot_low(const Skeleton& s, const LocalPose& p, int tip, const FootSole& sole) {
-  return foot_low(foot_points(s, p, tip), sole);
+double foot_low(const Skeleton& s, const LocalPose& p, const FootPoints& foot, const FootSole& sole) {
+  return foot_low(foot_at(s, p, foot), sole);
 }
 
 // foot_sole() of both legs, each from its fullest stance frame of `per`: `points(l, i)` is leg
-// l's foot_points() in output frame i.
+// l's foot_at() in output frame i.
 template <class Points>
 std::array<FootSole, 2> foot_soles(const Rig& rig, const WalkOptions& o, int T, int per, Points points) {
   std::array<FootSole, 2> soles{};
@@ -376,10 +390,9 @@ constexpr double kSwingClearance = 0.01;  ///< a swinging foot's least clearance
 constexpr double kMaxSwingLift = 3;        ///< the learned clearance scales a swing within [1/this, this]
 constexpr double kWeightSmoothing = 0.05;  ///< stance weights smoothed over this share of a cycle either side
 
-// The lowest of a foot's joints (the tip or its parent, lowest_foot_joint()'s rule) in a pose.
-double foot_joint_low(const Skeleton& s, const LocalPose& p, int tip) {
-  const int above = s.joints[tip].parent;
-  return above >= 0 ? std::min(p.position[tip].y(), p.position[above].y()) : p.position[tip].y();
+// The lower of a foot's ball and ankle (lowest_foot_joint()'s rule, the gait's) in a pose.
+double foot_joint_low(const LocalPose& p, const FootPoints& foot) {
+  return p.position[lowest_foot_joint(foot, [&](int j) { return p.position[j].y(); })].y();
 }
 
 // Each foot's lowest point in each output frame's pose (`low`) and its stance weight, smoothed
@@ -394,10 +407,11 @@ std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const
   const double lift = o.stance_height * rig.reference.height;
   std::vector<std::array<double, 2>> raw(per), weight(per);
   low.resize(per);
+  const Feet feet = feet_of(rig);
   const std::array<FootSole, 2> soles =
-      foot_soles(rig, o, T, per, [&](int l, int i) { return foot_points(s, poses[i], rig.layout.leg_tips[l]); });
+      foot_soles(rig, o, T, per, [&](int l, int i) { return foot_at(s, poses[i], feet[l]); });
   for (int i = 0; i < per; ++i) {
-    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, poses[i], rig.layout.leg_tips[l], soles[l]);
+    for (int l = 0; l < 2; ++l) low[i][l] = foot_low(s, poses[i], feet[l], soles[l]);
     raw[i] = stance_weights(o, T, i, per, low[i].data(), lift);
   }
   const int half = std::max(1, static_cast<int>(std::lround(kWeightSmoothing * per)));
@@ -424,9 +438,10 @@ void lift_to_clearance(const Rig& rig, const std::vector<LegBones>& legs, const 
   const Skeleton& s = rig.skeleton;
   const int per = static_cast<int>(frames.size());
   std::vector<std::vector<double>> above(2, std::vector<double>(per));
+  const Feet feet = feet_of(rig);
   for (int i = 0; i < per; ++i) {
     const LocalPose pose = local_pose(s, frames[i].local);
-    for (int l = 0; l < 2; ++l) above[l][i] = foot_joint_low(s, pose, rig.layout.leg_tips[l]) - ground[i];
+    for (int l = 0; l < 2; ++l) above[l][i] = foot_joint_low(pose, feet[l]) - ground[i];
   }
   const double solved = 0.5 * (range_98_2(above[0]) + range_98_2(above[1]));
   const double want = foot_clearance * rig.reference.height;
@@ -484,20 +499,16 @@ void ground_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const WalkOpt
 Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, const FrameWriter& writer,
                       const WalkOptions& o, int T) {
   const Skeleton& s = rig.skeleton;
-  const RigLayout& L = rig.layout;
   const int per = static_cast<int>(frames.size());
   std::vector<double> buf(s.channel_count());
   Pose pose;
-  // foot points of each leg: the tip, its End Site and its parent (foot_points())
+  // foot points of each leg (foot_points(): ball, toe tip, ankle)
+  const Feet feet = feet_of(rig);
   std::vector<std::vector<std::array<Vec3, 3>>> pts(2, std::vector<std::array<Vec3, 3>>(per));
   for (int i = 0; i < per; ++i) {
     writer.write(frames[i], Vec3(0, frames[i].hub.y(), 0), buf.data(), nullptr);  // hub over the origin
     forward_kinematics(s, buf.data(), pose);
-    for (int l = 0; l < 2; ++l) {
-      const int tip = L.leg_tips[l];
-      const int up = s.joints[tip].parent;
-      pts[l][i] = {pose.position[tip], pose.end_site[tip], up >= 0 ? pose.position[up] : pose.position[tip]};
-    }
+    for (int l = 0; l < 2; ++l) pts[l][i] = foot_at(pose, feet[l]);
   }
   // as ground_feet() put the stance feet
   const std::array<FootSole, 2> soles = foot_soles(rig, o, T, per, [&](int l, int i) { return pts[l][i]; });
@@ -560,8 +571,9 @@ void lock_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const Travel& t
   std::vector<std::array<double, 2>> low;
   const std::vector<std::array<double, 2>> weight = smoothed_stance_weights(rig, poses, o, T, low);
   const int hub = rig.layout.hub;
+  const Feet feet = feet_of(rig);
   for (int l = 0; l < 2; ++l) {
-    const int tip = rig.layout.leg_tips[l];
+    const FootPoints& foot = feet[l];
     // a run starts where the weight rises to kLockFrom; none: nothing to hold
     int start = -1;
     for (int i = 0; i < per && start < 0; ++i)
@@ -570,7 +582,7 @@ void lock_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const Travel& t
     // world place of point q of the foot in frame i of the unrolled cycle (k >= per: the next cycle)
     auto place = [&](int k, std::size_t q) {
       const int i = k % per;
-      Vec3 x = foot_points(s, poses[i], tip)[q] - poses[i].position[hub];
+      Vec3 x = foot_at(s, poses[i], foot)[q] - poses[i].position[hub];
       x += Vec3(travel.hub_at[i].x(), 0, travel.hub_at[i].z()) + static_cast<double>(k / per) * travel.per_cycle;
       x.y() = 0;
       return x;
@@ -585,7 +597,7 @@ void lock_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const Travel& t
       int fullest = k;
       for (int j = k; j < end; ++j)
         if (weight[j % per][l] > weight[fullest % per][l]) fullest = j;
-      const std::size_t q = lowest_point(foot_points(s, poses[fullest % per], tip));
+      const std::size_t q = lowest_point(foot_at(s, poses[fullest % per], foot));
       Vec3 held = Vec3::Zero();
       double sum = 0;
       for (int j = k; j < end; ++j) held += weight[j % per][l] * place(j, q), sum += weight[j % per][l];

@@ -45,9 +45,8 @@ void GaitOptions::check() const {
     throw std::invalid_argument("cycle duration bounds must be positive and increasing");
 }
 
-int lowest_foot_joint(const Clip& c, int tip, int frame) {
-  const int above = c.rig.skeleton.joints[tip].parent;
-  return above >= 0 && c.pos(frame, above).y() < c.pos(frame, tip).y() ? above : tip;
+int lowest_foot_joint(const Clip& c, const FootPoints& foot, int frame) {
+  return lowest_foot_joint(foot, [&](int j) { return c.pos(frame, j).y(); });
 }
 
 namespace {
@@ -64,9 +63,10 @@ int limb_tip(const Clip& walk, const std::vector<int>& tips, int i, const char* 
 }  // namespace
 
 double foot_lift(const Clip& walk, int foot) {
-  const int tip = limb_tip(walk, walk.rig.layout.leg_tips, foot, "foot_lift", "feet");
+  limb_tip(walk, walk.rig.layout.leg_tips, foot, "foot_lift", "feet");
+  const FootPoints points = foot_points(walk.rig, foot);
   std::vector<double> h(walk.frames);
-  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, tip, f)).y();
+  for (int f = 0; f < walk.frames; ++f) h[f] = walk.pos(f, lowest_foot_joint(walk, points, f)).y();
   return range_98_2(std::move(h));
 }
 
@@ -86,12 +86,12 @@ FootContacts foot_contacts(const Clip& clip, const GaitOptions& o) {
   FootContacts fc;
   const int F = clip.frames;
   for (std::size_t leg = 0; leg < L.leg_tips.size(); ++leg) {
-    // the foot: the leg's last joint and its parent (toe and ankle, or ankle and knee)
-    const int tip = L.leg_tips[leg];
+    // the foot: its ball, toe tip and ankle (foot_points)
+    const FootPoints points = foot_points(clip.rig, static_cast<int>(leg));
     std::vector<double> h(F);
     std::vector<int> low_joint(F);
     for (int f = 0; f < F; ++f) {
-      low_joint[f] = lowest_foot_joint(clip, tip, f);
+      low_joint[f] = lowest_foot_joint(clip, points, f);
       h[f] = clip.pos(f, low_joint[f]).y();
     }
     // the floor under the foot: its lowest level within a second either side (stairs and

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "motion/clip.hpp"
+#include "rig/limbs.hpp"
 
 namespace anyrig {
 
@@ -22,10 +23,11 @@ struct GaitOptions {
   void check() const;            ///< throws std::invalid_argument
 };
 
-/// A foot's lowest joint at a frame: leg tip `tip`, or its parent where that is lower. The one
-/// rule for "where the foot is" of foot_contacts, foot_skate_cm_per_s, penetration_cm and the walk figures.
-int lowest_foot_joint(const Clip& c, int tip, int frame);
-/// Height range of foot `foot`'s lowest joint (lowest_foot_joint: leg tip or its parent) over
+/// A foot's lowest joint at a frame: of the ball and the ankle of `foot` (foot_points() of the
+/// clip's rig), the lower. The rule of "where the foot is" of foot_contacts,
+/// foot_lift, foot_skate_cm_per_s, penetration_cm and the walk figures.
+int lowest_foot_joint(const Clip& c, const FootPoints& foot, int frame);
+/// Height range of foot `foot`'s lowest joint (lowest_foot_joint) over
 /// the clip, in heights: 98th minus 2nd percentile, i.e. how high the swing foot rises above
 /// its stance level (its clearance). Throws std::invalid_argument for a clip of no frames or no
 /// such foot.

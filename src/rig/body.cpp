@@ -699,11 +699,13 @@ std::vector<JointRole> assign_roles(const Skeleton& s, const RigLayout& L, const
       if (R[j].height_counts) R[j].reason += "; counts in the height (the head's extent)";
     } else if (R[j].role == BodyRole::segment) {
       R[j].end_site_counts = R[j].height_counts = false;  // a point along a bone
-    } else if (s.joints[j].has_end_site) {
+    } else if (s.joints[j].children.empty()) {
       const std::vector<std::string> t = name_tokens(s.joints[j].name);
       if (!t.empty() && (t.back() == "end" || t.back() == "nub")) {
+        R[j].marks_end = true;
         R[j].end_site_counts = false;
-        R[j].reason += "; its End Site does not count (the joint marks the end)";
+        R[j].reason += s.joints[j].has_end_site ? "; marks the end of its parent's bone (its End Site does not count)"
+                                                : "; marks the end of its parent's bone";
       }
     }
   }

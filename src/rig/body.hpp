@@ -42,6 +42,12 @@ struct JointRole {
   /// Whether the joint's End Site counts as a point of the body (its height and the bone it
   /// ends); false for extras and for an End Site beyond a joint that itself marks the end.
   bool end_site_counts = true;
+  /// Whether the joint marks the end of its parent's bone, as an End Site does: a body joint with
+  /// no children whose name ends in End or Nub (Mixamo's LeftToe_End and HeadTop_End, 3ds Max's
+  /// Bip01 L Toe0Nub). A generated walk aims no bone of its parent at it (the parent keeps its
+  /// carried relation, as a joint with only an End Site does: CMU's LeftToeBase, Head); it
+  /// stands at its rest offset. Its own End Site, where it has one, does not count.
+  bool marks_end = false;
   /// Whether the joint's position counts in the body's height: a body joint's does, an
   /// extra's does not, except a face bone under a head that has nothing else to show its
   /// extent (no End Site, no body joint below it: Reallusion's head, whose top is its face).
@@ -88,6 +94,8 @@ struct RigLayout {
   int segments_above(const Skeleton& skeleton, int j) const;
   /// Whether joint j's End Site counts as a point of the body (JointRole::end_site_counts).
   bool end_site_counts(int j) const { return roles.empty() || roles[j].end_site_counts; }
+  /// Whether joint j marks the end of its parent's bone (JointRole::marks_end).
+  bool marks_end(int j) const { return !roles.empty() && roles[j].marks_end; }
   /// Whether joint j's position counts in the body's height (JointRole::height_counts).
   bool height_counts(int j) const { return roles.empty() || roles[j].height_counts; }
   /// What the body lacks for a walk ("no pair of legs: ..."), or "" when it has legs, a hub

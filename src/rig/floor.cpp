@@ -10,15 +10,19 @@ namespace anyrig {
 
 namespace {
 
-// The lowest of a pose's foot points (each leg's tip, its End Site, its parent) along the
-// direction `U` stands up as +Y.
-double lowest_foot_point(const Rig& rig, const Pose& pose, const Mat3& U) {
+// Each leg's foot_points().
+std::vector<FootPoints> feet_of(const Rig& rig) {
+  std::vector<FootPoints> feet;
+  for (int l = 0; l < static_cast<int>(rig.layout.leg_tips.size()); ++l) feet.push_back(foot_points(rig, l));
+  return feet;
+}
+
+// The lowest of a pose's foot points (`feet`: feet_of()) along the direction `U` stands up as +Y.
+double lowest_foot_point(const std::vector<FootPoints>& feet, const Pose& pose, const Mat3& U) {
   double low = 1e300;
-  for (const int tip : rig.layout.leg_tips) {
-    const int parent = rig.skeleton.joints[tip].parent;
-    low = std::min({low, (U * pose.position[tip]).y(), (U * pose.end_site[tip]).y()});
-    if (parent >= 0) low = std::min(low, (U * pose.position[parent]).y());
-  }
+  for (const FootPoints& foot : feet)
+    for (const FootPoint& q : foot)
+      low = std::min(low, (U * (q.end_site ? pose.end_site[q.joint] : pose.position[q.joint])).y());
   return low;
 }
 
@@ -29,16 +33,15 @@ Sole from_mesh(const Rig& rig, const std::vector<Vec3>& lows) {
   bool upright = false;
   upright_turn(s, rig.layout, rest, &upright);
   if (!upright) return {};
+  const std::vector<FootPoints> feet = feet_of(rig);
   double vertex = 1e300;
-  for (std::size_t l = 0; l < rig.layout.legs.size() && l < rig.layout.leg_tips.size(); ++l) {
-    const int tip = rig.layout.leg_tips[l];
-    const LimbBones b = long_bones(rig, rig.layout.legs[l], tip);
-    const int ankle = b.found() ? b.end : std::max(s.joints[tip].parent, 0);
+  for (const FootPoints& foot : feet) {
+    const int ankle = foot[2].joint;
     for (int j = 0; j < s.size(); ++j)
       if (s.in_subtree(ankle, j) && !std::isnan(lows[j].y())) vertex = std::min(vertex, lows[j].y());
   }
   if (vertex > 1e299) return {};
-  return {lowest_foot_point(rig, rest, Mat3::Identity()) - vertex, "mesh"};
+  return {lowest_foot_point(feet, rest, Mat3::Identity()) - vertex, "mesh"};
 }
 
 Sole from_ground_root(const Rig& rig, const Motion& motion) {
@@ -46,11 +49,12 @@ Sole from_ground_root(const Rig& rig, const Motion& motion) {
   const RootHelper& root = rig.reference.root;
   if (!root.present || !root.on_ground || motion.frames <= 0 || motion.channels != s.channel_count()) return {};
   const Mat3 U = upright_turn(s, rig.layout, forward_kinematics(s, motion.frame(0)));
+  const std::vector<FootPoints> feet = feet_of(rig);
   std::vector<double> above;
   above.reserve(static_cast<std::size_t>(motion.frames));
   for (int f = 0; f < motion.frames; ++f) {
     const Pose p = forward_kinematics(s, motion.frame(f));
-    above.push_back(lowest_foot_point(rig, p, U) - (U * p.position[0]).y());
+    above.push_back(lowest_foot_point(feet, p, U) - (U * p.position[0]).y());
   }
   const std::size_t k = above.size() / 20;
   std::nth_element(above.begin(), above.begin() + static_cast<std::ptrdiff_t>(k), above.end());

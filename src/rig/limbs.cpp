@@ -1,6 +1,8 @@
 #include "rig/limbs.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace anyrig {
@@ -21,6 +23,7 @@ std::vector<int> limb_chain(const Rig& rig, int first, int tip) {
 
 LimbBones long_bones(const Rig& rig, int first, int tip) {
   const std::vector<Vec3>& at = rig.reference.joints;
+  if (at.size() != static_cast<std::size_t>(rig.size())) return {};  // no reference pose (a rig built by hand)
   const std::vector<int> chain = limb_chain(rig, first, tip);
   LimbBones best;
   double longest = -1;
@@ -33,6 +36,20 @@ LimbBones long_bones(const Rig& rig, int first, int tip) {
     }
   }
   return best;
+}
+
+FootPoints foot_points(const Rig& rig, int leg) {
+  const Skeleton& s = rig.skeleton;
+  const RigLayout& L = rig.layout;
+  if (leg < 0 || leg >= static_cast<int>(L.leg_tips.size()))
+    throw std::invalid_argument("foot_points: the rig has no leg " + std::to_string(leg));
+  const int tip = L.leg_tips[leg];
+  const int up = s.joints[tip].parent >= 0 ? s.joints[tip].parent : tip;
+  const LimbBones b = leg < static_cast<int>(L.legs.size()) ? long_bones(rig, L.legs[leg], tip) : LimbBones{};
+  const int ankle = b.found() && b.end != tip && s.in_subtree(b.end, tip) ? b.end : up;
+  const bool toe_end_site = s.joints[tip].has_end_site && L.end_site_counts(tip);
+  const int ball = toe_end_site || up == ankle || !s.in_subtree(ankle, up) ? tip : up;
+  return {FootPoint{ball, false}, FootPoint{tip, toe_end_site}, FootPoint{ankle, false}};
 }
 
 LimbBones arm_bones(const Rig& rig, int arm) {

@@ -4,6 +4,7 @@
 // turns the leg's (generation/leg_ik.hpp); the arm swing is measured against the arm's
 // length and scaled on its (generation/arm_swing.hpp).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -20,7 +21,7 @@ struct LimbBones {
 
 /// Along the body joints from `tip` up to `first` (segments looked through), the three joints
 /// whose two consecutive bones are longest together in the reference pose. Not found (root -1)
-/// on a limb of fewer than three body joints.
+/// on a limb of fewer than three body joints, or on a rig without a reference pose.
 LimbBones long_bones(const Rig& rig, int first, int tip);
 
 /// Arm `arm` of the layout's upper arm and forearm: `end` the hand (the arm's deepest joint of
@@ -48,5 +49,33 @@ enum class LongBone : std::uint8_t { none, upper, lower };
 
 /// LongBone of every joint of the rig: each arm's by arm_bones(), each leg's by long_bones().
 std::vector<LongBone> long_bone_ends(const Rig& rig);
+
+/// One point of a foot: a joint, or that joint's End Site.
+struct FootPoint {
+  int joint = -1;
+  bool end_site = false;
+};
+
+/// The points a leg's foot stands on, the one rule of "where the foot is" for every stage (the
+/// gait's contacts and clearance, the walk's grounding and foot locking, the rig's floor, the
+/// quality measures): [0] the ball, the joint that carries the toes; [1] the toe tip; [2] the
+/// ankle, where the leg's long bones end (long_bones()). The toe tip is the leg tip's End Site
+/// where it has one that counts (RigLayout::end_site_counts), else the tip itself; the ball is
+/// then the tip (CMU: LeftToeBase, its End Site, LeftFoot), else the tip's parent where that is
+/// below the ankle (a tip that marks the end, as Mixamo's LeftToe_End: LeftToeBase, LeftToe_End,
+/// LeftFoot), else the tip. Where the long bones end at the tip (a leg without toes) or are not
+/// found, the tip's parent stands for the ankle. Points may repeat (a tip with no End Site and
+/// its parent the ankle: the tip, the tip, the ankle).
+using FootPoints = std::array<FootPoint, 3>;
+FootPoints foot_points(const Rig& rig, int leg);
+
+/// Of a foot's ball and ankle (points[0] and [2]), the lower by `y` (y(joint), its height; the
+/// ball on a tie): the foot's lowest joint of the gait measures, which read joint positions. The
+/// toe tip is left out, as it is a joint on one rig (Mixamo's LeftToe_End) and an End Site on
+/// another (CMU's), so that a foot is measured at the same places on both.
+template <class Height>
+int lowest_foot_joint(const FootPoints& points, Height y) {
+  return y(points[2].joint) < y(points[0].joint) ? points[2].joint : points[0].joint;
+}
 
 }  // namespace anyrig
