@@ -80,6 +80,22 @@ for _ in 1 2 3; do
   if $python "$here/gltf_png_diff.py" "$work/walk.png" "$work/empty.png" 0.005 30 40; then drawn=1; break; fi
 done
 [ "$drawn" = 1 ] || { echo "FAILED: the preview draws no figure"; exit 1; }
+# The viewpoints: #view=feet starts from the side, just above the ground (the title names the
+# view), a picture of other pixels than the front view's; a view the page does not have is an
+# error on the page.
+viewed=0
+for _ in 1 2 3; do
+  browser --screenshot="$work/feet.png" "file://$work/walk.html#view=feet"
+  if $python "$here/gltf_png_diff.py" "$work/walk.png" "$work/feet.png" 0.02 30 40; then viewed=1; break; fi
+done
+[ "$viewed" = 1 ] || { echo "FAILED: the feet view draws the front view's picture"; exit 1; }
+for check in "walk.html#view=feet&t=0.4:anyrig preview: ok: .*, view feet" "walk.html#view=top:anyrig preview: error: no view \"top\"" \
+             "walk.html#t=soon:anyrig preview: error: no time \"soon\""; do
+  page=${check%%:*} want=${check#*:}
+  title=$(title_with "$page" "anyrig preview: \(ok\|error\)")
+  echo "$page: $title"
+  echo "$title" | grep -q "$want" || { echo "FAILED: $page did not report $want"; exit 1; }
+done
 "$anyrig" preview "$work/walk.glb" --compare "$rig" -o "$work/compare.html" >/dev/null 2>&1
 for check in "walk.html:1 figure(s), $bones bones, 1 skinned mesh" "compare.html:2 figure(s)"; do
   page=${check%%:*} want=${check#*:}
