@@ -72,9 +72,11 @@ inline Eigen::Matrix4d trs(const Vec3& t, const Quat& r, double s) {
 // and a material with an extension, added to the character. `sole` (metres, 0: none): the
 // corners at the lowest joints (within 2% of the body's height of the lowest: the toes) and at
 // their parents (the ankles) reach down to one plane that far below the lowest joint, a flat
-// sole under each foot from the heel to the toes.
+// sole under each foot from the heel to the toes. `tails`: a box from each leaf joint to its
+// End Site too, moved by the leaf alone (Blender's box per bone, head to tail: the mesh reaches
+// where the bone ends, which glTF cannot say).
 inline void add_skinned_boxes(Character& c, const Skeleton& sk, const Pose& rest, double metres, const Vec3& origin,
-                              double sole = 0.0) {
+                              double sole = 0.0, bool tails = false) {
   std::vector<double> pos, joints, weights, ibm;
   std::vector<double> index;
   double lowest = 1e300, highest = -1e300;
@@ -96,6 +98,19 @@ inline void add_skinned_boxes(Character& c, const Skeleton& sk, const Pose& rest
       const Vec3 v = (k & 4 ? b : a) + Vec3(k & 1 ? r : -r, -drop(k & 4 ? j : p), k & 2 ? r : -r);
       pos.insert(pos.end(), {v.x(), v.y(), v.z()});
       joints.insert(joints.end(), {static_cast<double>(k & 4 ? j : p), 0, 0, 0});
+      weights.insert(weights.end(), {1, 0, 0, 0});
+    }
+    for (int f : {0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5}) index.push_back(base + f);
+  }
+  for (int j = 0; j < sk.size() && tails; ++j) {
+    if (!sk.joints[j].children.empty() || !sk.joints[j].has_end_site) continue;
+    const Vec3 a = rest.position[j] * metres + origin, b = rest.end_site[j] * metres + origin;
+    const double r = 0.03;
+    const int base = static_cast<int>(pos.size() / 3);
+    for (int k = 0; k < 8; ++k) {
+      const Vec3 v = (k & 4 ? b : a) + Vec3(k & 1 ? r : -r, 0, k & 2 ? r : -r);
+      pos.insert(pos.end(), {v.x(), v.y(), v.z()});
+      joints.insert(joints.end(), {static_cast<double>(j), 0, 0, 0});
       weights.insert(weights.end(), {1, 0, 0, 0});
     }
     for (int f : {0, 1, 5, 0, 5, 4, 2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5}) index.push_back(base + f);
@@ -164,9 +179,10 @@ inline void add_mocap(Character& c, const Skeleton& sk, const Motion* motion, do
 
 /// The character of `sk` (and, where `motion` has frames, its animation). `roll` draws the
 /// rest rotations (0: none); `scaled_joint` >= 0 gets a uniform rest scale of 2 on its node
-/// (its children's translations halved to keep the pose). `sole`: add_skinned_boxes'.
+/// (its children's translations halved to keep the pose). `sole`, `tails`: add_skinned_boxes'.
 inline Character make_character(const Skeleton& sk, const Motion* motion, double metres, unsigned roll,
-                                int scaled_joint = -1, const std::string& prefix = "mixamorig:", double sole = 0.0) {
+                                int scaled_joint = -1, const std::string& prefix = "mixamorig:", double sole = 0.0,
+                                bool tails = false) {
   Character c;
   c.doc = {{"scene", 0}, {"nodes", nlohmann::json::array()}, {"bufferViews", nlohmann::json::array()},
            {"accessors", nlohmann::json::array()}};
@@ -203,11 +219,19 @@ inline Character make_character(const Skeleton& sk, const Motion* motion, double
     c.joint_nodes.push_back(j + 2);
     c.world.push_back(trs(at, W[j], S[j]));
   }
-  add_skinned_boxes(c, sk, rest, metres, origin, sole);
+  add_skinned_boxes(c, sk, rest, metres, origin, sole, tails);
   if (motion && motion->frames > 0) add_mocap(c, sk, motion, metres, up, cm, W);
   while (c.bin.size() % 4) c.bin += '\0';
   c.doc["buffers"] = nlohmann::json::array({nlohmann::json{{"byteLength", c.bin.size()}}});
   return c;
+}
+
+/// An End Site at each leaf joint itself (anyrig's node extras, as it writes a BVH rig's End
+/// Sites): a rig whose file says where its bones end, so make_rig takes no End Site from the
+/// mesh (end_sites_from_mesh).
+inline void add_end_sites_at_leaves(Character& c, const Skeleton& sk) {
+  for (int j = 0; j < sk.size(); ++j)
+    if (sk.joints[j].children.empty()) c.doc["nodes"][c.joint_nodes[j]]["extras"]["anyrig_end_site"] = {{"offset", {0, 0, 0}}};
 }
 
 inline std::string Character::glb() const {

@@ -13,7 +13,9 @@
 
 #include "core/error.hpp"
 #include "core/fileio.hpp"
+#include "generation/generate.hpp"
 #include "gltf_character.hpp"
+#include "learning/model.hpp"
 #include "rig/bvh.hpp"
 #include "rig/gltf.hpp"
 #include "synthesis/synth.hpp"
@@ -323,19 +325,21 @@ TEST(GltfRead, ReadRigFileAndListFilesTakeBothFormats) {
 }
 
 // A character's feet: its joints stand inside them, the mesh's soles below. The reader poses
-// the skinned mesh at rest (GltfRig::mesh_lows) and make_rig finds the soles 4 cm under the toe
+// the skinned mesh at rest (GltfRig::mesh) and make_rig finds the soles 4 cm under the toe
 // joints (the test character's toe corners reach that far down), 0 where the boxes end at the
 // joints, whatever the rest rotations and a scaled joint; without the mesh nothing tells.
 TEST(GltfRead, TheSolesOfASkinnedMeshAreFoundUnderTheFootJoints) {
   const BvhFile& b = synth_rig();
   for (double sole : {0.0, 0.04}) {
-    const Character c = make_character(b.skeleton, nullptr, kMetres, 9, branching_joint(b.skeleton), "mixamorig:", sole);
+    Character c = make_character(b.skeleton, nullptr, kMetres, 9, branching_joint(b.skeleton), "mixamorig:", sole);
+    add_end_sites_at_leaves(c, b.skeleton);  // the toes end at the joints: the soles are below them
     const GltfRig g = parse_gltf(c.glb(), "char.glb", ".");
-    ASSERT_EQ(g.mesh_lows.size(), static_cast<std::size_t>(g.file.skeleton.size()));
-    const Rig rig = make_rig(g.file.skeleton, &g.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &g.mesh_lows);
+    ASSERT_EQ(g.mesh.lows.size(), static_cast<std::size_t>(g.file.skeleton.size()));
+    const Rig rig = make_rig(g.file.skeleton, &g.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &g.mesh);
     EXPECT_EQ(rig.sole.from, "mesh") << sole;
     EXPECT_NEAR(rig.sole.depth, sole, 1e-5);  // metres
-    const std::vector<Vec3> none(g.mesh_lows.size(), Vec3::Constant(std::nan("")));
+    const std::vector<Vec3> nan(g.mesh.lows.size(), Vec3::Constant(std::nan("")));
+    const MeshPoints none{nan, nan};
     EXPECT_NE(make_rig(g.file.skeleton, &g.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &none).sole.from,
               "mesh");
     // the mesh on a skin of its own over the same joints (as exporters give clothes and shoes):
@@ -344,7 +348,7 @@ TEST(GltfRead, TheSolesOfASkinnedMeshAreFoundUnderTheFootJoints) {
     two.doc["skins"].push_back(two.doc["skins"][0]);
     two.doc["nodes"][1]["skin"] = 1;
     const GltfRig g2 = parse_gltf(two.glb(), "char.glb", ".");
-    const Rig rig2 = make_rig(g2.file.skeleton, &g2.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &g2.mesh_lows);
+    const Rig rig2 = make_rig(g2.file.skeleton, &g2.file.motion, "char.glb", ReferenceMode::canonical, nullptr, &g2.mesh);
     EXPECT_EQ(rig2.sole.from, "mesh");
     EXPECT_NEAR(rig2.sole.depth, sole, 1e-5);
   }
@@ -389,6 +393,46 @@ TEST(GltfCli, AGltfCharacterWalksOutAsALoopingGlbAndAsBvh) {
   EXPECT_EQ(read_bvh(d / "walk.bvh").skeleton.size(), b.skeleton.size());
 }
 
+// A character whose foot and head bones are leaves, its mesh reaching past them to where the
+// bones end (Blender's export: glTF has no bone tails; the BVH rig it was made from has End Sites
+// there). make_rig takes those ends from the mesh, the vertex each leaf moves most that is
+// farthest from it (end_sites_from_mesh), so the rig is as tall as its BVH rig and walks its
+// stride. Without them its height stopped at the head and ankle joints, and the walk was made
+// for a body of longer legs: on Blender's own export of a procedural rig (tests/gltf_clients.sh's
+// character) the stride came out 1.32 body heights against the BVH rig's 0.81.
+TEST(GltfRead, LeafFeetAndHeadTakeTheirEndsFromTheMesh) {
+  const BvhFile& b = synth_rig();
+  const Character c = make_character(b.skeleton, nullptr, kMetres, 3, -1, "mixamorig:", 0.0, /*tails=*/true);
+  const GltfRig g = parse_gltf(c.glb(), "char.glb", ".");
+  const Rig mine = make_rig(g.file.skeleton, nullptr, "char.glb", ReferenceMode::canonical, nullptr, &g.mesh);
+  const Rig plain = make_rig(g.file.skeleton, nullptr, "char.glb", ReferenceMode::canonical);
+  const Rig bvh = make_rig(b.skeleton, nullptr, b.source, ReferenceMode::canonical);
+  std::vector<int> ends = mine.layout.leg_tips;
+  ends.push_back(mine.layout.head);
+  const Pose at = forward_kinematics(mine.skeleton, nullptr), was = forward_kinematics(b.skeleton, nullptr);
+  for (int j : ends) {
+    ASSERT_TRUE(mine.skeleton.joints[j].has_end_site) << mine.skeleton.joints[j].name;
+    EXPECT_FALSE(plain.skeleton.joints[j].has_end_site);
+    // at the tail box's far corner: the BVH End Site, 3 cm (the box's half width) to each side
+    const Vec3 d = (at.end_site[j] - at.position[j]) - (was.end_site[j] - was.position[j]) * kMetres;
+    EXPECT_NEAR(d.norm(), std::sqrt(2.0) * 0.03, 1e-6) << mine.skeleton.joints[j].name;
+  }
+  const double h = bvh.reference.height * kMetres;
+  std::printf("[gltf] leaf feet and head: the rig %.3f m high with the mesh's ends, %.3f without, its BVH rig %.3f\n",
+              mine.reference.height, plain.reference.height, h);
+  EXPECT_NEAR(mine.reference.height, h, 0.01 * h);
+  EXPECT_LT(plain.reference.height, 0.97 * h);
+  const Model model = load_model(cli_dir() / "model.json");
+  auto stride = [&](const Rig& rig) {
+    PaceResult got;
+    generate_walk(model, rig, WalkOptions{}, Pace{}, &got);
+    return got.stride;
+  };
+  const double s_mine = stride(mine), s_plain = stride(plain), s_bvh = stride(bvh);
+  std::printf("[gltf] stride: %.3f body heights with the mesh's ends, %.3f without, the BVH rig's %.3f\n", s_mine, s_plain, s_bvh);
+  EXPECT_NEAR(s_mine, s_bvh, 0.03 * s_bvh);
+}
+
 // The soles on the floor as the character walks: generate stands the toe joints the mesh's
 // 4 cm of sole above the floor (`floor:` on stdout, sole_depth in the JSON), so that in every
 // frame where a foot's lowest joint stands on its ground, the mesh's lowest point (each joint's
@@ -398,7 +442,9 @@ TEST(GltfCli, AGltfCharacterWalksOutAsALoopingGlbAndAsBvh) {
 TEST(GltfCli, ASkinnedCharactersSolesStandOnTheFloorAsItWalks) {
   const fs::path& d = cli_dir();
   const BvhFile& b = synth_rig();
-  write_file_atomic(d / "soled.glb", make_character(b.skeleton, nullptr, 0.01, 5, -1, "mixamorig:", 0.04).glb());
+  Character soled = make_character(b.skeleton, nullptr, 0.01, 5, -1, "mixamorig:", 0.04);
+  add_end_sites_at_leaves(soled, b.skeleton);  // the toes end at the joints: the soles are below them
+  write_file_atomic(d / "soled.glb", soled.glb());
   const Ran r = anyrig_cli(generate_args(d / "soled.glb", d / "soled_walk.glb", "--cycles 2 --json " + (d / "s.json").string()), d);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("floor: the lowest foot joints stand 0.04 rig units"), std::string::npos) << r.out;
@@ -413,7 +459,7 @@ TEST(GltfCli, ASkinnedCharactersSolesStandOnTheFloorAsItWalks) {
   EXPECT_NEAR(json::parse(read_file(d / "si.json"))["sole_depth"].get<double>(), 0.04, 1e-5);
   const GltfRig walk = read_gltf(d / "soled_walk.glb");
   const Skeleton& sk = walk.file.skeleton;
-  const Rig rig = make_rig(sk, nullptr, "walk", ReferenceMode::canonical, nullptr, &walk.mesh_lows);
+  const Rig rig = make_rig(sk, nullptr, "walk", ReferenceMode::canonical, nullptr, &walk.mesh);
   const Pose rest = forward_kinematics(sk, nullptr);
   int standing = 0, touching = 0;
   double deepest = 1e300;
@@ -422,8 +468,8 @@ TEST(GltfCli, ASkinnedCharactersSolesStandOnTheFloorAsItWalks) {
     forward_kinematics(sk, walk.file.motion.frame(f), p);
     double mesh = 1e300, foot = 1e300;
     for (int j = 0; j < sk.size(); ++j)  // the rest-baked skeleton: a joint's world rotation is its turn from rest
-      if (!std::isnan(walk.mesh_lows[j].y()))
-        mesh = std::min(mesh, (p.position[j] + p.rotation[j] * (walk.mesh_lows[j] - rest.position[j])).y());
+      if (!std::isnan(walk.mesh.lows[j].y()))
+        mesh = std::min(mesh, (p.position[j] + p.rotation[j] * (walk.mesh.lows[j] - rest.position[j])).y());
     for (int tip : rig.layout.leg_tips) foot = std::min({foot, p.position[tip].y(), p.position[sk.joints[tip].parent].y()});
     deepest = std::min(deepest, mesh);
     if (std::abs(foot - 0.04) < 1e-6) ++standing, touching += std::abs(mesh) < 0.01;

@@ -26,7 +26,7 @@ RigInput read_rig_input(const std::string& path) {
 
 Rig make_rig(const RigInput& input, ReferenceMode mode, const RoleOverrides* overrides) {
   return anyrig::make_rig(input.file.skeleton, &input.file.motion, input.file.source, mode, overrides,
-                          input.gltf ? &input.gltf->mesh_lows : nullptr);
+                          input.gltf ? &input.gltf->mesh : nullptr);
 }
 
 bool writes_gltf(const std::string& path) { return is_gltf_path(path); }

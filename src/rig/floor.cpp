@@ -63,9 +63,25 @@ Sole from_ground_root(const Rig& rig, const Motion& motion) {
 
 }  // namespace
 
-Sole find_sole(const Rig& rig, const Motion* motion, const std::vector<Vec3>* mesh_lows) {
+void end_sites_from_mesh(Skeleton& skeleton, const RigLayout& layout, const MeshPoints& mesh) {
+  if (mesh.tips.size() != static_cast<std::size_t>(skeleton.size())) return;
+  const Pose rest = forward_kinematics(skeleton, nullptr);
+  std::vector<int> ends = layout.leg_tips;
+  if (layout.head >= 0) ends.push_back(layout.head);
+  for (const int tip : ends) {
+    Joint& jt = skeleton.joints[tip];
+    const Vec3& far = mesh.tips[tip];
+    if (jt.has_end_site || !jt.children.empty() || !far.allFinite()) continue;
+    const Vec3 offset = rest.rotation[tip].transpose() * (far - rest.position[tip]);
+    if (offset.norm() <= 0) continue;
+    jt.has_end_site = true;
+    jt.end_site = offset;
+  }
+}
+
+Sole find_sole(const Rig& rig, const Motion* motion, const MeshPoints* mesh) {
   if (rig.layout.leg_tips.empty()) return {};
-  Sole sole = mesh_lows ? from_mesh(rig, *mesh_lows) : Sole{};
+  Sole sole = mesh ? from_mesh(rig, mesh->lows) : Sole{};
   if (sole.from.empty() && motion) sole = from_ground_root(rig, *motion);
   if (sole.from.empty() || !std::isfinite(sole.depth)) return {};
   if (sole.depth > 0.1 * rig.reference.height) return {};

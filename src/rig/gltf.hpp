@@ -31,10 +31,11 @@ struct GltfRig {
   std::vector<Quat> rest_world;  ///< each joint's rest rotation in world space (identity for a BVH rig)
   std::vector<double> rest_scale;  ///< each joint's world scale at rest (uniform)
   std::string animation;       ///< name of the animation sampled into file.motion ("" if none)
-  /// For each joint, the lowest point (least y) at rest of the skinned mesh vertices that joint
-  /// moves most (the skin's meshes posed by the skinning formula, in world space); NaN where no
-  /// vertex follows it most, or the character has no mesh. make_rig reads the soles from it.
-  std::vector<Vec3> mesh_lows;
+  /// For each joint, of the skinned mesh vertices that joint moves most at rest (the skin's
+  /// meshes posed by the skinning formula, in world space), the lowest (least y) and the one
+  /// farthest from the joint; NaN where no vertex follows it most, or the character has no
+  /// mesh. make_rig reads the soles from the lows and a leaf foot's toe from the tips.
+  MeshPoints mesh;
   std::shared_ptr<const GltfAsset> asset;
 };
 

@@ -249,14 +249,15 @@ std::string joint_number(double k) {
   return text;
 }
 
-// GltfRig::mesh_lows: the character's skinned meshes posed at rest (each vertex by its joints'
+// GltfRig::mesh: the character's skinned meshes posed at rest (each vertex by its joints'
 // world rest transforms times their inverse bind matrices, the glTF skinning formula), and for
-// each joint of the skeleton the lowest of the vertices it moves most. Every mesh node with a
+// each joint of the skeleton the lowest of the vertices it moves most and the one farthest from
+// the joint's rest place (`rest_at`, the skeleton's rest positions). Every mesh node with a
 // skin counts, whichever skin (exporters give clothes and shoes skins of their own over the same
 // joints); a vertex moved most by a node outside the skeleton counts for none. Primitives with a
 // sparse or missing POSITION, JOINTS_0 or WEIGHTS_0 are left out (morph targets not applied).
-std::vector<Vec3> mesh_lows(const tinygltf::Model& m, const std::vector<int>& parent, const GltfRig& rig,
-                            std::map<int, Mat4> world) {
+MeshPoints mesh_points(const tinygltf::Model& m, const std::vector<int>& parent, const GltfRig& rig,
+                       std::map<int, Mat4> world, const std::vector<Vec3>& rest_at) {
   const std::string& source = rig.file.source;
   std::map<int, int> joint_of;
   for (std::size_t j = 0; j < rig.nodes.size(); ++j) joint_of[rig.nodes[j]] = static_cast<int>(j);
@@ -291,7 +292,9 @@ std::vector<Vec3> mesh_lows(const tinygltf::Model& m, const std::vector<int>& pa
     return posed[s] = std::move(pose);
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<Vec3> low(rig.nodes.size(), Vec3::Constant(nan));
+  MeshPoints out{std::vector<Vec3>(rig.nodes.size(), Vec3::Constant(nan)),
+                 std::vector<Vec3>(rig.nodes.size(), Vec3::Constant(nan))};
+  std::vector<double> farthest(rig.nodes.size(), -1.0);
   auto attribute = [](const tinygltf::Primitive& p, const char* name) {
     const auto it = p.attributes.find(name);
     return it == p.attributes.end() ? -1 : it->second;
@@ -334,12 +337,15 @@ std::vector<Vec3> mesh_lows(const tinygltf::Model& m, const std::vector<int>& pa
         const Vec3 p = at.head<3>() / sum;
         const auto j = joint_of.find(skin_joints[static_cast<std::size_t>(main)]);
         if (j == joint_of.end()) continue;
-        Vec3& l = low[static_cast<std::size_t>(j->second)];
+        const auto k = static_cast<std::size_t>(j->second);
+        Vec3& l = out.lows[k];
         if (std::isnan(l.y()) || p.y() < l.y()) l = p;
+        const double d = (p - rest_at[k]).norm();
+        if (d > farthest[k]) farthest[k] = d, out.tips[k] = p;
       }
     }
   }
-  return low;
+  return out;
 }
 
 }  // namespace
@@ -378,7 +384,7 @@ GltfRig parse_gltf(std::string_view bytes, const std::string& source, const fs::
   const int skin = pick_skin(m, source);
   rig.nodes = skeleton_nodes(m, parent, skin, source);
   const std::map<int, Mat4> world = build_skeleton(m, parent, rig, *asset);
-  rig.mesh_lows = mesh_lows(m, parent, rig, world);
+  rig.mesh = mesh_points(m, parent, rig, world, forward_kinematics(rig.file.skeleton, nullptr).position);
   rig.file.motion.channels = rig.file.skeleton.channel_count();
   if (!m.animations.empty()) {
     rig.file.motion = gltf_sample_animation(m, 0, parent, rig, source);

@@ -8,7 +8,7 @@
 namespace anyrig {
 
 Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source, ReferenceMode mode,
-             const RoleOverrides* overrides, const std::vector<Vec3>* mesh_lows) {
+             const RoleOverrides* overrides, const MeshPoints* mesh) {
   Rig rig;
   rig.skeleton = std::move(skeleton);
   rig.skeleton.index_topology();
@@ -17,8 +17,9 @@ Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source,
   } catch (const std::invalid_argument& e) {
     throw InputError(source, 0, e.what());
   }
+  if (mesh) end_sites_from_mesh(rig.skeleton, rig.layout, *mesh);
   rig.reference = reference_pose(rig.skeleton, rig.layout, motion, source, mode);
-  rig.sole = find_sole(rig, motion, mesh_lows);
+  rig.sole = find_sole(rig, motion, mesh);
   return rig;
 }
 

@@ -25,9 +25,10 @@ struct Rig {
 /// `motion`, which may be null or empty, helps where the rest pose does not stand). Throws
 /// InputError naming `source` for a rig reference_pose() refuses, or for `overrides` (the body
 /// map given by hand, by joint name) naming a joint the rig does not have. Its sole from
-/// `mesh_lows` (a glTF character's, GltfRig::mesh_lows) or its own motion (find_sole).
+/// `mesh` (a glTF character's, GltfRig::mesh) or its own motion (find_sole); a leg ending in a
+/// leaf joint with no End Site, and such a head, get one at the mesh's tip (end_sites_from_mesh).
 Rig make_rig(Skeleton skeleton, const Motion* motion, const std::string& source,
              ReferenceMode mode = ReferenceMode::paper, const RoleOverrides* overrides = nullptr,
-             const std::vector<Vec3>* mesh_lows = nullptr);
+             const MeshPoints* mesh = nullptr);
 
 }  // namespace anyrig
