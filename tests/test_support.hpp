@@ -23,9 +23,8 @@ namespace anyrig::testing {
 /// The lowest of a pose's foot points (every leg's foot_points(): ball, toe tip, ankle), its height.
 inline double lowest_foot_point(const Rig& rig, const Pose& p) {
   double low = 1e300;
-  for (int l = 0; l < static_cast<int>(rig.layout.leg_tips.size()); ++l)
-    for (const FootPoint& q : foot_points(rig, l))
-      low = std::min(low, (q.end_site ? p.end_site[q.joint] : p.position[q.joint]).y());
+  for (const FootPoints& foot : all_foot_points(rig))
+    for (const FootPoint& q : foot) low = std::min(low, foot_point_at(p, q).y());
   return low;
 }
 

@@ -12,8 +12,8 @@
 #include "core/percentile.hpp"
 #include "generation/arm_swing.hpp"
 #include "generation/leg_ik.hpp"
-#include "rig/limbs.hpp"
 #include "motion/gait.hpp"
+#include "rig/limbs.hpp"
 
 namespace anyrig {
 
@@ -303,11 +303,7 @@ std::array<double, 2> stance_weights(const WalkOptions& o, int T, int i, int per
   return w;
 }
 
-// Both legs' foot_points() (ball, toe tip, ankle).
-using Feet = std::array<FootPoints, 2>;
-Feet feet_of(const Rig& rig) { return {foot_points(rig, 0), foot_points(rig, 1)}; }
-
-// Where a foot's points stand in a pose.
+// Where a foot's points (foot_points(): ball, toe tip, ankle) stand in a pose.
 std::array<Vec3, 3> foot_at(const Skeleton& s, const LocalPose& p, const FootPoints& foot) {
   std::array<Vec3, 3> at;
   for (std::size_t q = 0; q < at.size(); ++q)
@@ -315,10 +311,7 @@ std::array<Vec3, 3> foot_at(const Skeleton& s, const LocalPose& p, const FootPoi
   return at;
 }
 std::array<Vec3, 3> foot_at(const Pose& p, const FootPoints& foot) {
-  std::array<Vec3, 3> at;
-  for (std::size_t q = 0; q < at.size(); ++q)
-    at[q] = foot[q].end_site ? p.end_site[foot[q].joint] : p.position[foot[q].joint];
-  return at;
+  return {foot_point_at(p, foot[0]), foot_point_at(p, foot[1]), foot_point_at(p, foot[2])};
 }
 
 // Which of a foot's points (foot_at()) is lowest (the first of equals).
@@ -407,7 +400,7 @@ std::vector<std::array<double, 2>> smoothed_stance_weights(const Rig& rig, const
   const double lift = o.stance_height * rig.reference.height;
   std::vector<std::array<double, 2>> raw(per), weight(per);
   low.resize(per);
-  const Feet feet = feet_of(rig);
+  const std::vector<FootPoints> feet = all_foot_points(rig);
   const std::array<FootSole, 2> soles =
       foot_soles(rig, o, T, per, [&](int l, int i) { return foot_at(s, poses[i], feet[l]); });
   for (int i = 0; i < per; ++i) {
@@ -438,7 +431,7 @@ void lift_to_clearance(const Rig& rig, const std::vector<LegBones>& legs, const 
   const Skeleton& s = rig.skeleton;
   const int per = static_cast<int>(frames.size());
   std::vector<std::vector<double>> above(2, std::vector<double>(per));
-  const Feet feet = feet_of(rig);
+  const std::vector<FootPoints> feet = all_foot_points(rig);
   for (int i = 0; i < per; ++i) {
     const LocalPose pose = local_pose(s, frames[i].local);
     for (int l = 0; l < 2; ++l) above[l][i] = foot_joint_low(pose, feet[l]) - ground[i];
@@ -503,7 +496,7 @@ Travel planted_travel(const Rig& rig, const std::vector<SolvedFrame>& frames, co
   std::vector<double> buf(s.channel_count());
   Pose pose;
   // foot points of each leg (foot_points(): ball, toe tip, ankle)
-  const Feet feet = feet_of(rig);
+  const std::vector<FootPoints> feet = all_foot_points(rig);
   std::vector<std::vector<std::array<Vec3, 3>>> pts(2, std::vector<std::array<Vec3, 3>>(per));
   for (int i = 0; i < per; ++i) {
     writer.write(frames[i], Vec3(0, frames[i].hub.y(), 0), buf.data(), nullptr);  // hub over the origin
@@ -571,7 +564,7 @@ void lock_feet(const Rig& rig, std::vector<SolvedFrame>& frames, const Travel& t
   std::vector<std::array<double, 2>> low;
   const std::vector<std::array<double, 2>> weight = smoothed_stance_weights(rig, poses, o, T, low);
   const int hub = rig.layout.hub;
-  const Feet feet = feet_of(rig);
+  const std::vector<FootPoints> feet = all_foot_points(rig);
   for (int l = 0; l < 2; ++l) {
     const FootPoints& foot = feet[l];
     // a run starts where the weight rises to kLockFrom; none: nothing to hold

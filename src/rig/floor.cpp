@@ -10,19 +10,12 @@ namespace anyrig {
 
 namespace {
 
-// Each leg's foot_points().
-std::vector<FootPoints> feet_of(const Rig& rig) {
-  std::vector<FootPoints> feet;
-  for (int l = 0; l < static_cast<int>(rig.layout.leg_tips.size()); ++l) feet.push_back(foot_points(rig, l));
-  return feet;
-}
-
-// The lowest of a pose's foot points (`feet`: feet_of()) along the direction `U` stands up as +Y.
+// The lowest of a pose's foot points (`feet`: all_foot_points()) along the direction `U` stands up as +Y.
 double lowest_foot_point(const std::vector<FootPoints>& feet, const Pose& pose, const Mat3& U) {
   double low = 1e300;
   for (const FootPoints& foot : feet)
     for (const FootPoint& q : foot)
-      low = std::min(low, (U * (q.end_site ? pose.end_site[q.joint] : pose.position[q.joint])).y());
+      low = std::min(low, (U * foot_point_at(pose, q)).y());
   return low;
 }
 
@@ -33,7 +26,7 @@ Sole from_mesh(const Rig& rig, const std::vector<Vec3>& lows) {
   bool upright = false;
   upright_turn(s, rig.layout, rest, &upright);
   if (!upright) return {};
-  const std::vector<FootPoints> feet = feet_of(rig);
+  const std::vector<FootPoints> feet = all_foot_points(rig);
   double vertex = 1e300;
   for (const FootPoints& foot : feet) {
     const int ankle = foot[2].joint;
@@ -49,7 +42,7 @@ Sole from_ground_root(const Rig& rig, const Motion& motion) {
   const RootHelper& root = rig.reference.root;
   if (!root.present || !root.on_ground || motion.frames <= 0 || motion.channels != s.channel_count()) return {};
   const Mat3 U = upright_turn(s, rig.layout, forward_kinematics(s, motion.frame(0)));
-  const std::vector<FootPoints> feet = feet_of(rig);
+  const std::vector<FootPoints> feet = all_foot_points(rig);
   std::vector<double> above;
   above.reserve(static_cast<std::size_t>(motion.frames));
   for (int f = 0; f < motion.frames; ++f) {

@@ -42,9 +42,9 @@ void end_sites_from_mesh(Skeleton& skeleton, const RigLayout& layout, const Mesh
 
 /// The sole of `rig` (its layout and reference pose made): from `mesh` where given
 /// (GltfRig::mesh: MeshPoints::lows, the lowest rest vertex each joint moves most) and the rest
-/// pose stands upright: the rest pose's lowest foot point (each leg's tip,
-/// its End Site or its parent) over the lowest vertex of the feet (vertices moved most by the
-/// ankle or a joint below it); else from `motion` (the rig's own, which may be null or empty)
+/// pose stands upright: the rest pose's lowest foot point (each leg's foot_points(): ball, toe
+/// tip, ankle) over the lowest vertex of the feet (vertices moved most by the ankle or a joint
+/// below it); else from `motion` (the rig's own, which may be null or empty)
 /// where the rig has a root helper on the ground (Reference::root): over the frames, the 5th
 /// percentile of the lowest foot point's height above the helper, the body stood up as
 /// find_root_helper() does. A depth below 0 is 0; one above a tenth of the body's height is not

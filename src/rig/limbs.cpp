@@ -52,6 +52,12 @@ FootPoints foot_points(const Rig& rig, int leg) {
   return {FootPoint{ball, false}, FootPoint{tip, toe_end_site}, FootPoint{ankle, false}};
 }
 
+std::vector<FootPoints> all_foot_points(const Rig& rig) {
+  std::vector<FootPoints> feet;
+  for (int l = 0; l < static_cast<int>(rig.layout.leg_tips.size()); ++l) feet.push_back(foot_points(rig, l));
+  return feet;
+}
+
 LimbBones arm_bones(const Rig& rig, int arm) {
   const RigLayout& L = rig.layout;
   if (arm < 0 || arm >= static_cast<int>(std::min(L.arms.size(), L.arm_tips.size()))) return {};

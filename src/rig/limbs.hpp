@@ -68,6 +68,13 @@ struct FootPoint {
 /// its parent the ankle: the tip, the tip, the ankle).
 using FootPoints = std::array<FootPoint, 3>;
 FootPoints foot_points(const Rig& rig, int leg);
+/// foot_points() of every leg of the layout, in its order.
+std::vector<FootPoints> all_foot_points(const Rig& rig);
+
+/// Where foot point `q` stands in `pose`: its joint's position, or that joint's End Site.
+inline Vec3 foot_point_at(const Pose& pose, const FootPoint& q) {
+  return q.end_site ? pose.end_site[q.joint] : pose.position[q.joint];
+}
 
 /// Of a foot's ball and ankle (points[0] and [2]), the lower by `y` (y(joint), its height; the
 /// ball on a tie): the foot's lowest joint of the gait measures, which read joint positions. The
